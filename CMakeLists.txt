@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(bcstation VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: training and rendering are the product's hot paths.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(BCSTATION_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+option(BCSTATION_NATIVE "Tune for this machine's CPU (-march=native)" ON)
+option(BCSTATION_TESTS "Build the GoogleTest suite" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(BCSTATION_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(BCSTATION_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+include(cmake/Dependencies.cmake)
+
+# Code version stored with every model and trial (provenance).
+execute_process(
+  COMMAND git describe --always --dirty --tags
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE BCSTATION_GIT_VERSION
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT BCSTATION_GIT_VERSION)
+  set(BCSTATION_GIT_VERSION "unknown")
+endif()
+
+# Layers, lowest first. Arrows point one way: app -> reports/db/drivers -> engine.
+add_subdirectory(engine)
+add_subdirectory(drivers)
+add_subdirectory(db)
+add_subdirectory(reports)
+add_subdirectory(app)
+
+if(BCSTATION_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

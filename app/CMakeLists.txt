@@ -1,0 +1,15 @@
+# The bcstation binary: CLI subcommands and the ncurses console. Everything but
+# main() lives in bc_app so tests can drive commands and screens headless.
+file(GLOB BC_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM BC_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(bc_app STATIC ${BC_APP_SOURCES})
+target_include_directories(bc_app PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(bc_app PRIVATE BCSTATION_VERSION="${PROJECT_VERSION}"
+                                          BCSTATION_GIT_VERSION="${BCSTATION_GIT_VERSION}")
+target_link_libraries(bc_app PUBLIC bc_reports bc_db bc_drivers bc_engine CLI11::CLI11
+                             nlohmann_json::nlohmann_json ${CURSES_LIBRARIES} ${OpenCV_LIBS})
+target_include_directories(bc_app SYSTEM PRIVATE ${CURSES_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+
+add_executable(bcstation main.cpp)
+target_link_libraries(bcstation PRIVATE bc_app)
+set_target_properties(bcstation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

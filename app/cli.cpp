@@ -1,0 +1,32 @@
+#include "app/cli.hpp"
+
+#include <exception>
+#include <iostream>
+
+namespace bc::app {
+
+int& ExitCode() {
+  static int code = 0;
+  return code;
+}
+
+int RunCli(int argc, char** argv) {
+  CLI::App app{"bcstation: behaviour cloning with active perception, evaluation station"};
+  app.require_subcommand(0, 1);
+  app.set_version_flag("--version", std::string(BCSTATION_VERSION) + " (" BCSTATION_GIT_VERSION ")");
+  // Subcommand families register here as they land.
+  try {
+    app.parse(argc, argv);
+    if (app.get_subcommands().empty()) {
+      std::cout << app.help();
+    }
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "bcstation: " << e.what() << "\n";
+    return 1;
+  }
+  return ExitCode();
+}
+
+}  // namespace bc::app

@@ -1,0 +1,52 @@
+# Every dependency comes from a Debian package; a missing one stops configure
+# with the package to install (./bootstrap installs them all).
+function(bc_require found what package)
+  if(NOT ${found})
+    message(FATAL_ERROR "bcstation: ${what} not found; install the Debian package '${package}' "
+                        "(apt-get install ${package}, or run ./bootstrap)")
+  endif()
+endfunction()
+
+find_package(Threads REQUIRED)
+
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+bc_require(Eigen3_FOUND "Eigen 3" libeigen3-dev)
+
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs videoio)
+bc_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs, videoio)" libopencv-dev)
+
+find_package(PkgConfig QUIET)
+bc_require(PKG_CONFIG_FOUND "pkg-config" pkg-config)
+pkg_check_modules(SQLITE3 QUIET IMPORTED_TARGET sqlite3)
+bc_require(SQLITE3_FOUND "SQLite 3" libsqlite3-dev)
+
+set(CURSES_NEED_WIDE TRUE)
+set(CURSES_NEED_NCURSES TRUE)
+find_package(Curses QUIET)
+bc_require(CURSES_FOUND "ncurses (wide)" libncurses-dev)
+
+find_package(CLI11 QUIET CONFIG)
+bc_require(CLI11_FOUND "CLI11" libcli11-dev)
+
+find_package(nlohmann_json 3 QUIET CONFIG)
+bc_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
+
+if(BCSTATION_TESTS)
+  find_package(GTest QUIET CONFIG)
+  bc_require(GTest_FOUND "GoogleTest" libgtest-dev)
+endif()
+
+# One static library per layer folder. A layer with no sources yet is an
+# interface target, so the tree configures while a layer is being built up.
+function(bc_layer_library name)
+  set(sources ${ARGN})
+  if(sources)
+    add_library(${name} STATIC ${sources})
+    target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
+    set(${name}_KIND PUBLIC PARENT_SCOPE)
+  else()
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${CMAKE_SOURCE_DIR})
+    set(${name}_KIND INTERFACE PARENT_SCOPE)
+  endif()
+endfunction()

@@ -1,0 +1,178 @@
+#pragma once
+// What the store keeps (DESIGN.md "Records"), as plain engine values. db/
+// maps these to tables; reports/ and app/ read them. Times are Unix epoch
+// milliseconds unless named t_ms (milliseconds since the episode started).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/teleop.hpp"
+#include "engine/types.hpp"
+
+namespace bc {
+
+enum class DemoStatus {
+  kRecording,  ///< being written; left so by a crash = interrupted (cut short)
+  kComplete,
+  kDiscarded,
+  kCutShort,   ///< ended early by a driver fault; frames kept, `fault` says why
+};
+std::string_view ToString(DemoStatus s);
+std::optional<DemoStatus> ParseDemoStatus(std::string_view s);
+
+/// Lateral placement of the plant: -1 = the demonstrated left position, +1 =
+/// the demonstrated right one, anything between is an intermediate offset.
+/// Label "left", "right", or the offset printed with sign ("+0.50").
+std::string PlacementLabel(double offset);
+/// Parses "left", "right" or a number in [-1, 1]; nullopt otherwise.
+std::optional<double> ParsePlacement(std::string_view s);
+
+struct DemoInfo {
+  std::int64_t id = 0;
+  std::string placement;  ///< PlacementLabel(offset)
+  double offset = 0.0;    ///< see PlacementLabel
+  Joints start_pose{};    ///< radians
+  std::string operator_name;
+  std::string driver;     ///< "sim", "ssc32", "mock"
+  std::int64_t started_ms = 0;
+  std::int64_t ended_ms = 0;  ///< 0 while recording
+  DemoStatus status = DemoStatus::kRecording;
+  int frame_count = 0;
+  double achieved_hz = 0.0;
+  int late_ticks = 0;
+  std::uint64_t seed = 0;       ///< sim scene/expert seed (0 on hardware)
+  std::string config;           ///< sim config JSON or calibration hash
+  std::string fault;            ///< why it was cut short
+  std::string notes;
+  std::int64_t writer_pid = 0;  ///< process that records it (liveness of `recording`)
+};
+
+/// One 100 ms tick of a demo: the frame seen, the joints read (a[t]) and the
+/// operator's command that produced a[t+1].
+struct FrameRecord {
+  int index = 0;
+  std::int64_t t_ms = 0;
+  Frame frame;
+  Joints joints{};
+  TeleopCommand command;
+};
+
+enum class ActionRep { kDelta, kPosition };
+std::string_view ToString(ActionRep r);
+std::optional<ActionRep> ParseActionRep(std::string_view s);
+
+/// Hyper-parameters of the "cnn4-lstm" policy and its training.
+struct HyperParams {
+  int history = 20;  ///< H frames per window
+  int conv1 = 16, conv2 = 32, conv3 = 64, conv4 = 64;
+  int feature = 128;
+  int hidden = 128;
+  double lr = 1e-3;
+  int batch = 32;   ///< windows per Adam step
+  int epochs = 30;
+  std::uint64_t seed = 0;
+  bool operator==(const HyperParams&) const = default;
+};
+
+/// Per-joint standardisation of targets (training-set statistics).
+struct Normalisation {
+  Joints mean{};
+  Joints std{};
+  bool operator==(const Normalisation&) const = default;
+};
+
+/// Mean squared error in joint-position space, radians^2.
+struct MseReport {
+  double overall = 0.0;
+  Joints per_joint{};
+  bool operator==(const MseReport&) const = default;
+};
+
+struct EpochPoint {
+  int epoch = 0;
+  double train_loss = 0.0;  ///< standardised-target MSE, the optimised loss
+  double val_mse = 0.0;     ///< joint-position MSE, radians^2
+  double seconds = 0.0;     ///< wall time since training started
+  bool operator==(const EpochPoint&) const = default;
+};
+
+struct ModelRecord {
+  std::int64_t id = 0;
+  std::string arch = "cnn4-lstm";
+  ActionRep rep = ActionRep::kDelta;
+  HyperParams hyper;
+  std::vector<std::int64_t> train_demo_ids, val_demo_ids, test_demo_ids;
+  std::uint64_t split_seed = 0;
+  Normalisation norm;
+  std::vector<float> weights;  ///< flat parameter vector (engine's layout)
+  std::vector<EpochPoint> curve;
+  int best_epoch = 0;
+  MseReport train_mse, val_mse, test_mse;
+  double wall_seconds = 0.0;
+  std::string code_version;
+  std::int64_t created_ms = 0;
+  std::optional<std::int64_t> experiment_id;
+  std::string notes;
+};
+
+enum class TrialOutcome { kRunning, kSuccess, kFailure };
+enum class FailureReason { kNone, kNoClosure, kEarlyClosure, kRepeatedClosure, kFault, kAborted };
+std::string_view ToString(TrialOutcome o);
+std::string_view ToString(FailureReason r);
+std::optional<TrialOutcome> ParseTrialOutcome(std::string_view s);
+std::optional<FailureReason> ParseFailureReason(std::string_view s);
+
+/// Simulator ground truth at one step (absent on hardware).
+struct GroundTruth {
+  double centre_x = 0.0, centre_y = 0.0;  ///< plant's projected centre, pixels (64x64 image)
+  double visible = 0.0;                   ///< visible fraction of the plant, 0..1
+  bool operator==(const GroundTruth&) const = default;
+};
+
+struct TrialStep {
+  int index = 0;
+  std::int64_t t_ms = 0;
+  Joints joints{};   ///< a[t] read, radians
+  Joints command{};  ///< a[t+1] sent after the safety clamp, radians
+  std::optional<GroundTruth> truth;
+  std::optional<Frame> frame;  ///< kept when the trial stores frames
+};
+
+struct ClosureEvent {
+  int step = 0;
+  std::int64_t t_ms = 0;
+  bool operator==(const ClosureEvent&) const = default;
+};
+
+struct TrialInfo {
+  std::int64_t id = 0;
+  std::int64_t model_id = 0;
+  std::optional<std::int64_t> experiment_id;
+  std::string placement;
+  double offset = 0.0;
+  std::string driver;
+  std::int64_t started_ms = 0;
+  std::int64_t ended_ms = 0;  ///< 0 while running (or cut short by a crash)
+  int step_count = 0;
+  std::vector<ClosureEvent> closures;
+  TrialOutcome outcome = TrialOutcome::kRunning;
+  FailureReason reason = FailureReason::kNone;
+  std::string scorer;  ///< "auto" (sim ground truth) or "operator"
+  std::uint64_t seed = 0;
+  std::string fault;
+  std::string notes;
+  std::int64_t writer_pid = 0;
+};
+
+struct ExperimentRecord {
+  std::int64_t id = 0;
+  std::string name;
+  std::string config_json;  ///< counts, reps, seeds, trials, placements
+  std::string status;       ///< "running" | "complete"
+  std::int64_t created_ms = 0;
+  std::int64_t finished_ms = 0;
+  std::string notes;
+};
+
+}  // namespace bc

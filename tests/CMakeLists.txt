@@ -1,0 +1,23 @@
+include(GoogleTest)
+# One test binary per layer, mirroring the tree (tests/engine/lstm_test.cpp ...).
+function(bc_test_binary name dir)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(${name} PRIVATE
+      BC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+      BC_BINARY="$<TARGET_FILE:bcstation>")
+  add_dependencies(${name} bcstation)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+bc_test_binary(engine_tests engine bc_engine)
+bc_test_binary(drivers_tests drivers bc_drivers ${OpenCV_LIBS})
+bc_test_binary(db_tests db bc_db bc_drivers)
+bc_test_binary(reports_tests reports bc_reports)
+bc_test_binary(app_tests app bc_app)
