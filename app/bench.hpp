@@ -1,0 +1,20 @@
+#pragma once
+// Benchmarks behind `bcstation bench` (speed, never correctness). Each returns
+// one JSON object of figures; cmd_bench.cpp runs and prints them.
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace bc::app {
+
+/// Store: append `demos` x `frames` frames through the demo writer into a
+/// fresh file in `dir`; frames/s, plus loading them back.      (bench_store.cpp)
+nlohmann::json BenchStore(int demos, int frames, const std::string& dir);
+
+/// Simulator: render frames/s on one thread.                   (bench_render.cpp)
+nlohmann::json BenchRender(int frames);
+
+/// Engine: training windows/s (H=20, demo-shaped data) and control-step
+/// latency p50/p99.                                            (bench_train.cpp)
+nlohmann::json BenchTraining(int seconds_budget);
+
+}  // namespace bc::app

@@ -1,0 +1,64 @@
+#pragma once
+// The trial success rule (paper, Sec. III; DESIGN.md), in one place. A trial
+// succeeds only with exactly one gripper closure, made while the arm has
+// settled on the plant. Everything that scores a trial or checks a demo calls
+// these functions.
+#include <optional>
+#include <vector>
+
+#include "engine/records.hpp"
+
+namespace bc {
+
+/// Counts closures in a gripper series with hysteresis: a closure is the
+/// gripper rising through kGripperCloseAbove from the open side; it re-arms
+/// only after falling below kGripperOpenBelow. Radians in.
+class ClosureDetector {
+ public:
+  explicit ClosureDetector(double initial_gripper = kGripperOpen);
+  /// Feeds one step's gripper position; true when this step is a closure.
+  bool Update(double gripper);
+  bool closed() const { return closed_; }
+
+ private:
+  bool closed_;
+};
+
+/// Closure events of a step log (a step's closure is judged on its `joints`).
+std::vector<ClosureEvent> FindClosures(const std::vector<TrialStep>& steps);
+
+/// Tolerances of "settled on the plant", stated once.
+struct SuccessRule {
+  double centre_tolerance_px = 5.0;  ///< |projected centre - image centre| per axis, 64x64 image
+  double min_visible = 0.90;         ///< visible fraction of the plant at the closure
+  int settle_ticks = 5;              ///< ticks before the closure that must be still
+  double settle_step_rad = 0.02;     ///< max |a[t+1]-a[t]| of base..wrist_rotate in those ticks
+};
+
+/// Image centre in pixel coordinates (x right, y down, pixel centres at +0.5).
+inline constexpr double kImageCentrePx = kFrameSide / 2.0;
+
+/// True when the plant is centred and visible enough (sim ground truth).
+bool IsCentred(const GroundTruth& truth, const SuccessRule& rule = {});
+
+/// True when base..wrist_rotate moved less than rule.settle_step_rad per tick
+/// over the rule.settle_ticks ticks ending at step `at`.
+bool IsSettled(const std::vector<TrialStep>& steps, int at, const SuccessRule& rule = {});
+
+struct TrialScore {
+  TrialOutcome outcome = TrialOutcome::kFailure;
+  FailureReason reason = FailureReason::kNone;
+  std::vector<ClosureEvent> closures;
+};
+
+/// Automatic scoring from a complete step log with ground truth (sim).
+/// `fault` / `aborted` take precedence over the closure count.
+TrialScore ScoreTrial(const std::vector<TrialStep>& steps, bool fault, bool aborted,
+                      const SuccessRule& rule = {});
+
+/// Scoring when the operator judged "settled on the plant" (hardware): the
+/// closure count is still automatic.
+TrialScore ScoreTrialByOperator(const std::vector<TrialStep>& steps, bool operator_says_settled,
+                                bool fault, bool aborted);
+
+}  // namespace bc
