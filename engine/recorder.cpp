@@ -1,0 +1,91 @@
+#include "engine/recorder.hpp"
+
+#include <chrono>
+
+#include "engine/safety.hpp"
+
+namespace bc {
+
+std::int64_t UnixMsNow() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+namespace {
+double AchievedHz(int frames, std::int64_t first_ms, std::int64_t last_ms) {
+  if (frames < 2 || last_ms <= first_ms) return 0.0;
+  return (frames - 1) * 1000.0 / static_cast<double>(last_ms - first_ms);
+}
+}  // namespace
+
+RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, DemoInfo info,
+                        DemoSink& sink, const RecordOptions& options,
+                        const std::atomic<bool>* stop) {
+  RecordResult result;
+  FrameRecord rec;
+  std::int64_t first_ms = 0;
+  std::int64_t last_ms = 0;
+  Status fault;
+  DemoStatus end = DemoStatus::kCutShort;
+  const JointLimits& limits = arm.Limits();
+
+  clock.Restart();
+  int tick = 0;
+  for (; tick < options.max_ticks; ++tick) {
+    if (!clock.WaitNextTick()) ++info.late_ticks;
+    if (stop != nullptr && stop->load()) {
+      fault = Status::Fault("interrupted by the operator");
+      break;
+    }
+    rec.index = tick;
+    rec.t_ms = clock.NowMs();
+    if (fault = camera.Grab(rec.frame); !fault) break;
+    if (fault = arm.Read(rec.joints); !fault) break;
+    if (!AllFinite(rec.joints)) {
+      fault = Status::Fault("arm reported non-finite joint positions");
+      break;
+    }
+    if (fault = teleop.Poll(rec.command); !fault) break;
+    if (rec.command.Has(kButtonEStop)) {
+      fault = Status::Fault("emergency stop");
+      break;
+    }
+    if (rec.command.Has(kButtonDiscard)) {
+      end = DemoStatus::kDiscarded;
+      break;
+    }
+    Joints target = rec.joints;
+    for (int j = 0; j < kJointCount; ++j) target[j] += rec.command.velocity[j] * kTickSeconds;
+    if (fault = arm.Write(SafetyClamp(target, rec.joints, limits)); !fault) break;
+    if (fault = sink.Append(rec); !fault) break;
+    if (tick == 0) {
+      info.start_pose = rec.joints;
+      first_ms = rec.t_ms;
+    }
+    last_ms = rec.t_ms;
+    ++info.frame_count;
+    if (options.on_tick) options.on_tick(rec);
+    if (rec.command.Has(kButtonStop)) {
+      end = DemoStatus::kComplete;
+      break;
+    }
+  }
+  if (tick == options.max_ticks) fault = Status::Fault("demo reached the tick limit without a stop");
+
+  if (end == DemoStatus::kCutShort || end == DemoStatus::kDiscarded) {
+    // Hold the pose; a failing e-stop is reported but never hides the first fault.
+    const Status held = arm.EmergencyStop();
+    if (!held && fault) fault = Status::Fault("emergency stop failed: " + held.what());
+  }
+  info.status = end;
+  info.fault = end == DemoStatus::kCutShort ? fault.what() : std::string();
+  info.ended_ms = UnixMsNow();
+  info.achieved_hz = AchievedHz(info.frame_count, first_ms, last_ms);
+  const Status finished = sink.Finish(info);
+  result.info = std::move(info);
+  result.status = end == DemoStatus::kCutShort ? fault : finished;
+  return result;
+}
+
+}  // namespace bc

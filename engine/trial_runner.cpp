@@ -1,0 +1,75 @@
+#include "engine/trial_runner.hpp"
+
+#include "engine/recorder.hpp"
+#include "engine/safety.hpp"
+
+namespace bc {
+
+TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& judge, Clock& clock,
+                     TrialInfo info, TrialSink& sink, const TrialOptions& options,
+                     const std::atomic<bool>* abort) {
+  TrialResult result;
+  result.steps.reserve(options.steps);
+  const JointLimits& limits = arm.Limits();
+  Frame frame;
+  Status fault;
+  bool aborted = false;
+  ClosureDetector detector;
+  int closures = 0;
+
+  clock.Restart();
+  for (int t = 0; t < options.steps; ++t) {
+    clock.WaitNextTick();
+    if (abort != nullptr && abort->load()) {
+      aborted = true;
+      break;
+    }
+    TrialStep step;
+    step.index = t;
+    step.t_ms = clock.NowMs();
+    if (fault = camera.Grab(frame); !fault) break;
+    if (fault = arm.Read(step.joints); !fault) break;
+    if (!AllFinite(step.joints)) {
+      fault = Status::Fault("arm reported non-finite joint positions");
+      break;
+    }
+    if (t == 0) {
+      detector = ClosureDetector(step.joints[kGripper]);
+      if (fault = policy.Reset(frame); !fault) break;
+    }
+    Joints target{};
+    if (fault = policy.Act(frame, step.joints, target); !fault) break;
+    if (!AllFinite(target)) {
+      fault = Status::Fault("policy produced a non-finite joint target");
+      break;
+    }
+    step.command = SafetyClamp(target, step.joints, limits);
+    step.truth = judge.Observe();
+    if (fault = arm.Write(step.command); !fault) break;
+    if (options.store_frames) step.frame = frame;
+    if (fault = sink.AppendStep(step); !fault) break;
+    if (detector.Update(step.joints[kGripper])) ++closures;
+    result.steps.push_back(std::move(step));
+    if (options.on_step) options.on_step(result.steps.back(), frame, closures);
+  }
+  const bool faulted = !fault.ok();
+  if (faulted || aborted) {
+    const Status held = arm.EmergencyStop();
+    if (!held && faulted) fault = Status::Fault(fault.what() + "; emergency stop failed: " + held.what());
+  }
+
+  const TrialScore score = judge.Score(result.steps, faulted, aborted);
+  info.step_count = static_cast<int>(result.steps.size());
+  info.closures = score.closures;
+  info.outcome = score.outcome;
+  info.reason = score.reason;
+  info.scorer = judge.Scorer();
+  info.fault = faulted ? fault.what() : std::string();
+  info.ended_ms = UnixMsNow();
+  const Status finished = sink.Finish(info);
+  result.info = std::move(info);
+  result.status = faulted ? fault : finished;
+  return result;
+}
+
+}  // namespace bc

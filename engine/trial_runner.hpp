@@ -1,0 +1,40 @@
+#pragma once
+// The closed-loop trial (paper, Sec. III): 10 s at 10 Hz. Each step: grab
+// frame -> policy (history of H frames) -> a[t+1] -> SafetyClamp to joint
+// limits and max change per tick -> command. Every step is stored; closures
+// are detected live; the Judge scores the whole log at the end.
+#include <atomic>
+#include <functional>
+
+#include "engine/arm.hpp"
+#include "engine/camera.hpp"
+#include "engine/clock.hpp"
+#include "engine/control_policy.hpp"
+#include "engine/judge.hpp"
+#include "engine/sinks.hpp"
+
+namespace bc {
+
+struct TrialOptions {
+  int steps = 100;            ///< 10.0 s at 10 Hz
+  bool store_frames = false;  ///< keep each step's frame with the trial
+  /// After each stored step (live view, closure counter). May be empty.
+  std::function<void(const TrialStep&, const Frame&, int closures)> on_step;
+};
+
+struct TrialResult {
+  TrialInfo info;            ///< as finished: outcome, reason, closures, scorer, fault
+  std::vector<TrialStep> steps;
+  Status status;             ///< the fault, if one ended the trial
+};
+
+/// Runs one trial. A fault (driver error, non-finite policy output, store
+/// error) stops the arm (EmergencyStop holds the pose), keeps the steps stored
+/// so far and scores the trial as a failure with reason `fault`. `abort`
+/// (may be null) is polled every step: the operator's abort ends the trial as
+/// `aborted`. Never throws for faults.
+TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& judge, Clock& clock,
+                     TrialInfo info, TrialSink& sink, const TrialOptions& options = {},
+                     const std::atomic<bool>* abort = nullptr);
+
+}  // namespace bc

@@ -1,0 +1,146 @@
+#include "engine/recorder.hpp"
+
+#include <gtest/gtest.h>
+
+#include "tests/engine/fakes.hpp"
+
+namespace bc {
+namespace {
+
+using testing::FakeArm;
+using testing::FakeCamera;
+using testing::MemoryDemoSink;
+using testing::ScriptedTeleop;
+
+TeleopCommand TurnThenStop(int tick, int stop_at) {
+  TeleopCommand c;
+  c.velocity[0] = 0.5;  // rad/s
+  if (tick == stop_at) c.buttons = kButtonStop;
+  return c;
+}
+
+TEST(RecordDemo, StoresFrameJointsCommandPerTickAndCompletesOnStop) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int t) { return TurnThenStop(t, 9); });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  DemoInfo info;
+  info.placement = "left";
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, info, sink);
+
+  ASSERT_TRUE(r.status.ok()) << r.status.what();
+  EXPECT_EQ(r.info.status, DemoStatus::kComplete);
+  ASSERT_EQ(sink.frames.size(), 10u);
+  EXPECT_EQ(r.info.frame_count, 10);
+  EXPECT_DOUBLE_EQ(r.info.achieved_hz, 10.0);
+  EXPECT_EQ(r.info.late_ticks, 0);
+  for (int t = 0; t < 10; ++t) {
+    const FrameRecord& f = sink.frames[t];
+    EXPECT_EQ(f.index, t);
+    EXPECT_EQ(f.t_ms, 100 * t);
+    EXPECT_EQ(f.frame.rgb[0], t);                       // the t-th grab
+    EXPECT_NEAR(f.joints[0], 0.05 * t, 1e-12);          // a[t] read before the command
+    EXPECT_DOUBLE_EQ(f.command.velocity[0], 0.5);
+  }
+  EXPECT_NEAR(arm.joints[0], 0.5, 1e-12);  // a[10] = a[9] + 0.5 rad/s * 0.1 s
+  EXPECT_EQ(sink.finishes, 1);
+  EXPECT_EQ(sink.finished.status, DemoStatus::kComplete);
+  EXPECT_EQ(arm.estops, 0);
+}
+
+TEST(RecordDemo, CommandsAreSafetyClamped) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int t) {
+    TeleopCommand c;
+    c.velocity[1] = 100.0;  // absurd: 10 rad per tick
+    if (t == 30) c.buttons = kButtonStop;
+    return c;
+  });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  RecordDemo(arm, camera, teleop, clock, {}, sink);
+  ASSERT_FALSE(arm.written.empty());
+  EXPECT_DOUBLE_EQ(arm.written[0][1], kAl5dLimits.max_step[1]);
+  EXPECT_DOUBLE_EQ(arm.written.back()[1], kAl5dLimits.hi[1]);
+}
+
+TEST(RecordDemo, ReadFaultCutsShortKeepsFramesAndStopsArm) {
+  FakeArm arm;
+  arm.fail_read_at = 5;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int t) { return TurnThenStop(t, 50); });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink);
+  EXPECT_FALSE(r.status.ok());
+  EXPECT_EQ(r.info.status, DemoStatus::kCutShort);
+  EXPECT_EQ(sink.frames.size(), 5u);
+  EXPECT_EQ(r.info.frame_count, 5);
+  EXPECT_NE(r.info.fault.find("read failed"), std::string::npos);
+  EXPECT_EQ(arm.estops, 1);
+  EXPECT_EQ(sink.finished.status, DemoStatus::kCutShort);
+}
+
+TEST(RecordDemo, StoreFaultCutsShortAndStopsArm) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int t) { return TurnThenStop(t, 50); });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  sink.fail_append_at = 3;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink);
+  EXPECT_EQ(r.info.status, DemoStatus::kCutShort);
+  EXPECT_EQ(sink.frames.size(), 3u);
+  EXPECT_NE(r.info.fault.find("disk full"), std::string::npos);
+  EXPECT_EQ(arm.estops, 1);
+}
+
+TEST(RecordDemo, DiscardButtonMarksDiscarded) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int t) {
+    TeleopCommand c;
+    if (t == 4) c.buttons = kButtonDiscard;
+    return c;
+  });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink);
+  EXPECT_EQ(r.info.status, DemoStatus::kDiscarded);
+  EXPECT_EQ(sink.frames.size(), 4u);
+  EXPECT_TRUE(r.info.fault.empty());
+}
+
+TEST(RecordDemo, InterruptFlagCutsShort) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  std::atomic<bool> stop{false};
+  ScriptedTeleop teleop([&](int t) {
+    if (t == 6) stop = true;
+    return TeleopCommand{};
+  });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink, {}, &stop);
+  EXPECT_EQ(r.info.status, DemoStatus::kCutShort);
+  EXPECT_EQ(sink.frames.size(), 7u);
+  EXPECT_NE(r.info.fault.find("interrupted"), std::string::npos);
+}
+
+TEST(RecordDemo, TickLimitCutsShort) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int) { return TeleopCommand{}; });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  RecordOptions opt;
+  opt.max_ticks = 12;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink, opt);
+  EXPECT_EQ(r.info.status, DemoStatus::kCutShort);
+  EXPECT_EQ(sink.frames.size(), 12u);
+}
+
+}  // namespace
+}  // namespace bc

@@ -1,0 +1,96 @@
+#include "engine/trial_rules.hpp"
+
+#include <gtest/gtest.h>
+
+namespace bc {
+namespace {
+
+// A hand-made 100-step log: the arm turns for `settle_at` steps, then holds
+// still on the plant; the gripper closes at each step in `close_at` (ramping
+// to closed over 3 steps) and opens again 10 steps later.
+std::vector<TrialStep> Log(int settle_at, std::vector<int> close_at, int steps = 100) {
+  std::vector<TrialStep> log(steps);
+  for (int t = 0; t < steps; ++t) {
+    TrialStep& s = log[t];
+    s.index = t;
+    s.t_ms = 100 * t;
+    s.joints[0] = 0.04 * std::min(t, settle_at);
+    const bool centred = t >= settle_at;
+    s.truth = GroundTruth{centred ? 32.5 : 60.0, 31.0, centred ? 1.0 : 0.4};
+    double g = 0.0;
+    for (int c : close_at) {
+      if (t >= c && t < c + 10) g = std::min(1.1, 0.4 * (t - c + 1));
+    }
+    s.joints[kGripper] = g;
+  }
+  return log;
+}
+
+TEST(TrialRules, NoClosureFails) {
+  const TrialScore s = ScoreTrial(Log(30, {}), false, false);
+  EXPECT_EQ(s.outcome, TrialOutcome::kFailure);
+  EXPECT_EQ(s.reason, FailureReason::kNoClosure);
+  EXPECT_TRUE(s.closures.empty());
+}
+
+TEST(TrialRules, OneClosureWhileSettledSucceeds) {
+  const TrialScore s = ScoreTrial(Log(30, {45}), false, false);
+  EXPECT_EQ(s.outcome, TrialOutcome::kSuccess);
+  ASSERT_EQ(s.closures.size(), 1u);
+  EXPECT_EQ(s.closures[0].step, 46);  // 0.4, 0.8 -> crosses 0.8 on the second step
+  EXPECT_EQ(s.closures[0].t_ms, 4600);
+}
+
+TEST(TrialRules, LateSingleClosureSucceeds) {
+  EXPECT_EQ(ScoreTrial(Log(30, {88}), false, false).outcome, TrialOutcome::kSuccess);
+}
+
+TEST(TrialRules, SecondClosureFails) {
+  const TrialScore s = ScoreTrial(Log(30, {45, 70}), false, false);
+  EXPECT_EQ(s.outcome, TrialOutcome::kFailure);
+  EXPECT_EQ(s.reason, FailureReason::kRepeatedClosure);
+  EXPECT_EQ(s.closures.size(), 2u);
+}
+
+TEST(TrialRules, ClosureBeforeCentredIsEarly) {
+  const TrialScore s = ScoreTrial(Log(30, {10}), false, false);
+  EXPECT_EQ(s.reason, FailureReason::kEarlyClosure);
+}
+
+TEST(TrialRules, ClosureWhileStillMovingIsEarly) {
+  // Centred from step 30 but the closure comes 2 steps after the arm stopped.
+  const TrialScore s = ScoreTrial(Log(30, {31}), false, false);
+  EXPECT_EQ(s.reason, FailureReason::kEarlyClosure);
+}
+
+TEST(TrialRules, FaultWinsOverClosures) {
+  const TrialScore s = ScoreTrial(Log(30, {45}), true, false);
+  EXPECT_EQ(s.outcome, TrialOutcome::kFailure);
+  EXPECT_EQ(s.reason, FailureReason::kFault);
+  EXPECT_EQ(s.closures.size(), 1u);
+}
+
+TEST(TrialRules, AbortedByOperator) {
+  EXPECT_EQ(ScoreTrial(Log(30, {45}), false, true).reason, FailureReason::kAborted);
+}
+
+TEST(TrialRules, JitterAroundThresholdIsOneClosure) {
+  ClosureDetector d;
+  int n = 0;
+  for (double g : {0.0, 0.79, 0.81, 0.78, 0.82, 0.6, 0.9, 1.1}) n += d.Update(g) ? 1 : 0;
+  EXPECT_EQ(n, 1);
+  for (double g : {0.4, 0.9}) n += d.Update(g) ? 1 : 0;  // real reopen, then close again
+  EXPECT_EQ(n, 2);
+}
+
+TEST(TrialRules, OperatorScoringStillCountsClosures) {
+  EXPECT_EQ(ScoreTrialByOperator(Log(30, {45}), true, false, false).outcome,
+            TrialOutcome::kSuccess);
+  EXPECT_EQ(ScoreTrialByOperator(Log(30, {45}), false, false, false).reason,
+            FailureReason::kEarlyClosure);
+  EXPECT_EQ(ScoreTrialByOperator(Log(30, {45, 70}), true, false, false).reason,
+            FailureReason::kRepeatedClosure);
+}
+
+}  // namespace
+}  // namespace bc

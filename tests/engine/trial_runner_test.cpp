@@ -1,0 +1,132 @@
+#include "engine/trial_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "tests/engine/fakes.hpp"
+
+namespace bc {
+namespace {
+
+using testing::FakeArm;
+using testing::FakeCamera;
+using testing::MemoryTrialSink;
+
+// Turns the base toward 0.4 rad, then closes the gripper once.
+class ScriptedPolicy : public ControlPolicy {
+ public:
+  int resets = 0;
+  int nan_at = -1;
+  int t = 0;
+  Status Reset(const Frame&) override {
+    ++resets;
+    return {};
+  }
+  Status Act(const Frame&, const Joints& cur, Joints& target) override {
+    target = cur;
+    target[0] = cur[0] < 0.4 ? cur[0] + 0.05 : 0.4;
+    if (t == nan_at) target[0] = std::numeric_limits<double>::quiet_NaN();
+    if (t > 20) target[kGripper] = 1.1;
+    ++t;
+    return {};
+  }
+};
+
+GroundTruth TruthFor(const FakeArm& arm) {
+  const double err = (0.4 - arm.joints[0]) * 100.0;
+  return {32.0 + err, 32.0, err < 5 ? 1.0 : 0.5};
+}
+
+TEST(RunTrial, HundredStepsStoredAndScoredAsSuccess) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedPolicy policy;
+  GroundTruthJudge judge([&] { return TruthFor(arm); });
+  VirtualClock clock;
+  MemoryTrialSink sink;
+  int last_closures = 0;
+  TrialOptions opt;
+  opt.on_step = [&](const TrialStep&, const Frame&, int c) { last_closures = c; };
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink, opt);
+  ASSERT_TRUE(r.status.ok()) << r.status.what();
+  EXPECT_EQ(sink.steps.size(), 100u);
+  EXPECT_EQ(sink.steps.back().t_ms, 9900);
+  EXPECT_EQ(policy.resets, 1);
+  EXPECT_EQ(r.info.outcome, TrialOutcome::kSuccess) << ToString(r.info.reason);
+  EXPECT_EQ(r.info.closures.size(), 1u);
+  EXPECT_EQ(last_closures, 1);
+  EXPECT_EQ(r.info.scorer, "auto");
+  EXPECT_EQ(sink.finished.outcome, TrialOutcome::kSuccess);
+  // The gripper's command is clamped to its max step per tick.
+  EXPECT_DOUBLE_EQ(sink.steps[21].command[kGripper], kAl5dLimits.max_step[kGripper]);
+}
+
+TEST(RunTrial, NonFinitePolicyOutputIsAFaultThatStopsTheArm) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedPolicy policy;
+  policy.nan_at = 7;
+  GroundTruthJudge judge([&] { return TruthFor(arm); });
+  VirtualClock clock;
+  MemoryTrialSink sink;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink);
+  EXPECT_FALSE(r.status.ok());
+  EXPECT_EQ(r.info.outcome, TrialOutcome::kFailure);
+  EXPECT_EQ(r.info.reason, FailureReason::kFault);
+  EXPECT_EQ(sink.steps.size(), 7u);
+  EXPECT_EQ(arm.estops, 1);
+  EXPECT_EQ(arm.written.size(), 7u);  // nothing sent for the faulty step
+  EXPECT_EQ(sink.finishes, 1);
+}
+
+TEST(RunTrial, WriteFaultKeepsStepsAndMarksFault) {
+  FakeArm arm;
+  arm.fail_write_at = 12;
+  FakeCamera camera(arm);
+  ScriptedPolicy policy;
+  GroundTruthJudge judge([&] { return TruthFor(arm); });
+  VirtualClock clock;
+  MemoryTrialSink sink;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink);
+  EXPECT_EQ(r.info.reason, FailureReason::kFault);
+  EXPECT_EQ(sink.steps.size(), 12u);
+  EXPECT_NE(r.info.fault.find("write failed"), std::string::npos);
+}
+
+TEST(RunTrial, OperatorAbortIsAborted) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedPolicy policy;
+  std::atomic<bool> abort{false};
+  GroundTruthJudge judge([&] {
+    if (arm.written.size() == 30) abort = true;
+    return TruthFor(arm);
+  });
+  VirtualClock clock;
+  MemoryTrialSink sink;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink, {}, &abort);
+  EXPECT_EQ(r.info.reason, FailureReason::kAborted);
+  EXPECT_EQ(arm.estops, 1);
+}
+
+TEST(RunTrial, OperatorJudgeAsksOnlyWhenOneClosure) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedPolicy policy;
+  int asked = 0;
+  OperatorJudge judge([&] {
+    ++asked;
+    return true;
+  });
+  VirtualClock clock;
+  MemoryTrialSink sink;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink);
+  EXPECT_EQ(asked, 1);
+  EXPECT_EQ(r.info.outcome, TrialOutcome::kSuccess);
+  EXPECT_EQ(r.info.scorer, "operator");
+  EXPECT_FALSE(sink.steps.front().truth.has_value());
+}
+
+}  // namespace
+}  // namespace bc
