@@ -21,6 +21,11 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports false positives inside Eigen's AVX-512 intrinsics
+  # (avx512fintrin.h '__Y may be used uninitialized') when inlined into our code.
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 if(BCSTATION_WERROR)
   add_compile_options(-Werror)
 endif()
