@@ -12,7 +12,6 @@ function(bc_test_binary name dir)
   target_compile_definitions(${name} PRIVATE
       BC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
       BC_BINARY="$<TARGET_FILE:bcstation>")
-  add_dependencies(${name} bcstation)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
@@ -21,3 +20,10 @@ bc_test_binary(drivers_tests drivers bc_drivers ${OpenCV_LIBS})
 bc_test_binary(db_tests db bc_db bc_drivers)
 bc_test_binary(reports_tests reports bc_reports)
 bc_test_binary(app_tests app bc_app)
+
+# Suites that run the real binary end to end (BC_BINARY) need it built first.
+foreach(t db_tests app_tests)
+  if(TARGET ${t})
+    add_dependencies(${t} bcstation)
+  endif()
+endforeach()
