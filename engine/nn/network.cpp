@@ -1,0 +1,233 @@
+#include "engine/nn/network.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "engine/nn/eigen_views.hpp"
+#include "engine/nn/rng.hpp"
+
+namespace bc::nn {
+
+NetShape NetShape::From(const HyperParams& h) {
+  NetShape s;
+  s.c1 = h.conv1;
+  s.c2 = h.conv2;
+  s.c3 = h.conv3;
+  s.c4 = h.conv4;
+  s.feature = h.feature;
+  s.hidden = h.hidden;
+  return s;
+}
+
+ParamLayout::ParamLayout(const NetShape& s) {
+  if (s.side % 16 != 0 || s.side <= 0) throw std::invalid_argument("image side must be 16k");
+  const int ch[5] = {3, s.c1, s.c2, s.c3, s.c4};
+  int side = s.side;
+  int off = 0;
+  for (int l = 0; l < 4; ++l) {
+    conv[l] = l == 0 ? ConvShape{ch[0], ch[1], 5, 2, 2, side}
+                     : ConvShape{ch[l], ch[l + 1], 3, 2, 1, side};
+    conv_offset[l] = off;
+    off += conv[l].ParamCount();
+    side = conv[l].OutSide();
+  }
+  enc = LinearShape{s.Flat(), s.feature};
+  enc_offset = off;
+  off += enc.ParamCount();
+  lstm = LstmShape{s.feature, s.hidden};
+  lstm_offset = off;
+  off += lstm.ParamCount();
+  head = LinearShape{s.hidden, s.joints};
+  head_offset = off;
+  off += head.ParamCount();
+  total = off;
+}
+
+std::vector<TorchTensor> TorchTensors(const NetShape& s) {
+  const ParamLayout l(s);
+  std::vector<TorchTensor> t;
+  const int torch_index[4] = {0, 2, 4, 6};
+  for (int i = 0; i < 4; ++i) {
+    const ConvShape& c = l.conv[i];
+    const std::string p = "encoder." + std::to_string(torch_index[i]);
+    t.push_back({p + ".weight", {c.out_c, c.in_c, c.k, c.k}, l.conv_offset[i], c.WeightCount()});
+    t.push_back({p + ".bias", {c.out_c}, l.conv_offset[i] + c.WeightCount(), c.out_c});
+  }
+  t.push_back({"encoder.9.weight", {l.enc.out, l.enc.in}, l.enc_offset, l.enc.WeightCount()});
+  t.push_back({"encoder.9.bias", {l.enc.out}, l.enc_offset + l.enc.WeightCount(), l.enc.out});
+  const LstmShape& m = l.lstm;
+  const int o = l.lstm_offset;
+  t.push_back({"lstm.weight_ih_l0", {m.Gates(), m.in}, o + m.WihOffset(), m.Gates() * m.in});
+  t.push_back(
+      {"lstm.weight_hh_l0", {m.Gates(), m.hidden}, o + m.WhhOffset(), m.Gates() * m.hidden});
+  t.push_back({"lstm.bias_ih_l0", {m.Gates()}, o + m.BihOffset(), m.Gates()});
+  t.push_back({"lstm.bias_hh_l0", {m.Gates()}, o + m.BhhOffset(), m.Gates()});
+  t.push_back({"head.weight", {l.head.out, l.head.in}, l.head_offset, l.head.WeightCount()});
+  t.push_back({"head.bias", {l.head.out}, l.head_offset + l.head.WeightCount(), l.head.out});
+  return t;
+}
+
+namespace {
+
+// Permutes within conv and encoder-Linear weights; to_torch selects the direction.
+std::vector<float> Reorder(const NetShape& s, std::span<const float> src, bool to_torch) {
+  const ParamLayout l(s);
+  if (static_cast<int>(src.size()) != l.total) {
+    throw std::invalid_argument("parameter vector has " + std::to_string(src.size()) +
+                                " floats, the network needs " + std::to_string(l.total));
+  }
+  std::vector<float> dst(src.begin(), src.end());
+  for (int i = 0; i < 4; ++i) {
+    const ConvShape& c = l.conv[i];
+    const float* a = src.data() + l.conv_offset[i];
+    float* b = dst.data() + l.conv_offset[i];
+    for (int o = 0; o < c.out_c; ++o)
+      for (int ky = 0; ky < c.k; ++ky)
+        for (int kx = 0; kx < c.k; ++kx)
+          for (int ch = 0; ch < c.in_c; ++ch) {
+            const int eng = ((o * c.k + ky) * c.k + kx) * c.in_c + ch;
+            const int tor = ((o * c.in_c + ch) * c.k + ky) * c.k + kx;
+            if (to_torch)
+              b[tor] = a[eng];
+            else
+              b[eng] = a[tor];
+          }
+  }
+  const int es = s.EncodedSide();
+  const float* a = src.data() + l.enc_offset;
+  float* b = dst.data() + l.enc_offset;
+  for (int r = 0; r < l.enc.out; ++r)
+    for (int y = 0; y < es; ++y)
+      for (int x = 0; x < es; ++x)
+        for (int ch = 0; ch < s.c4; ++ch) {
+          const int eng = r * l.enc.in + (y * es + x) * s.c4 + ch;
+          const int tor = r * l.enc.in + (ch * es + y) * es + x;
+          if (to_torch)
+            b[tor] = a[eng];
+          else
+            b[eng] = a[tor];
+        }
+  return dst;
+}
+
+}  // namespace
+
+std::vector<float> EngineToTorch(const NetShape& s, std::span<const float> engine) {
+  return Reorder(s, engine, true);
+}
+std::vector<float> TorchToEngine(const NetShape& s, std::span<const float> torch) {
+  return Reorder(s, torch, false);
+}
+
+std::vector<float> InitParams(const NetShape& s, std::uint64_t seed) {
+  const ParamLayout l(s);
+  std::vector<float> p(l.total);
+  Rng rng(seed);
+  auto fill = [&](int off, int n, double bound) {
+    for (int i = 0; i < n; ++i) p[off + i] = static_cast<float>(rng.Uniform(-bound, bound));
+  };
+  for (int i = 0; i < 4; ++i) {
+    fill(l.conv_offset[i], l.conv[i].ParamCount(), 1.0 / std::sqrt(l.conv[i].FanIn()));
+  }
+  fill(l.enc_offset, l.enc.ParamCount(), 1.0 / std::sqrt(l.enc.in));
+  fill(l.lstm_offset, l.lstm.ParamCount(), 1.0 / std::sqrt(l.lstm.hidden));
+  fill(l.head_offset, l.head.ParamCount(), 1.0 / std::sqrt(l.head.in));
+  return p;
+}
+
+template <typename S>
+Network<S>::Network(const NetShape& shape, const Capacity& cap)
+    : shape_(shape),
+      layout_(shape),
+      cap_(cap),
+      conv_{Conv2d<S>(layout_.conv[0]), Conv2d<S>(layout_.conv[1]), Conv2d<S>(layout_.conv[2]),
+            Conv2d<S>(layout_.conv[3])},
+      enc_{layout_.enc},
+      head_{layout_.head},
+      lstm_(layout_.lstm) {
+  const std::size_t f = cap.frames;
+  x_.resize(std::size_t(3) * shape.side * shape.side * f);
+  for (int l = 0; l < 4; ++l) {
+    conv_[l].Reserve(cap.frames, cap.train && l > 0);
+    const ConvShape& c = layout_.conv[l];
+    act_[l].resize(std::size_t(c.out_c) * c.OutSide() * c.OutSide() * f);
+    if (cap.train) dact_[l].resize(act_[l].size());
+  }
+  feat_.resize(std::size_t(shape.feature) * f);
+  pool_.resize(std::size_t(layout_.lstm.Gates()) * std::max(cap.pool, cap.frames));
+  lstm_.Reserve(cap.windows, cap.steps);
+  y_.resize(std::size_t(shape.joints) * cap.windows);
+  if (cap.train) {
+    dfeat_.resize(feat_.size());
+    dpool_.resize(std::size_t(layout_.lstm.Gates()) * f);
+    dh_.resize(std::size_t(shape.hidden) * cap.windows);
+  }
+}
+
+template <typename S>
+void Network<S>::Encode(const S* params, const std::uint8_t* const* frames, int n, int first) {
+  if (n > cap_.frames || first + n > std::max(cap_.pool, cap_.frames)) {
+    throw std::logic_error("Network::Encode beyond capacity");
+  }
+  frames_ = n;
+  const std::size_t bytes = std::size_t(3) * shape_.side * shape_.side;
+  for (int i = 0; i < n; ++i) {
+    S* dst = x_.data() + i * bytes;
+    for (std::size_t k = 0; k < bytes; ++k) dst[k] = S(frames[i][k]) / S(255);
+  }
+  const S* in = x_.data();
+  for (int l = 0; l < 4; ++l) {
+    conv_[l].Forward(params + layout_.conv_offset[l], in, n, act_[l].data());
+    const ConvShape& c = layout_.conv[l];
+    const std::size_t count = std::size_t(c.out_c) * c.OutSide() * c.OutSide() * n;
+    for (std::size_t k = 0; k < count; ++k) act_[l][k] = std::max(act_[l][k], S(0));
+    in = act_[l].data();
+  }
+  enc_.Forward(params + layout_.enc_offset, act_[3].data(), n, feat_.data());
+  for (std::size_t k = 0; k < std::size_t(shape_.feature) * n; ++k)
+    feat_[k] = feat_[k] > S(0) ? feat_[k] : S(0);
+  lstm_.Project(params + layout_.lstm_offset, feat_.data(), n,
+                pool_.data() + std::size_t(first) * layout_.lstm.Gates());
+}
+
+template <typename S>
+void Network<S>::Forward(const S* params, const int* idx, int windows, int steps) {
+  if (windows > cap_.windows || steps > cap_.steps) {
+    throw std::logic_error("Network::Forward beyond capacity");
+  }
+  windows_ = windows;
+  lstm_.Forward(params + layout_.lstm_offset, pool_.data(), idx, windows, steps);
+  head_.Forward(params + layout_.head_offset, lstm_.LastHidden(), windows, y_.data());
+}
+
+template <typename S>
+void Network<S>::Backward(const S* params, const S* dy, S* grads) {
+  if (!cap_.train) throw std::logic_error("Network::Backward without train capacity");
+  const int n = frames_;
+  head_.Backward(params + layout_.head_offset, lstm_.LastHidden(), dy, windows_,
+                 grads + layout_.head_offset, dh_.data());
+  const std::size_t pool_size = std::size_t(layout_.lstm.Gates()) * n;
+  std::fill(dpool_.begin(), dpool_.begin() + pool_size, S(0));
+  lstm_.Backward(params + layout_.lstm_offset, dh_.data(), grads + layout_.lstm_offset,
+                 dpool_.data());
+  lstm_.ProjectBackward(params + layout_.lstm_offset, feat_.data(), dpool_.data(), n,
+                        grads + layout_.lstm_offset, dfeat_.data());
+  for (std::size_t k = 0; k < std::size_t(shape_.feature) * n; ++k)
+    if (feat_[k] <= S(0)) dfeat_[k] = S(0);
+  enc_.Backward(params + layout_.enc_offset, act_[3].data(), dfeat_.data(), n,
+                grads + layout_.enc_offset, dact_[3].data());
+  for (int l = 3; l >= 0; --l) {
+    const ConvShape& c = layout_.conv[l];
+    const std::size_t count = std::size_t(c.out_c) * c.OutSide() * c.OutSide() * n;
+    for (std::size_t k = 0; k < count; ++k)
+      if (act_[l][k] <= S(0)) dact_[l][k] = S(0);
+    conv_[l].Backward(params + layout_.conv_offset[l], dact_[l].data(), n,
+                      grads + layout_.conv_offset[l], l > 0 ? dact_[l - 1].data() : nullptr);
+  }
+}
+
+template class Network<float>;
+template class Network<double>;
+
+}  // namespace bc::nn
