@@ -1,0 +1,220 @@
+#include "drivers/ssc32/calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+namespace bc::ssc32 {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kFormat = "bcstation-ssc32-calibration/1";
+
+[[noreturn]] void Fail(const std::string& source, const std::string& field,
+                       const std::string& problem) {
+  throw CalibrationError("calibration " + source + ": " + field + ": " + problem);
+}
+
+const json& Field(const json& obj, const std::string& key, const std::string& source,
+                  const std::string& path) {
+  if (!obj.is_object()) Fail(source, path, "expected an object");
+  const auto it = obj.find(key);
+  if (it == obj.end()) Fail(source, path + "." + key, "missing");
+  return *it;
+}
+
+double Number(const json& obj, const std::string& key, const std::string& source,
+              const std::string& path) {
+  const json& v = Field(obj, key, source, path);
+  if (!v.is_number()) Fail(source, path + "." + key, "expected a number");
+  return v.get<double>();
+}
+
+int Integer(const json& obj, const std::string& key, const std::string& source,
+            const std::string& path) {
+  const json& v = Field(obj, key, source, path);
+  if (!v.is_number_integer()) Fail(source, path + "." + key, "expected an integer");
+  return v.get<int>();
+}
+
+void CheckPulse(int us, const std::string& source, const std::string& field) {
+  if (us < kBoardMinPulseUs || us > kBoardMaxPulseUs) {
+    Fail(source, field,
+         std::to_string(us) + " us is outside the board's " + std::to_string(kBoardMinPulseUs) +
+             ".." + std::to_string(kBoardMaxPulseUs) + " us");
+  }
+}
+
+void CheckBounds(int min_us, int max_us, const std::string& source, const std::string& path) {
+  CheckPulse(min_us, source, path + ".min_us");
+  CheckPulse(max_us, source, path + ".max_us");
+  if (min_us >= max_us) Fail(source, path + ".min_us", "must be below max_us");
+}
+
+void CheckInside(double us, int min_us, int max_us, const std::string& source,
+                 const std::string& field) {
+  if (us < min_us || us > max_us) {
+    Fail(source, field, "must lie within min_us..max_us");
+  }
+}
+
+std::uint64_t Fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+}  // namespace
+
+Calibration Calibration::Default() {
+  Calibration c;
+  for (int j = 0; j < kGripper; ++j) c.arm_[j].channel = j;
+  c.gripper_.channel = kGripper;
+  return c;
+}
+
+Calibration Calibration::FromJson(const json& j, const std::string& source) {
+  if (!j.is_object()) Fail(source, "(top level)", "expected an object");
+  const json& format = Field(j, "format", source, "(top level)");
+  if (!format.is_string() || format.get<std::string>() != kFormat) {
+    Fail(source, "format", std::string("expected \"") + kFormat + "\"");
+  }
+  Calibration c;
+  const json& joints = Field(j, "joints", source, "(top level)");
+  for (int k = 0; k < kGripper; ++k) {
+    const std::string name(kJointNames[k]);
+    const std::string path = "joints." + name;
+    const json& o = Field(joints, name, source, "joints");
+    ServoCalibration& s = c.arm_[k];
+    s.channel = Integer(o, "channel", source, path);
+    s.centre_us = Number(o, "centre_us", source, path);
+    s.us_per_rad = Number(o, "us_per_rad", source, path);
+    s.sign = Integer(o, "sign", source, path);
+    s.min_us = Integer(o, "min_us", source, path);
+    s.max_us = Integer(o, "max_us", source, path);
+  }
+  const json& g = Field(j, "gripper", source, "(top level)");
+  c.gripper_.channel = Integer(g, "channel", source, "gripper");
+  c.gripper_.open_us = Integer(g, "open_us", source, "gripper");
+  c.gripper_.closed_us = Integer(g, "closed_us", source, "gripper");
+  c.gripper_.min_us = Integer(g, "min_us", source, "gripper");
+  c.gripper_.max_us = Integer(g, "max_us", source, "gripper");
+  c.Validate(source);
+  return c;
+}
+
+void Calibration::Validate(const std::string& source) const {
+  std::set<int> channels;
+  auto check_channel = [&](int ch, const std::string& field) {
+    if (ch < 0 || ch >= kBoardChannels) Fail(source, field, "channel must be 0..31");
+    if (!channels.insert(ch).second) Fail(source, field, "channel used twice");
+  };
+  for (int k = 0; k < kGripper; ++k) {
+    const std::string path = "joints." + std::string(kJointNames[k]);
+    const ServoCalibration& s = arm_[k];
+    check_channel(s.channel, path + ".channel");
+    if (!std::isfinite(s.us_per_rad) || s.us_per_rad <= 0.0) {
+      Fail(source, path + ".us_per_rad", "must be a positive number");
+    }
+    if (s.sign != 1 && s.sign != -1) Fail(source, path + ".sign", "must be 1 or -1");
+    CheckBounds(s.min_us, s.max_us, source, path);
+    if (!std::isfinite(s.centre_us)) Fail(source, path + ".centre_us", "must be finite");
+    CheckInside(s.centre_us, s.min_us, s.max_us, source, path + ".centre_us");
+  }
+  check_channel(gripper_.channel, "gripper.channel");
+  CheckBounds(gripper_.min_us, gripper_.max_us, source, "gripper");
+  CheckInside(gripper_.open_us, gripper_.min_us, gripper_.max_us, source, "gripper.open_us");
+  CheckInside(gripper_.closed_us, gripper_.min_us, gripper_.max_us, source, "gripper.closed_us");
+  if (gripper_.open_us == gripper_.closed_us) {
+    Fail(source, "gripper.closed_us", "must differ from open_us");
+  }
+}
+
+Calibration Calibration::Load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) Fail(path, "(file)", "cannot be opened");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    Fail(path, "(file)", std::string("not valid JSON (") + e.what() + ")");
+  }
+  return FromJson(j, path);
+}
+
+json Calibration::ToJson() const {
+  json joints = json::object();
+  for (int k = 0; k < kGripper; ++k) {
+    const ServoCalibration& s = arm_[k];
+    joints[std::string(kJointNames[k])] = {{"channel", s.channel},       {"centre_us", s.centre_us},
+                                           {"us_per_rad", s.us_per_rad}, {"sign", s.sign},
+                                           {"min_us", s.min_us},         {"max_us", s.max_us}};
+  }
+  return {{"format", kFormat},
+          {"joints", joints},
+          {"gripper",
+           {{"channel", gripper_.channel},
+            {"open_us", gripper_.open_us},
+            {"closed_us", gripper_.closed_us},
+            {"min_us", gripper_.min_us},
+            {"max_us", gripper_.max_us}}}};
+}
+
+void Calibration::Save(const std::string& path) const {
+  // Write beside and rename, so a crash never leaves half a calibration.
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) Fail(path, "(file)", "cannot be written");
+    out << ToJson().dump(2) << "\n";
+    if (!out.flush()) Fail(path, "(file)", "write failed");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) Fail(path, "(file)", "rename failed");
+}
+
+std::string Calibration::Hash() const {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx",
+                static_cast<unsigned long long>(Fnv1a64(ToJson().dump())));
+  return hex;
+}
+
+int Calibration::Channel(int j) const { return j == kGripper ? gripper_.channel : arm_[j].channel; }
+int Calibration::MinPulse(int j) const { return j == kGripper ? gripper_.min_us : arm_[j].min_us; }
+int Calibration::MaxPulse(int j) const { return j == kGripper ? gripper_.max_us : arm_[j].max_us; }
+
+double Calibration::PulseToAngle(int j, double pulse_us) const {
+  if (j == kGripper) {
+    return (pulse_us - gripper_.open_us) * kGripperClosed / (gripper_.closed_us - gripper_.open_us);
+  }
+  const ServoCalibration& s = arm_[j];
+  return (pulse_us - s.centre_us) / (s.sign * s.us_per_rad);
+}
+
+int Calibration::AngleToPulse(int j, double radians) const {
+  double us = 0.0;
+  if (j == kGripper) {
+    us = gripper_.open_us + radians * (gripper_.closed_us - gripper_.open_us) / kGripperClosed;
+  } else {
+    const ServoCalibration& s = arm_[j];
+    us = s.centre_us + s.sign * s.us_per_rad * radians;
+  }
+  if (!std::isfinite(us)) us = j == kGripper ? gripper_.open_us : arm_[j].centre_us;
+  const double clamped = std::clamp(us, double(MinPulse(j)), double(MaxPulse(j)));
+  return static_cast<int>(std::lround(clamped));
+}
+
+double Calibration::RadiansPerUs(int j) const {
+  if (j == kGripper) return kGripperClosed / std::abs(gripper_.closed_us - gripper_.open_us);
+  return 1.0 / arm_[j].us_per_rad;
+}
+
+}  // namespace bc::ssc32

@@ -1,0 +1,273 @@
+#include "drivers/ssc32/ssc32_arm.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "engine/safety.hpp"
+
+namespace bc::ssc32 {
+namespace {
+
+constexpr std::size_t kMaxVersionReply = 64;
+
+std::string Hex(unsigned char c) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "0x%02x", c);
+  return buf;
+}
+
+void AppendInt(std::string& s, int v) { s += std::to_string(v); }
+
+}  // namespace
+
+Ssc32Arm::Ssc32Arm(Ssc32Options options) : options_(std::move(options)) {
+  options_.calibration.Validate("(options)");
+  if (options_.move_time_ms <= 0) throw Ssc32Error("ssc32: move_time_ms must be positive");
+  Connect();
+}
+
+void Ssc32Arm::Connect() {
+  const std::string who = "ssc32 " + options_.port;
+  port_.reset();
+  vanished_.clear();
+  try {
+    port_ = std::make_unique<SerialPort>(options_.port, options_.baud);
+  } catch (const SerialError& e) {
+    throw Ssc32Error(e.what());
+  }
+  port_->DiscardInput();
+  Status s = port_->Write("VER\r", options_.reply_timeout);
+  if (s) s = port_->ReadUntil('\r', kMaxVersionReply, reply_, options_.reply_timeout);
+  if (!s) {
+    port_.reset();
+    throw Ssc32Error(who + ": no SSC-32 answering VER (" + s.what() + "); check power, cable and " +
+                     "that " + std::to_string(options_.baud) + " baud matches the board");
+  }
+  while (!reply_.empty() && (reply_.back() == '\r' || reply_.back() == '\n')) reply_.pop_back();
+  if (reply_.rfind("SSC32", 0) != 0) {
+    port_.reset();
+    throw Ssc32Error(who + ": VER reply is not an SSC-32's (garbled reply, " +
+                     std::to_string(reply_.size()) + " bytes)");
+  }
+  firmware_ = reply_;
+  Pulses pulses{};
+  if (Status q = QueryPulsesLocked(pulses); !q) {
+    port_.reset();
+    throw Ssc32Error(who + ": QP read-back failed: " + q.what());
+  }
+  first_move_ = true;
+  commanded_ = pulses;
+  for (int j = 0; j < kJointCount; ++j) {
+    last_read_[j] = pulses[j] == 0 ? std::numeric_limits<double>::quiet_NaN()
+                                   : options_.calibration.PulseToAngle(j, pulses[j]);
+  }
+}
+
+Status Ssc32Arm::Fault(const std::string& what) {
+  if (what.find("vanished") != std::string::npos) {
+    vanished_ = what;
+    port_.reset();  // the fd is dead; only Reconnect brings it back
+  }
+  return Status::Fault("ssc32 " + options_.port + ": " + what);
+}
+
+Status Ssc32Arm::QueryPulsesLocked(Pulses& out) {
+  if (!port_) return Status::Fault("ssc32 " + options_.port + ": port closed (" + vanished_ + ")");
+  // All channels in one line: the board answers one byte per QP, in order.
+  std::string query;
+  for (int j = 0; j < kJointCount; ++j) {
+    if (j > 0) query += ' ';
+    query += "QP";
+    AppendInt(query, options_.calibration.Channel(j));
+  }
+  query += '\r';
+  port_->DiscardInput();  // a late reply to an earlier query must not be taken for this one
+  if (Status s = port_->Write(query, options_.reply_timeout); !s) return Fault(s.what());
+  if (Status s = port_->ReadExact(kJointCount, reply_, options_.reply_timeout); !s) {
+    return Fault(s.what() + " to QP");
+  }
+  for (int j = 0; j < kJointCount; ++j) {
+    const auto b = static_cast<unsigned char>(reply_[j]);
+    const int pulse = b * 10;
+    if (b != 0 && (pulse < kBoardMinPulseUs || pulse > kBoardMaxPulseUs)) {
+      return Fault("garbled reply to QP (byte " + Hex(b) + " for " + std::string(kJointNames[j]) +
+                   " is no pulse)");
+    }
+    out[j] = pulse;
+  }
+  if (port_->InputPending()) return Fault("garbled reply to QP (more bytes than channels)");
+  return Status::Ok();
+}
+
+int Ssc32Arm::RefineLocked(int j, int qp_pulse) const {
+  if (qp_pulse == 0) return 0;
+  // QP quantises to 10 us (truncating). Once the servo has arrived, the exact
+  // commanded pulse is the answer (the state is the commanded position); on
+  // the way, the middle of the 10 us bin is off by 5 us at most.
+  if (commanded_[j] != 0 && commanded_[j] / 10 == qp_pulse / 10) return commanded_[j];
+  return qp_pulse + 5;
+}
+
+Status Ssc32Arm::ReadPulses(Pulses& out) {
+  std::lock_guard lock(mutex_);
+  return QueryPulsesLocked(out);
+}
+
+Status Ssc32Arm::Read(Joints& out) {
+  std::lock_guard lock(mutex_);
+  Pulses pulses{};
+  if (Status s = QueryPulsesLocked(pulses); !s) return s;
+  const Calibration& cal = options_.calibration;
+  std::string undriven;
+  for (int j = 0; j < kJointCount; ++j) {
+    if (pulses[j] == 0) {
+      last_read_[j] = std::numeric_limits<double>::quiet_NaN();
+      if (!undriven.empty()) undriven += ", ";
+      undriven += std::string(kJointNames[j]) + " (channel " + std::to_string(cal.Channel(j)) + ")";
+      continue;
+    }
+    last_read_[j] = cal.PulseToAngle(j, RefineLocked(j, pulses[j]));
+  }
+  if (!undriven.empty()) {
+    return Status::Fault("ssc32 " + options_.port + ": not driven (pulse off): " + undriven +
+                         "; write a start pose first");
+  }
+  out = last_read_;
+  return Status::Ok();
+}
+
+Status Ssc32Arm::SendMoveLocked(const Pulses& pulses, std::optional<int> time_ms) {
+  if (!port_) return Status::Fault("ssc32 " + options_.port + ": port closed (" + vanished_ + ")");
+  std::string line;
+  for (int j = 0; j < kJointCount; ++j) {
+    if (pulses[j] == 0 && time_ms) continue;  // a timed move never releases a servo
+    line += '#';
+    AppendInt(line, options_.calibration.Channel(j));
+    line += 'P';
+    AppendInt(line, pulses[j]);
+  }
+  if (time_ms) {
+    line += 'T';
+    AppendInt(line, *time_ms);
+  }
+  line += '\r';
+  if (Status s = port_->Write(line, options_.reply_timeout); !s) return Fault(s.what());
+  last_command_ = line;
+  return Status::Ok();
+}
+
+Status Ssc32Arm::Write(const Joints& target) {
+  std::lock_guard lock(mutex_);
+  const Calibration& cal = options_.calibration;
+  const Joints clamped = SafetyClamp(target, last_read_, options_.limits);
+  Pulses pulses{};
+  for (int j = 0; j < kJointCount; ++j) pulses[j] = cal.AngleToPulse(j, clamped[j]);
+  const std::optional<int> t =
+      first_move_ ? std::nullopt : std::optional<int>(options_.move_time_ms);
+  if (Status s = SendMoveLocked(pulses, t); !s) return s;
+  first_move_ = false;
+  commanded_ = pulses;
+  // Two Writes with no Read between them still step at most max_step each.
+  for (int j = 0; j < kJointCount; ++j) last_read_[j] = cal.PulseToAngle(j, pulses[j]);
+  return Status::Ok();
+}
+
+Status Ssc32Arm::EmergencyStop() {
+  std::lock_guard lock(mutex_);
+  if (!port_) {
+    return Status::Fault("ssc32 " + options_.port + ": cannot stop, port closed (" + vanished_ +
+                         "); the board keeps its last pulses");
+  }
+  // STOP halts a channel at the pulse it is sending now (SSC-32U manual,
+  // "Miscellaneous Register Commands"); it stays powered, so the pose holds.
+  std::string stops;
+  for (int j = 0; j < kJointCount; ++j) {
+    stops += "STOP ";
+    AppendInt(stops, options_.calibration.Channel(j));
+    stops += '\r';
+  }
+  if (Status s = port_->Write(stops, options_.reply_timeout); !s) return Fault(s.what());
+  // Then command the read-back pulses without T, so an older timed move cannot
+  // resume and a board that lacks STOP holds as well. Undriven channels stay off.
+  Pulses here{};
+  if (Status s = QueryPulsesLocked(here); !s) {
+    return Status::Fault(s.what() + " (STOP was sent)");
+  }
+  for (int j = 0; j < kJointCount; ++j) here[j] = RefineLocked(j, here[j]);
+  if (Status s = SendMoveLocked(here, std::nullopt); !s) return s;
+  commanded_ = here;
+  for (int j = 0; j < kJointCount; ++j) {
+    last_read_[j] = here[j] == 0 ? std::numeric_limits<double>::quiet_NaN()
+                                 : options_.calibration.PulseToAngle(j, here[j]);
+  }
+  return Status::Ok();
+}
+
+Status Ssc32Arm::ReleaseServos() {
+  std::lock_guard lock(mutex_);
+  Pulses off{};
+  if (Status s = SendMoveLocked(off, std::nullopt); !s) return s;
+  commanded_ = off;
+  last_read_.fill(std::numeric_limits<double>::quiet_NaN());
+  first_move_ = true;  // a released servo's next move is a first move again
+  return Status::Ok();
+}
+
+Status Ssc32Arm::MoveChannel(int channel, int pulse_us, int time_ms) {
+  std::lock_guard lock(mutex_);
+  if (!port_) return Status::Fault("ssc32 " + options_.port + ": port closed (" + vanished_ + ")");
+  if (channel < 0 || channel >= kBoardChannels || pulse_us < kBoardMinPulseUs ||
+      pulse_us > kBoardMaxPulseUs) {
+    return Status::Fault("ssc32: channel " + std::to_string(channel) + " pulse " +
+                         std::to_string(pulse_us) + " us is outside the board's range");
+  }
+  std::string line = "#";
+  AppendInt(line, channel);
+  line += 'P';
+  AppendInt(line, pulse_us);
+  if (time_ms > 0 && !first_move_) {
+    line += 'T';
+    AppendInt(line, time_ms);
+  }
+  line += '\r';
+  if (Status s = port_->Write(line, options_.reply_timeout); !s) return Fault(s.what());
+  last_command_ = line;
+  for (int j = 0; j < kJointCount; ++j) {
+    if (options_.calibration.Channel(j) == channel) commanded_[j] = pulse_us;
+  }
+  return Status::Ok();
+}
+
+Status Ssc32Arm::QueryMoving(bool& moving) {
+  std::lock_guard lock(mutex_);
+  if (!port_) return Status::Fault("ssc32 " + options_.port + ": port closed (" + vanished_ + ")");
+  port_->DiscardInput();
+  if (Status s = port_->Write("Q\r", options_.reply_timeout); !s) return Fault(s.what());
+  if (Status s = port_->ReadExact(1, reply_, options_.reply_timeout); !s) {
+    return Fault(s.what() + " to Q");
+  }
+  if (reply_[0] != '+' && reply_[0] != '.') {
+    return Fault("garbled reply to Q (byte " + Hex(static_cast<unsigned char>(reply_[0])) + ")");
+  }
+  moving = reply_[0] == '+';
+  return Status::Ok();
+}
+
+Status Ssc32Arm::Reconnect() {
+  std::lock_guard lock(mutex_);
+  try {
+    Connect();
+  } catch (const Ssc32Error& e) {
+    return Status::Fault(e.what());
+  }
+  return Status::Ok();
+}
+
+std::string Ssc32Arm::Describe() const {
+  std::lock_guard lock(mutex_);
+  return "ssc32 " + options_.port + " " + std::to_string(options_.baud) + " baud " + firmware_ +
+         " calibration " + options_.calibration.Hash();
+}
+
+}  // namespace bc::ssc32

@@ -1,0 +1,108 @@
+#pragma once
+// The AL5D arm over an SSC-32U servo controller (engine's Arm). Wire protocol
+// as implemented (docs/hardware.md has the full traffic):
+//   connect:  "VER\r" -> "SSC32-V2.50USB\r"; then a QP read of every channel
+//   Write:    "#0P1500#1P1500#2P1500#3P1500#4P1500#5P1500T100\r" (one line for
+//             all joints; the first move after connect carries no T, which the
+//             board would ignore then anyway)
+//   Read:     "QP0 QP1 QP2 QP3 QP4 QP5\r" -> 6 bytes, each the pulse / 10
+//   Q:        "Q\r" -> '+' moving, '.' done
+//   EmergencyStop: "STOP 0\r" ... "STOP 5\r", then a QP read and the read-back
+//             pulses commanded again without T (the servos stay powered: hold;
+//             QP's 10 us quantum means the hold may sit up to 5 us off the STOP)
+#include <array>
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "drivers/ssc32/calibration.hpp"
+#include "drivers/ssc32/serial_port.hpp"
+#include "engine/arm.hpp"
+
+namespace bc::ssc32 {
+
+/// Connecting failed: no port, wrong baud, no SSC-32 answering (setup: throws).
+struct Ssc32Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Ssc32Options {
+  std::string port;  ///< e.g. /dev/ttyUSB0 or a /dev/serial/by-id/... link
+  int baud = 9600;   ///< 9600 (factory), 38400 or 115200; must match the board's jumpers
+  Calibration calibration = Calibration::Default();
+  JointLimits limits = kAl5dLimits;  ///< radians; every Write is clamped to these
+  /// How long the board may take to start answering, beyond the bytes' wire time.
+  std::chrono::milliseconds reply_timeout{100};
+  int move_time_ms = static_cast<int>(kTickMs);  ///< T of each group move, ms (the tick)
+};
+
+/// Pulses per joint, us, order base..gripper; 0 = channel not driven.
+using Pulses = std::array<int, kJointCount>;
+
+/// Owns the serial port; not copyable. Read/Write/Reconnect are for one thread
+/// (the loop's); EmergencyStop may come from any thread (it takes the port lock,
+/// so it waits at most one reply deadline for a Read in progress).
+class Ssc32Arm final : public Arm {
+ public:
+  /// Opens the port, checks VER, reads every channel. Throws Ssc32Error.
+  explicit Ssc32Arm(Ssc32Options options);
+  Ssc32Arm(const Ssc32Arm&) = delete;
+  Ssc32Arm& operator=(const Ssc32Arm&) = delete;
+
+  /// Joint positions (radians) from QP read-back. A channel the board is not
+  /// driving (pulse off, as after power-up) is a fault: Write a start pose first.
+  Status Read(Joints& out) override;
+  /// Clamps `target` with SafetyClamp against the last read (a joint never
+  /// read starts from mid-range), converts through the calibration (clamped to
+  /// its pulse bounds) and sends one group move.
+  Status Write(const Joints& target) override;
+  /// Stops every servo where it is and keeps it powered (holds the pose).
+  Status EmergencyStop() override;
+  const JointLimits& Limits() const override { return options_.limits; }
+  /// "ssc32 /dev/ttyUSB0 9600 baud SSC32-V2.50USB calibration 1a2b..."
+  std::string Describe() const override;
+
+  /// Cuts the pulse of every joint ("#<ch>P0"): the servos go limp. WARNING:
+  /// with the shoulder released the arm falls under its own weight; support it
+  /// first. Only ever on an explicit operator request.
+  Status ReleaseServos();
+  /// Closes and reopens the port, repeats the handshake. Ok when the board answers.
+  Status Reconnect();
+  /// "Q": true while a timed move is in progress.
+  Status QueryMoving(bool& moving);
+  /// Raw QP read-back of every joint's channel, us (byte * 10; 0 = not driven).
+  Status ReadPulses(Pulses& out);
+  /// Drives one channel to `pulse_us` over `time_ms` (0: at once), bounded only
+  /// by the board's 500..2500 us. For calibration, where the bounds are being found.
+  Status MoveChannel(int channel, int pulse_us, int time_ms);
+
+  const std::string& firmware() const { return firmware_; }
+  const Calibration& calibration() const { return options_.calibration; }
+  const Ssc32Options& options() const { return options_; }
+  /// The bytes of the last group move sent, for logs and tests.
+  const std::string& last_command() const { return last_command_; }
+
+ private:
+  void Connect();  // throws Ssc32Error
+  Status Fault(const std::string& what);
+  Status QueryPulsesLocked(Pulses& out);
+  /// Best estimate of the pulse being sent, from a QP read-back (us).
+  int RefineLocked(int j, int qp_pulse) const;
+  Status SendMoveLocked(const Pulses& pulses, std::optional<int> time_ms);
+
+  Ssc32Options options_;
+  mutable std::mutex mutex_;  // guards port_ and everything below
+  std::unique_ptr<SerialPort> port_;
+  std::string firmware_;
+  bool first_move_ = true;  // the board ignores S/T on the first move after power-up
+  Joints last_read_{};      // radians; NaN where not driven
+  Pulses commanded_{};      // the last pulses sent, us (0 = none)
+  std::string last_command_;
+  std::string vanished_;  // why the port was dropped, until Reconnect
+  std::string reply_;     // scratch for replies (reused: no allocation per tick)
+};
+
+}  // namespace bc::ssc32

@@ -1,0 +1,121 @@
+#include "drivers/ssc32/calibration.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace bc::ssc32 {
+namespace {
+
+class CalibrationFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("bc-cal-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Write(const std::string& name, const std::string& text) {
+    const auto p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::string LoadError(const std::string& path) {
+    try {
+      Calibration::Load(path);
+    } catch (const CalibrationError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  }
+  std::filesystem::path dir_;
+};
+
+Calibration Custom() {
+  Calibration c = Calibration::Default();
+  c.arm()[1].centre_us = 1430.5;
+  c.arm()[1].sign = -1;
+  c.arm()[2].us_per_rad = 640;
+  c.gripper().open_us = 2000;  // this gripper closes toward lower pulses
+  c.gripper().closed_us = 1300;
+  return c;
+}
+
+TEST_F(CalibrationFile, SaveLoadRoundTrip) {
+  const Calibration c = Custom();
+  const std::string path = (dir_ / "arm.json").string();
+  c.Save(path);
+  const Calibration back = Calibration::Load(path);
+  EXPECT_EQ(back, c);
+  EXPECT_EQ(back.Hash(), c.Hash());
+}
+
+TEST_F(CalibrationFile, HashIsStableAndIndependentOfLayout) {
+  const Calibration c = Calibration::Default();
+  EXPECT_EQ(c.Hash().size(), 16u);
+  EXPECT_EQ(c.Hash(), Calibration::Default().Hash());
+  EXPECT_NE(c.Hash(), Custom().Hash());
+  // The same values in another key order and indentation hash the same.
+  nlohmann::json j = c.ToJson();
+  const std::string path = Write("compact.json", j.dump());
+  EXPECT_EQ(Calibration::Load(path).Hash(), c.Hash());
+  EXPECT_EQ(c.Hash(), Calibration::FromJson(nlohmann::json::parse(j.dump(4)), "x").Hash());
+  // Pinned: a hash stored with old demos must not change under a refactor.
+  EXPECT_EQ(c.Hash(), "f4efa50b71c8a779");
+}
+
+TEST_F(CalibrationFile, AngleToPulseAndBack) {
+  const Calibration c = Custom();
+  EXPECT_EQ(c.AngleToPulse(0, 0.0), 1500);
+  EXPECT_EQ(c.AngleToPulse(0, 0.5), 1800);
+  EXPECT_EQ(c.AngleToPulse(1, 0.5), 1131);  // 1430.5 - 300 = 1130.5, rounds up
+  EXPECT_DOUBLE_EQ(c.PulseToAngle(1, 1130.5), 0.5);
+  EXPECT_DOUBLE_EQ(c.PulseToAngle(2, 1500 + 64), 0.1);
+  EXPECT_EQ(c.AngleToPulse(kGripper, 0.0), 2000);
+  EXPECT_EQ(c.AngleToPulse(kGripper, kGripperClosed), 1300);
+  EXPECT_NEAR(c.PulseToAngle(kGripper, 1650), kGripperClosed / 2, 1e-12);
+  EXPECT_EQ(c.AngleToPulse(0, 100.0), 2400);  // clamped to max_us
+  EXPECT_EQ(c.AngleToPulse(0, -100.0), 600);  // and min_us
+}
+
+TEST_F(CalibrationFile, MissingFieldNamesFileAndField) {
+  nlohmann::json j = Calibration::Default().ToJson();
+  j["joints"]["elbow"].erase("us_per_rad");
+  const std::string path = Write("bad.json", j.dump());
+  const std::string e = LoadError(path);
+  EXPECT_NE(e.find(path), std::string::npos) << e;
+  EXPECT_NE(e.find("joints.elbow.us_per_rad: missing"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos);  // one line
+}
+
+TEST_F(CalibrationFile, WrongTypeAndOutOfRangeAreNamed) {
+  nlohmann::json j = Calibration::Default().ToJson();
+  j["gripper"]["open_us"] = "wide";
+  EXPECT_NE(LoadError(Write("a.json", j.dump())).find("gripper.open_us: expected an integer"),
+            std::string::npos);
+  j = Calibration::Default().ToJson();
+  j["joints"]["base"]["max_us"] = 2600;
+  EXPECT_NE(LoadError(Write("b.json", j.dump())).find("joints.base.max_us: 2600 us is outside"),
+            std::string::npos);
+  j = Calibration::Default().ToJson();
+  j["joints"]["wrist"]["channel"] = 0;
+  EXPECT_NE(LoadError(Write("c.json", j.dump())).find("joints.wrist.channel: channel used twice"),
+            std::string::npos);
+  j = Calibration::Default().ToJson();
+  j["joints"]["wrist"]["sign"] = 2;
+  EXPECT_NE(LoadError(Write("d.json", j.dump())).find("joints.wrist.sign"), std::string::npos);
+}
+
+TEST_F(CalibrationFile, NotJsonOrMissingFileIsOneLine) {
+  const std::string path = Write("junk.json", "{ not json");
+  const std::string e = LoadError(path);
+  EXPECT_NE(e.find("calibration " + path + ": (file): not valid JSON"), std::string::npos) << e;
+  EXPECT_NE(LoadError((dir_ / "nope.json").string()).find("cannot be opened"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bc::ssc32
