@@ -192,6 +192,12 @@ void Network<S>::Encode(const S* params, const std::uint8_t* const* frames, int 
 }
 
 template <typename S>
+void Network<S>::CopyPoolColumn(int from, int to) {
+  const std::size_t g = layout_.lstm.Gates();
+  std::copy(pool_.begin() + from * g, pool_.begin() + (from + 1) * g, pool_.begin() + to * g);
+}
+
+template <typename S>
 void Network<S>::Forward(const S* params, const int* idx, int windows, int steps) {
   if (windows > cap_.windows || steps > cap_.steps) {
     throw std::logic_error("Network::Forward beyond capacity");

@@ -92,6 +92,8 @@ class Network {
   /// Encodes n <= cap.frames frames (each side*side*3 bytes, HWC) into pool
   /// columns [first, first + n): P = W_ih f + b_ih + b_hh.
   void Encode(const S* params, const std::uint8_t* const* frames, int n, int first = 0);
+  /// Copies pool column `from` to `to` (a history filled with one frame).
+  void CopyPoolColumn(int from, int to);
   /// LSTM over `windows` windows of `steps` pool columns (idx t-major, see
   /// lstm.hpp; must stay alive until Backward), then the head.
   void Forward(const S* params, const int* idx, int windows, int steps);

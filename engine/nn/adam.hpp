@@ -1,0 +1,24 @@
+#pragma once
+// Adam with PyTorch's defaults and update rule (torch.optim.Adam, no weight
+// decay, no amsgrad), over the flat parameter vector:
+//   m = b1 m + (1 - b1) g,   v = b2 v + (1 - b2) g^2
+//   p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)
+#include <span>
+#include <vector>
+
+namespace bc::nn {
+
+class Adam {
+ public:
+  /// Allocates the moment vectors; Step never allocates.
+  Adam(std::size_t params, double lr, double beta1 = 0.9, double beta2 = 0.999, double eps = 1e-8);
+  void Step(std::span<float> params, std::span<const float> grads);
+  long steps() const { return t_; }
+
+ private:
+  double lr_, beta1_, beta2_, eps_;
+  long t_ = 0;
+  std::vector<float> m_, v_;
+};
+
+}  // namespace bc::nn

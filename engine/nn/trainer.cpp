@@ -1,0 +1,168 @@
+#include "engine/nn/trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "engine/nn/adam.hpp"
+#include "engine/nn/batch_trainer.hpp"
+#include "engine/nn/metrics.hpp"
+#include "engine/nn/network.hpp"
+#include "engine/nn/rng.hpp"
+
+namespace bc::nn {
+
+namespace {
+
+constexpr int kIidChunkWindows = 4;
+
+void CheckDemos(const std::vector<const DemoData*>& demos, const char* part) {
+  if (demos.empty()) throw std::invalid_argument(std::string("the ") + part + " split is empty");
+  for (const DemoData* d : demos) {
+    if (d->frames.size() < 2 || d->frames.size() != d->joints.size()) {
+      throw std::invalid_argument(
+          "demo " + std::to_string(d->id) + " has " + std::to_string(d->frames.size()) +
+          " frames and " + std::to_string(d->joints.size()) + " joint rows (need >= 2, equal)");
+    }
+  }
+}
+
+std::vector<std::int64_t> Ids(const std::vector<const DemoData*>& demos) {
+  std::vector<std::int64_t> ids;
+  for (const DemoData* d : demos) ids.push_back(d->id);
+  return ids;
+}
+
+// One epoch's batches: each batch is a list of chunks (window lists).
+using Batch = std::vector<std::vector<WindowRef>>;
+
+std::vector<Batch> PlanEpoch(const std::vector<const DemoData*>& demos, const TrainOptions& o,
+                             Rng& rng) {
+  std::vector<Batch> batches;
+  if (o.mode == BatchMode::kFrameSharing) {
+    const int run = (o.hyper.batch + o.runs_per_batch - 1) / o.runs_per_batch;
+    std::vector<std::vector<WindowRef>> runs;
+    for (int d = 0; d < static_cast<int>(demos.size()); ++d) {
+      const int count = WindowCount(*demos[d]);
+      for (int s = -static_cast<int>(rng.Below(run)); s < count; s += run) {
+        std::vector<WindowRef> r;
+        for (int t = std::max(0, s); t < std::min(count, s + run); ++t) r.push_back({d, t});
+        if (!r.empty()) runs.push_back(std::move(r));
+      }
+    }
+    rng.Shuffle(runs);
+    for (std::size_t i = 0; i < runs.size(); i += o.runs_per_batch) {
+      batches.emplace_back(runs.begin() + i,
+                           runs.begin() + std::min(runs.size(), i + o.runs_per_batch));
+    }
+  } else {
+    std::vector<WindowRef> all;
+    for (int d = 0; d < static_cast<int>(demos.size()); ++d)
+      for (int t = 0; t < WindowCount(*demos[d]); ++t) all.push_back({d, t});
+    rng.Shuffle(all);
+    for (std::size_t i = 0; i < all.size(); i += o.hyper.batch) {
+      Batch b;
+      const std::size_t end = std::min(all.size(), i + o.hyper.batch);
+      for (std::size_t k = i; k < end; k += kIidChunkWindows)
+        b.emplace_back(all.begin() + k, all.begin() + std::min(end, k + kIidChunkWindows));
+      batches.push_back(std::move(b));
+    }
+  }
+  return batches;
+}
+
+}  // namespace
+
+ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn& progress,
+                  const std::atomic<bool>* cancel) {
+  CheckDemos(data.train, "train");
+  CheckDemos(data.val, "val");
+  CheckDemos(data.test, "test");
+  if (o.hyper.batch < 1 || o.hyper.history < 1 || o.runs_per_batch < 1 || o.hyper.lr <= 0) {
+    throw std::invalid_argument("batch, history, runs per batch and lr must be positive");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const int h = o.hyper.history;
+  const NetShape shape = NetShape::From(o.hyper);
+  ModelRecord m;
+  m.rep = o.rep;
+  m.hyper = o.hyper;
+  m.train_demo_ids = Ids(data.train);
+  m.val_demo_ids = Ids(data.val);
+  m.test_demo_ids = Ids(data.test);
+  m.split_seed = data.split_seed;
+  m.norm = FitNormalisation(data.train, o.rep);
+
+  ChunkCapacity cap;
+  if (o.mode == BatchMode::kFrameSharing) {
+    cap.windows = (o.hyper.batch + o.runs_per_batch - 1) / o.runs_per_batch;
+    cap.frames = cap.windows + h - 1;
+    cap.chunks = o.runs_per_batch;
+  } else {
+    cap.windows = kIidChunkWindows;
+    cap.frames = kIidChunkWindows * h;
+    cap.chunks = (o.hyper.batch + kIidChunkWindows - 1) / kIidChunkWindows;
+  }
+  BatchTrainer trainer(shape, h, o.rep, m.norm, data.train, cap, o.threads);
+  Evaluator eval(shape, h);
+  std::vector<float> params = InitParams(shape, o.hyper.seed);
+  std::vector<float> grads(params.size()), best = params;
+  Adam adam(params.size(), o.hyper.lr);
+  Rng rng(o.hyper.seed ^ 0xba7c4e5ULL);
+  std::vector<Chunk> chunks(cap.chunks);
+
+  std::vector<Batch> plan = PlanEpoch(data.train, o, rng);
+  const int epochs = std::max<int>(o.hyper.epochs,
+                                   static_cast<int>((o.min_steps + plan.size() - 1) / plan.size()));
+  const long total_steps = long(epochs) * long(plan.size());
+  double best_val = std::numeric_limits<double>::infinity();
+  double last_val = std::numeric_limits<double>::quiet_NaN();
+  long steps = 0;
+  for (int epoch = 1; epoch <= epochs; ++epoch) {
+    if (epoch > 1) plan = PlanEpoch(data.train, o, rng);
+    double loss_sum = 0;
+    for (std::size_t b = 0; b < plan.size(); ++b) {
+      if (cancel != nullptr && cancel->load()) throw TrainingCancelled();
+      const Batch& batch = plan[b];
+      for (std::size_t c = 0; c < batch.size(); ++c) BuildChunk(data.train, batch[c], h, chunks[c]);
+      const double loss =
+          trainer.Gradient(params, std::span<const Chunk>(chunks.data(), batch.size()), grads);
+      adam.Step(params, grads);
+      loss_sum += loss;
+      ++steps;
+      if (progress) {
+        const double eta = elapsed() / steps * double(total_steps - steps);
+        progress({epoch, epochs, int(b) + 1, int(plan.size()), loss, last_val, eta});
+      }
+    }
+    const MseReport val = eval.Evaluate(params, o.rep, m.norm, data.val);
+    last_val = val.overall;
+    m.curve.push_back({epoch, loss_sum / double(plan.size()), val.overall, elapsed()});
+    if (val.overall < best_val) {  // NaN never counts as better
+      best_val = val.overall;
+      best = params;
+      m.best_epoch = epoch;
+    }
+  }
+  if (m.best_epoch == 0) throw std::runtime_error("training diverged: val MSE was never finite");
+  m.weights = std::move(best);
+  m.train_mse = eval.Evaluate(m.weights, o.rep, m.norm, data.train);
+  m.val_mse = eval.Evaluate(m.weights, o.rep, m.norm, data.val);
+  m.test_mse = eval.Evaluate(m.weights, o.rep, m.norm, data.test);
+  m.wall_seconds = elapsed();
+  m.notes = "trained " + std::to_string(epochs) + " epochs (" + std::to_string(steps) +
+            " Adam steps, at least " + std::to_string(o.min_steps) + "); batches: " +
+            (o.mode == BatchMode::kFrameSharing
+                 ? std::to_string(o.runs_per_batch) + " contiguous runs of " +
+                       std::to_string(cap.windows) + " windows"
+                 : std::string("i.i.d. windows")) +
+            "; target std floor " + std::to_string(kStdFloor) + " rad";
+  return m;
+}
+
+}  // namespace bc::nn

@@ -1,0 +1,66 @@
+#pragma once
+// Behaviour-cloning training of the cnn4-lstm policy (DESIGN.md, issue 4):
+// standardised targets, MSE loss, Adam, the checkpoint with the best val MSE.
+//
+// Batches. kFrameSharing (default): each demo's windows are cut into
+// contiguous runs of ceil(batch / runs_per_batch) windows (a random phase per
+// demo and epoch), the runs are shuffled and runs_per_batch of them make one
+// Adam step; a run's frames are encoded once. kIid: windows shuffled
+// individually, `batch` per step (the speed trick's control).
+//
+// Length. An epoch of 2 demos is only a few steps, so training runs
+// max(hyper.epochs, ceil(min_steps / steps per epoch)) epochs; the count run
+// is written into ModelRecord::notes.
+//
+// Determinism: the same data, options and seed give bit-identical weights for
+// any thread count (batch_trainer.hpp).
+#include <atomic>
+#include <functional>
+#include <stdexcept>
+#include <vector>
+
+#include "engine/nn/windows.hpp"
+#include "engine/records.hpp"
+
+namespace bc::nn {
+
+enum class BatchMode { kFrameSharing, kIid };
+
+struct TrainOptions {
+  ActionRep rep = ActionRep::kDelta;
+  HyperParams hyper;    ///< history, sizes, lr, batch, epochs, seed
+  int min_steps = 300;  ///< Adam steps at least, whatever the epoch count
+  BatchMode mode = BatchMode::kFrameSharing;
+  int runs_per_batch = 2;  ///< kFrameSharing: contiguous runs per step
+  int threads = 2;
+};
+
+/// Demos already split by the caller (split.hpp); pointers stay valid during Train.
+struct TrainSet {
+  std::vector<const DemoData*> train, val, test;
+  std::uint64_t split_seed = 0;
+};
+
+struct TrainProgress {
+  int epoch = 0, epochs = 0;   ///< 1-based epoch of the batch just done
+  int batch = 0, batches = 0;  ///< 1-based batch within the epoch
+  double loss = 0.0;           ///< this batch's standardised MSE
+  double val_mse = 0.0;        ///< last finished epoch's val MSE, rad^2 (NaN before)
+  double eta_seconds = 0.0;
+};
+using ProgressFn = std::function<void(const TrainProgress&)>;
+
+class TrainingCancelled : public std::runtime_error {
+ public:
+  TrainingCancelled() : std::runtime_error("training cancelled") {}
+};
+
+/// Trains and fills everything of a ModelRecord but id, created_ms,
+/// experiment_id and code_version. `progress` is called on this thread after
+/// every batch. Throws std::invalid_argument (one line) when a split is empty
+/// or a demo has fewer than 2 frames or mismatched joints; TrainingCancelled
+/// when *cancel becomes true (checked every batch).
+ModelRecord Train(const TrainSet& data, const TrainOptions& options,
+                  const ProgressFn& progress = {}, const std::atomic<bool>* cancel = nullptr);
+
+}  // namespace bc::nn
