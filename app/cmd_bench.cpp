@@ -1,0 +1,83 @@
+// `bcstation bench [--json] [--only store,render,train]`: speed figures of the
+// station's hot paths. Benchmarks measure; they assert nothing.
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <thread>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <unistd.h>
+
+#include "app/bench.hpp"
+#include "app/cli.hpp"
+
+namespace bc::app {
+namespace {
+
+struct BenchArgs {
+  bool json = false;
+  std::vector<std::string> only;
+  int train_seconds = 10;
+  int render_frames = 20000;
+  int store_demos = 64;
+};
+
+void RunBench(const BenchArgs& a) {
+  auto wanted = [&](const std::string& name) {
+    return a.only.empty() || std::find(a.only.begin(), a.only.end(), name) != a.only.end();
+  };
+  for (const auto& n : a.only) {
+    if (n != "store" && n != "render" && n != "train") {
+      throw CliError("--only: unknown benchmark '" + n + "' (use store, render, train)");
+    }
+  }
+  nlohmann::json out = nlohmann::json::object();
+  out["cpu_threads"] = std::thread::hardware_concurrency();
+  if (wanted("store")) {
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("bcstation-bench-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    try {
+      out["store"] = BenchStore(a.store_demos, 100, dir.string());
+    } catch (...) {
+      std::filesystem::remove_all(dir);
+      throw;
+    }
+    std::filesystem::remove_all(dir);
+  }
+  if (wanted("render")) out["render"] = BenchRender(a.render_frames);
+  if (wanted("train")) out["train"] = BenchTraining(a.train_seconds);
+  if (a.json) {
+    std::cout << out.dump() << "\n";
+    return;
+  }
+  for (const auto& [section, figures] : out.items()) {
+    if (!figures.is_object()) {
+      std::cout << section << ": " << figures.dump() << "\n";
+      continue;
+    }
+    std::cout << section << ":\n";
+    for (const auto& [k, v] : figures.items()) std::cout << "  " << k << " = " << v.dump() << "\n";
+  }
+}
+
+}  // namespace
+
+void AddBenchCommand(CLI::App& app) {
+  // Shared with the callback, which CLI11 keeps by value until parsing is done.
+  auto args = std::make_shared<BenchArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "bench", "Measure training windows/s, control-step latency, render and store speed");
+  cmd->add_flag("--json", args->json, "One JSON line instead of a listing");
+  cmd->add_option("--only", args->only, "Run only these: store, render, train")->delimiter(',');
+  cmd->add_option("--train-seconds", args->train_seconds, "Time budget of the training benchmark")
+      ->check(CLI::Range(1, 600));
+  cmd->add_option("--render-frames", args->render_frames, "Frames rendered")
+      ->check(CLI::Range(100, 10000000));
+  cmd->add_option("--store-demos", args->store_demos, "Demos of 100 frames appended")
+      ->check(CLI::Range(1, 10000));
+  cmd->callback([args] { RunBench(*args); });
+}
+
+}  // namespace bc::app

@@ -1,0 +1,176 @@
+#include "app/services.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "app/cli.hpp"
+#include "drivers/sim/expert_teleop.hpp"
+#include "drivers/sim/sim_world.hpp"
+#include "engine/clock.hpp"
+#include "engine/nn/split.hpp"
+#include "engine/recorder.hpp"
+#include "engine/trial_rules.hpp"
+
+namespace bc::app {
+
+std::uint64_t DeriveSeed(std::uint64_t base, std::uint64_t index) {
+  std::uint64_t z = base + 0x9E3779B97F4A7C15ull * (index + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+std::string CodeVersion() { return std::string(BCSTATION_VERSION) + "+" + BCSTATION_GIT_VERSION; }
+
+PlacementPlan::PlacementPlan(const std::string& text) {
+  if (text == "alternate") {
+    alternate_ = true;
+    return;
+  }
+  const auto offset = ParsePlacement(text);
+  if (!offset) {
+    throw CliError("placement '" + text + "': use left, right, alternate or an offset in [-1, 1]");
+  }
+  offset_ = *offset;
+}
+
+double PlacementPlan::OffsetFor(int index) const {
+  if (alternate_) return index % 2 == 0 ? -1.0 : 1.0;
+  return offset_;
+}
+
+std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const PlacementPlan& plan,
+                                      std::uint64_t seed,
+                                      const std::function<void(const CollectProgress&)>& progress,
+                                      const std::atomic<bool>* stop) {
+  if (count < 1) throw CliError("--count must be at least 1");
+  std::vector<DemoInfo> out;
+  for (int i = 0; i < count; ++i) {
+    if (stop != nullptr && stop->load()) break;
+    const std::uint64_t demo_seed = DeriveSeed(seed, static_cast<std::uint64_t>(i));
+    VirtualClock clock;
+    sim::SimWorld world(plan.OffsetFor(i), demo_seed, clock);
+    sim::ExpertTeleop expert(world, demo_seed);
+    DemoInfo info;
+    info.offset = world.offset();
+    info.placement = PlacementLabel(info.offset);
+    info.start_pose = world.StartPose();
+    info.operator_name = "expert-sim";
+    info.driver = "sim";
+    info.started_ms = UnixMsNow();
+    info.seed = demo_seed;
+    info.config = world.ConfigJson();
+    info.notes = expert.Describe();
+    auto writer = store.BeginDemo(info);
+    info.id = writer->id();
+    RecordResult r = RecordDemo(world.arm(), world.camera(), expert, clock, info, *writer, {}, stop);
+    out.push_back(r.info);
+    if (progress) progress({i + 1, count, r.info});
+  }
+  return out;
+}
+
+std::vector<nn::DemoData> LoadDemoData(const db::Store& store,
+                                       const std::vector<std::int64_t>& ids) {
+  std::vector<nn::DemoData> out;
+  out.reserve(ids.size());
+  for (std::int64_t id : ids) {
+    const DemoInfo info = store.GetDemo(id);
+    nn::DemoData d;
+    d.id = id;
+    d.offset = info.offset;
+    for (FrameRecord& f : store.LoadFrames(id)) {
+      d.frames.push_back(f.frame);
+      d.joints.push_back(f.joints);
+    }
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
+                           const nn::ProgressFn& progress, const std::atomic<bool>* cancel) {
+  std::vector<DemoInfo> demos;
+  std::set<std::string> drivers;
+  for (DemoInfo& d : store.ListDemos()) {
+    if (d.status != DemoStatus::kComplete || d.frame_count < 2) continue;
+    if (!request.driver.empty() && d.driver != request.driver) continue;
+    drivers.insert(d.driver);
+    demos.push_back(std::move(d));
+  }
+  if (drivers.size() > 1) {
+    throw CliError("the store holds complete demos of several drivers; choose one with --driver");
+  }
+  std::vector<nn::DemoKey> keys;
+  for (const DemoInfo& d : demos) keys.push_back({d.id, d.offset});
+  nn::DemoSplit split;
+  std::vector<std::int64_t> train_ids;
+  try {
+    split = nn::SplitDemos(keys, request.split_seed);
+    train_ids = nn::SampleTrainingSet(split, keys, request.demos, request.split_seed);
+  } catch (const std::invalid_argument& e) {
+    throw CliError(std::string(e.what()) + " (" + std::to_string(demos.size()) +
+                   " complete demos in " + store.path() + ")");
+  }
+
+  std::vector<nn::DemoData> train = LoadDemoData(store, train_ids);
+  std::vector<nn::DemoData> val = LoadDemoData(store, split.val);
+  std::vector<nn::DemoData> test = LoadDemoData(store, split.test);
+  nn::TrainSet set;
+  set.split_seed = split.seed;
+  for (const auto& d : train) set.train.push_back(&d);
+  for (const auto& d : val) set.val.push_back(&d);
+  for (const auto& d : test) set.test.push_back(&d);
+
+  nn::TrainOptions options;
+  options.rep = request.rep;
+  options.hyper.seed = request.seed;
+  options.hyper.epochs = request.epochs;
+  options.min_steps = request.min_steps;
+  options.mode = request.iid_batches ? nn::BatchMode::kIid : nn::BatchMode::kFrameSharing;
+  ModelRecord m;
+  try {
+    m = nn::Train(set, options, progress, cancel);
+  } catch (const std::invalid_argument& e) {
+    throw CliError(e.what());
+  }
+  m.train_demo_ids = train_ids;
+  m.val_demo_ids = split.val;
+  m.test_demo_ids = split.test;
+  m.split_seed = split.seed;
+  m.code_version = CodeVersion();
+  m.created_ms = UnixMsNow();
+  m.experiment_id = request.experiment_id;
+  TrainedModel out;
+  out.id = store.InsertModel(m);
+  m.id = out.id;
+  out.record = std::move(m);
+  return out;
+}
+
+reports::ReportData LoadReportData(const db::Store& store,
+                                   std::optional<std::int64_t> experiment_id) {
+  reports::ReportData data;
+  if (experiment_id) {
+    const ExperimentRecord e = store.GetExperiment(*experiment_id);
+    data.title = "experiment " + std::to_string(e.id) + (e.name.empty() ? "" : " (" + e.name + ")");
+  } else {
+    data.title = "all models and trials in " + store.path();
+  }
+  for (ModelRecord& m : store.ListModels()) {
+    if (!experiment_id || m.experiment_id == experiment_id) data.models.push_back(std::move(m));
+  }
+  data.trials = store.ListTrials(experiment_id);
+  for (const TrialInfo& t : data.trials) {
+    const std::vector<TrialStep> steps = store.LoadTrialSteps(t.id);
+    if (!steps.empty() && steps.back().truth) {
+      data.final_centre_dx[t.id] = steps.back().truth->centre_x - kImageCentrePx;
+    }
+  }
+  return data;
+}
+
+}  // namespace bc::app

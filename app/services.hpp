@@ -1,0 +1,86 @@
+#pragma once
+// The station's operations, shared by the command line and the console:
+// collect sim demos, train and store a model, run and store trials, load a
+// report. Each takes the caller's Store (one per thread) and reports progress
+// through a callback on the calling thread. Errors a user can fix throw
+// CliError with one line; nothing is stored by a call that throws before its
+// first write.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/store.hpp"
+#include "engine/nn/trainer.hpp"
+#include "engine/records.hpp"
+#include "engine/trial_runner.hpp"
+#include "reports/table1.hpp"
+
+namespace bc::app {
+
+/// Independent per-item seeds from one base seed (splitmix64).
+std::uint64_t DeriveSeed(std::uint64_t base, std::uint64_t index);
+
+/// "left", "right", "alternate" (balanced: left, right, left, ...) or an
+/// offset in [-1, 1]. Throws CliError naming the bad text.
+class PlacementPlan {
+ public:
+  explicit PlacementPlan(const std::string& text);
+  double OffsetFor(int index) const;
+  bool alternate() const { return alternate_; }
+
+ private:
+  bool alternate_ = false;
+  double offset_ = -1.0;
+};
+
+struct CollectProgress {
+  int done = 0, total = 0;
+  DemoInfo last;  ///< the demo just recorded
+};
+
+/// Records `count` scripted-expert demos in the simulator on a virtual clock.
+/// Demo i uses seed DeriveSeed(seed, i) and placement plan.OffsetFor(i).
+std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const PlacementPlan& plan,
+                                      std::uint64_t seed,
+                                      const std::function<void(const CollectProgress&)>& progress,
+                                      const std::atomic<bool>* stop = nullptr);
+
+struct TrainRequest {
+  ActionRep rep = ActionRep::kDelta;
+  int demos = 8;                 ///< training-set size N
+  std::uint64_t seed = 0;        ///< model initialisation and batch order
+  std::uint64_t split_seed = 0;  ///< the 80/10/10 split and the nested draw of N
+  int epochs = 30;
+  int min_steps = 300;
+  std::string driver;  ///< use demos of this driver only; empty: the only one present
+  std::optional<std::int64_t> experiment_id;
+  bool iid_batches = false;  ///< the frame-sharing speed trick off (comparison)
+};
+
+struct TrainedModel {
+  std::int64_t id = 0;
+  ModelRecord record;
+};
+
+/// Splits the store's complete demos, draws N training demos, trains, stores
+/// the model (with its split and provenance) and returns it.
+TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
+                           const nn::ProgressFn& progress = {},
+                           const std::atomic<bool>* cancel = nullptr);
+
+/// Loads demos as the trainer sees them.
+std::vector<nn::DemoData> LoadDemoData(const db::Store& store,
+                                       const std::vector<std::int64_t>& ids);
+
+/// Models, trials and (sim) final centring errors of one experiment, or of
+/// the whole store when `experiment_id` is empty.
+reports::ReportData LoadReportData(const db::Store& store,
+                                   std::optional<std::int64_t> experiment_id);
+
+/// Code version stored with models and trials.
+std::string CodeVersion();
+
+}  // namespace bc::app
