@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "drivers/json_file.hpp"
+
 namespace bc::ssc32 {
 namespace {
 
@@ -139,13 +141,9 @@ void Calibration::Validate(const std::string& source) const {
 }
 
 Calibration Calibration::Load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) Fail(path, "(file)", "cannot be opened");
   json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    Fail(path, "(file)", std::string("not valid JSON (") + e.what() + ")");
+  if (const std::string problem = ReadJsonFile(path, j); !problem.empty()) {
+    Fail(path, "(file)", problem);
   }
   return FromJson(j, path);
 }
