@@ -136,7 +136,7 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
       loss_sum += loss;
       ++steps;
       if (progress) {
-        const double eta = elapsed() / steps * double(total_steps - steps);
+        const double eta = elapsed() / steps * double(std::max(0L, total_steps - steps));
         progress({epoch, epochs, int(b) + 1, int(plan.size()), loss, last_val, eta});
       }
     }
