@@ -1,0 +1,170 @@
+#include "drivers/sim/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace bc::sim {
+namespace {
+
+constexpr int kShift = 3;  // fixed-point sub-pixel bits for cv::fillConvexPoly
+constexpr int kNoiseBank = 1 << 16;
+
+// Clips a polygon to z >= kNearMm (Sutherland-Hodgman, one plane).
+int ClipNear(const Vec3* in, int n, Vec3* out) {
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    const Vec3& a = in[i];
+    const Vec3& b = in[(i + 1) % n];
+    const bool a_in = a.z >= kNearMm;
+    const bool b_in = b.z >= kNearMm;
+    if (a_in) out[m++] = a;
+    if (a_in != b_in) {
+      const double t = (kNearMm - a.z) / (b.z - a.z);
+      out[m++] = a + (b - a) * t;
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+Intrinsics Intrinsics::FromFov(double horizontal_fov_rad) {
+  Intrinsics k;
+  k.focal_px = (kFrameSide / 2.0) / std::tan(horizontal_fov_rad / 2.0);
+  return k;
+}
+
+bool Project(const Intrinsics& k, const Vec3& c, double& u, double& v) {
+  if (c.z < kNearMm) return false;
+  u = k.cx + k.focal_px * c.x / c.z;
+  v = k.cy + k.focal_px * c.y / c.z;
+  return true;
+}
+
+Renderer::Renderer(const Scene& scene, const Intrinsics& k, const RenderOptions& opt,
+                   std::uint64_t noise_seed)
+    : scene_(scene),
+      k_(k),
+      opt_(opt),
+      scale_(std::max(1, opt.supersample)),
+      hi_(kFrameSide * std::max(1, opt.supersample), kFrameSide * std::max(1, opt.supersample),
+          CV_8UC3),
+      lo_(kFrameSide, kFrameSide, CV_8UC3),
+      cam_vertices_(scene.vertices.size()),
+      depth_(scene.polygons.size()),
+      order_(scene.polygons.size()),
+      gain_(kFrameBytes),
+      noise_bank_(kNoiseBank),
+      rng_(noise_seed) {
+  const Lighting& l = scene.lighting;
+  for (int r = 0; r < kFrameSide; ++r) {
+    for (int c = 0; c < kFrameSide; ++c) {
+      const double dx = (c + 0.5 - k.cx) / (kFrameSide / 2.0);
+      const double dy = (r + 0.5 - k.cy) / (kFrameSide / 2.0);
+      const double vig = 1.0 - l.vignette * 0.5 * (dx * dx + dy * dy);
+      for (int ch = 0; ch < 3; ++ch) {
+        gain_[(r * kFrameSide + c) * 3 + ch] = static_cast<float>(vig * l.exposure * l.tint[ch]);
+      }
+    }
+  }
+  std::normal_distribution<float> normal(0.0f, static_cast<float>(l.noise_sigma));
+  std::mt19937_64 bank_rng(noise_seed ^ 0x9e3779b97f4a7c15ULL);
+  for (float& n : noise_bank_) n = opt.noise ? normal(bank_rng) : 0.0f;
+}
+
+void Renderer::FillPolygon(const Vec3* cam_pts, int n, const Rgb& rgb) {
+  const int m = ClipNear(cam_pts, n, clip_a_.data());
+  if (m < 3) return;
+  const double s = scale_ * (1 << kShift);
+  const double half = 0.5 * (1 << kShift);
+  for (int i = 0; i < m; ++i) {
+    const Vec3& c = clip_a_[i];
+    const double u = k_.cx + k_.focal_px * c.x / c.z;
+    const double v = k_.cy + k_.focal_px * c.y / c.z;
+    // Continuous output coordinates -> supersampled pixel-centre coordinates.
+    const double x = std::clamp(u * s - half, -1e6, 1e6);
+    const double y = std::clamp(v * s - half, -1e6, 1e6);
+    points_[i] = cv::Point(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)));
+  }
+  cv::fillConvexPoly(hi_, points_.data(), m, cv::Scalar(rgb[0], rgb[1], rgb[2]), cv::LINE_8,
+                     kShift);
+}
+
+void Renderer::DrawFingers(double gripper) {
+  // The AL5D's two jaws in the camera frame (mm): they sit camera_up below
+  // the optical axis and open sideways; only their tips reach into view.
+  const double closed = std::clamp(gripper / kGripperClosed, 0.0, 1.0);
+  const double spread = 27.0 - 20.0 * closed;
+  constexpr double kTop = 22.0, kBottom = 36.0, kNear = 38.0, kFar = 72.0;
+  for (int side = -1; side <= 1; side += 2) {
+    const double inner = side * spread;
+    const double outer = side * (spread + 7.0);
+    const std::array<Vec3, 4> top = {Vec3{inner, kTop, kNear}, Vec3{outer, kTop, kNear},
+                                     Vec3{outer, kTop, kFar}, Vec3{inner, kTop, kFar}};
+    const std::array<Vec3, 4> face = {Vec3{inner, kTop, kNear}, Vec3{inner, kTop, kFar},
+                                      Vec3{inner, kBottom, kFar}, Vec3{inner, kBottom, kNear}};
+    const std::array<Vec3, 4> tip = {Vec3{inner, kTop, kFar}, Vec3{outer, kTop, kFar},
+                                     Vec3{outer, kBottom, kFar}, Vec3{inner, kBottom, kFar}};
+    FillPolygon(face.data(), 4, {38, 38, 42});
+    FillPolygon(top.data(), 4, {72, 73, 78});
+    FillPolygon(tip.data(), 4, {52, 52, 57});
+  }
+}
+
+void Renderer::FinishFrame(Frame& out) {
+  cv::resize(hi_, lo_, lo_.size(), 0, 0, cv::INTER_AREA);
+  const std::uint8_t* src = lo_.ptr<std::uint8_t>(0);
+  const std::size_t offset =
+      std::uniform_int_distribution<std::size_t>(0, kNoiseBank - kFrameBytes - 1)(rng_);
+  const float* noise = noise_bank_.data() + offset;
+  const float* gain = gain_.data();
+  std::uint8_t* dst = out.rgb.data();
+  for (int i = 0; i < kFrameBytes; ++i) {
+    const float v = static_cast<float>(src[i]) * gain[i] + noise[i] + 0.5f;
+    dst[i] = static_cast<std::uint8_t>(std::clamp(v, 0.0f, 255.0f));
+  }
+}
+
+void Renderer::Render(const Pose& camera, double gripper, Frame& out) {
+  const Rgb& wall = scene_.wall_rgb;
+  hi_.setTo(cv::Scalar(wall[0], wall[1], wall[2]));
+
+  // Table: the disc inside the backdrop's foot, clipped to the near plane.
+  const auto& outline = scene_.table_outline;
+  const int outline_n = static_cast<int>(outline.size());
+  for (int i = 0; i < outline_n; ++i) clip_b_[i] = camera.ToLocal(outline[i]);
+  FillPolygon(clip_b_.data(), outline_n, scene_.table_rgb);
+
+  const int nv = static_cast<int>(scene_.vertices.size());
+  for (int i = 0; i < nv; ++i) cam_vertices_[i] = camera.ToLocal(scene_.vertices[i]);
+
+  const int np = static_cast<int>(scene_.polygons.size());
+  int visible = 0;
+  for (int i = 0; i < np; ++i) {
+    const ScenePolygon& poly = scene_.polygons[i];
+    const Vec3& first = scene_.vertices[poly.first];
+    if (Dot(poly.normal, poly.normal) > 0 && Dot(poly.normal, first - camera.position) >= 0) {
+      continue;  // back face
+    }
+    double z = 0.0;
+    bool any_front = false;
+    for (int v = 0; v < poly.count; ++v) {
+      z += cam_vertices_[poly.first + v].z;
+      any_front = any_front || cam_vertices_[poly.first + v].z >= kNearMm;
+    }
+    if (!any_front) continue;  // wholly behind the camera
+    depth_[i] = z / poly.count + poly.depth_bias;
+    order_[visible++] = i;
+  }
+  std::sort(order_.begin(), order_.begin() + visible,
+            [this](int a, int b) { return depth_[a] > depth_[b]; });
+  for (int k = 0; k < visible; ++k) {
+    const ScenePolygon& poly = scene_.polygons[order_[k]];
+    FillPolygon(cam_vertices_.data() + poly.first, poly.count, poly.rgb);
+  }
+  DrawFingers(gripper);
+  FinishFrame(out);
+}
+
+}  // namespace bc::sim

@@ -1,0 +1,87 @@
+#pragma once
+// One simulated episode: the scene for (offset, seed), the servo arm at the
+// start pose and the wrist camera rendering it, plus the ground truth the
+// trial rule scores. Owns everything; the clock is the caller's.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "drivers/sim/kinematics.hpp"
+#include "drivers/sim/renderer.hpp"
+#include "drivers/sim/scene.hpp"
+#include "drivers/sim/sim_arm.hpp"
+#include "engine/camera.hpp"
+#include "engine/records.hpp"
+
+namespace bc::sim {
+
+/// Start pose (radians, base..gripper): base straight ahead, humerus leaning
+/// back, ulna raised, gripper pitched down; gripper open. The plants at
+/// offset +-1 are then cut by the image's side edge (docs/simulator.md).
+inline constexpr Joints kStartPose = {0.0, -0.25, -0.55, 1.15, 0.0, 0.0};
+
+struct SimOptions {
+  ArmGeometry geometry;
+  SceneLayout layout;
+  double fov_rad = kDefaultFovRad;  ///< horizontal field of view
+  RenderOptions render;
+  Joints start_pose = kStartPose;
+};
+
+/// Renders the world's scene from the arm's current camera pose.
+class SimCamera final : public Camera {
+ public:
+  SimCamera(const SimArm& arm, const ArmGeometry& geometry, Renderer& renderer)
+      : arm_(arm), geometry_(geometry), renderer_(renderer) {}
+  /// Never allocates.
+  Status Grab(Frame& out) override;
+  std::string Describe() const override { return "sim wrist camera 64x64"; }
+
+ private:
+  const SimArm& arm_;
+  const ArmGeometry& geometry_;
+  Renderer& renderer_;
+};
+
+/// Ground truth plus what the scorer does not need but the expert and tests use.
+struct SimTruth {
+  GroundTruth truth;
+  Joints speeds{};  ///< servo speeds now, rad/s
+};
+
+class SimWorld {
+ public:
+  /// offset in [-1, 1] (-1 left, +1 right); throws std::invalid_argument outside.
+  SimWorld(double offset, std::uint64_t seed, const Clock& clock, const SimOptions& opt = {});
+  SimWorld(const SimWorld&) = delete;
+  SimWorld& operator=(const SimWorld&) = delete;
+
+  SimArm& arm() { return arm_; }
+  const SimArm& arm() const { return arm_; }
+  Camera& camera() { return camera_; }
+  const Scene& scene() const { return scene_; }
+  const Intrinsics& intrinsics() const { return intrinsics_; }
+  const SimOptions& options() const { return opt_; }
+
+  /// The plant's projected centre (pixels, x right, y down, image centre
+  /// (32, 32)) and visible fraction at the arm's current pose. Does not allocate.
+  GroundTruth Truth() const { return TruthAt(arm_.Current()); }
+  GroundTruth TruthAt(const Joints& q) const;
+  SimTruth FullTruth() const { return {Truth(), arm_.Speeds()}; }
+  Joints StartPose() const { return opt_.start_pose; }
+  double offset() const { return scene_.offset; }
+  std::uint64_t seed() const { return scene_.seed; }
+  /// Everything needed to rebuild this episode (geometry, layout, camera,
+  /// plant, lighting, seed), as JSON text.
+  std::string ConfigJson() const;
+
+ private:
+  SimOptions opt_;
+  Scene scene_;
+  Intrinsics intrinsics_;
+  SimArm arm_;
+  Renderer renderer_;
+  SimCamera camera_;
+};
+
+}  // namespace bc::sim
