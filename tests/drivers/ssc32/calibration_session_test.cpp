@@ -1,0 +1,75 @@
+#include "drivers/ssc32/calibration_session.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "tests/drivers/ssc32/ssc32_emulator.hpp"
+
+namespace bc::ssc32 {
+namespace {
+
+using testing::Ssc32Emulator;
+
+class CalibrationSession : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = (std::filesystem::temp_directory_path() /
+             ("bc-calsession-" + std::to_string(::getpid()) + ".json"))
+                .string();
+    Ssc32Options o;
+    o.port = emu_.path();
+    o.reply_timeout = std::chrono::milliseconds(50);
+    arm_ = std::make_unique<Ssc32Arm>(o);
+  }
+  void TearDown() override { std::filesystem::remove(path_); }
+  std::string Run(const std::string& script, bool expect_saved) {
+    std::istringstream in(script);
+    std::ostringstream out;
+    EXPECT_EQ(RunCalibrationSession(*arm_, cal_, path_, in, out), expect_saved) << out.str();
+    return out.str();
+  }
+  Ssc32Emulator emu_;
+  std::unique_ptr<Ssc32Arm> arm_;
+  Calibration cal_ = Calibration::Default();
+  std::string path_;
+};
+
+TEST_F(CalibrationSession, NudgesOneJointSetsItsValuesAndSaves) {
+  const std::string out =
+      Run("joint shoulder\n+ 40\ncentre\n- 700\nmin\ngoto 2300\nmax\nsign\n"
+          "joint gripper\ngoto 1250\nopen\n+ 800\nclosed\nsave\nquit\n",
+          true);
+  EXPECT_NE(out.find("shoulder centre = 1540 us"), std::string::npos) << out;
+  ASSERT_TRUE(emu_.WaitForLines(2 + 7));  // VER, QP, then 7 moves
+  EXPECT_EQ(emu_.Target(1), 2300);  // the shoulder's servo went where it was told
+  EXPECT_EQ(emu_.Target(5), 2050);
+  const Calibration back = Calibration::Load(path_);
+  EXPECT_EQ(back.arm()[1].centre_us, 1540);
+  EXPECT_EQ(back.arm()[1].min_us, 840);
+  EXPECT_EQ(back.arm()[1].max_us, 2300);
+  EXPECT_EQ(back.arm()[1].sign, -1);
+  EXPECT_EQ(back.gripper().open_us, 1250);
+  EXPECT_EQ(back.gripper().closed_us, 2050);
+  EXPECT_NE(out.find("hash " + back.Hash()), std::string::npos);
+}
+
+TEST_F(CalibrationSession, RefusesToSaveWhatWouldNotLoad) {
+  // A max below the centre cannot be a valid calibration.
+  const std::string out = Run("joint base\ngoto 1400\nmax\nsave\nquit\n", false);
+  EXPECT_NE(out.find("not saved: calibration " + path_ + ": joints.base"), std::string::npos)
+      << out;
+  EXPECT_FALSE(std::filesystem::exists(path_));
+}
+
+TEST_F(CalibrationSession, StaysWithinTheBoardRangeAndNamesBadInput) {
+  const std::string out = Run("joint elbow\n- 5000\nfly\njoint knee\n", false);
+  EXPECT_NE(out.find("elbow at 500 us"), std::string::npos) << out;
+  EXPECT_NE(out.find("unknown command 'fly'"), std::string::npos);
+  EXPECT_NE(out.find("unknown joint 'knee'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bc::ssc32
