@@ -13,7 +13,7 @@ constexpr int kBase = 0;
 constexpr int kWrist = 3;
 constexpr double kCentredPx = 1.5;   ///< what the expert accepts as centred
 constexpr double kDeadbandPx = 0.8;  ///< stick released inside this error
-constexpr double kMinSpeed = 0.06;   ///< smallest deliberate nudge, rad/s
+constexpr double kMinSpeed = 0.04;   ///< smallest deliberate nudge, rad/s
 
 double Uniform(std::mt19937_64& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
@@ -25,7 +25,7 @@ ExpertStyle ExpertStyle::FromSeed(std::uint64_t seed) {
   std::mt19937_64 rng(seed ^ 0xe4be47ULL);
   ExpertStyle s;
   s.reaction_ticks = std::uniform_int_distribution<int>(1, 3)(rng);
-  s.gain = Uniform(rng, 1.6, 2.4);
+  s.gain = Uniform(rng, 1.1, 1.6);
   s.base_max = Uniform(rng, 0.65, 0.95);
   s.wrist_max = Uniform(rng, 0.45, 0.7);
   s.accel = Uniform(rng, 3.0, 5.0);

@@ -20,7 +20,7 @@ using Rgb = std::array<std::uint8_t, 3>;
 /// centring it is a base turn of that angle (plus a little pitch).
 struct SceneLayout {
   double arc_radius = 460.0;        ///< mm from the base axis to the pot's axis
-  double arc_half_angle = 0.46;     ///< radians (26.4 deg) at offset +-1
+  double arc_half_angle = 0.42;     ///< radians (24.1 deg) at offset +-1
   double backdrop_radius = 1100.0;  ///< mm; the white backdrop is a cylinder round the base
 };
 

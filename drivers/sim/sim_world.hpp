@@ -18,7 +18,7 @@ namespace bc::sim {
 /// Start pose (radians, base..gripper): base straight ahead, humerus leaning
 /// back, ulna raised, gripper pitched down; gripper open. The plants at
 /// offset +-1 are then cut by the image's side edge (docs/simulator.md).
-inline constexpr Joints kStartPose = {0.0, -0.25, -0.55, 1.15, 0.0, 0.0};
+inline constexpr Joints kStartPose = {0.0, -0.25, -0.25, 1.0, 0.0, 0.0};
 
 struct SimOptions {
   ArmGeometry geometry;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "engine/trial_rules.hpp"
 #include "tests/drivers/sim/episode.hpp"
 
@@ -17,7 +19,7 @@ TEST_P(ExpertPlacement, DemosCloseOnceEndCentredAndPassTheTrialRule) {
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const Episode ep = RunExpertEpisode(GetParam(), seed);
     ASSERT_TRUE(ep.stopped) << "seed " << seed;
-    EXPECT_GE(ep.steps.size(), 25u) << "seed " << seed;
+    EXPECT_GE(ep.steps.size(), std::abs(GetParam()) == 1.0 ? 30u : 15u) << "seed " << seed;
     EXPECT_LE(ep.steps.size(), 90u) << "seed " << seed;
     const TrialScore score = ScoreTrial(ep.steps, false, false);
     ASSERT_EQ(score.closures.size(), 1u) << "seed " << seed;
