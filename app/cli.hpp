@@ -25,6 +25,7 @@ int& ExitCode();
 void AddDbCommands(CLI::App& app);        // db check, demos list/show     (cmd_db.cpp)
 void AddCollectCommand(CLI::App& app);    // collect                       (cmd_collect.cpp)
 void AddBenchCommand(CLI::App& app);      // bench                         (cmd_bench.cpp)
+void AddHwCommands(CLI::App& app);        // hw check, calibrate           (cmd_hw.cpp)
 
 /// Parses and runs; returns the process exit code. Never throws.
 int RunCli(int argc, char** argv);
