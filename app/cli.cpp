@@ -15,6 +15,7 @@ int RunCli(int argc, char** argv) {
   app.require_subcommand(0, 1);
   app.set_version_flag("--version", std::string(BCSTATION_VERSION) + " (" BCSTATION_GIT_VERSION ")");
   // Subcommand families register here as they land.
+  AddDbCommands(app);
   AddHwCommands(app);
   try {
     app.parse(argc, argv);

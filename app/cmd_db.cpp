@@ -1,0 +1,112 @@
+// `bcstation db check` and `bcstation demos list`: read-only views of a store.
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "app/cli.hpp"
+#include "db/schema.hpp"
+#include "db/store.hpp"
+
+namespace bc::app {
+namespace {
+
+std::string LocalTime(std::int64_t unix_ms) {
+  const std::time_t t = static_cast<std::time_t>(unix_ms / 1000);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M", &tm);
+  return buf;
+}
+
+std::string Census(const std::map<std::string, int>& counts) {
+  std::string out;
+  for (const auto& [name, n] : counts) {
+    if (!out.empty()) out += ", ";
+    out += name + " " + std::to_string(n);
+  }
+  return out.empty() ? "none" : out;
+}
+
+void PrintCheck(const std::string& path, const db::CheckReport& r) {
+  std::cout << "store: " << path << " (schema " << db::kSchemaVersion << ")\n"
+            << "integrity_check: " << r.integrity << "\n"
+            << "foreign_key_check: "
+            << (r.foreign_key_violations == 0
+                    ? "ok"
+                    : std::to_string(r.foreign_key_violations) + " violations")
+            << "\n"
+            << "demos: " << r.demos << " (" << Census(r.demos_by_status) << "), by placement ("
+            << Census(r.demos_by_placement) << "), frames " << r.frames << "\n"
+            << "models: " << r.models << "\n"
+            << "trials: " << r.trials << " (" << Census(r.trials_by_outcome) << ")\n"
+            << "experiments: " << r.experiments << "\n";
+  for (const DemoInfo& d : r.interrupted_demos) {
+    std::cout << "cut short: demo " << d.id << " interrupted (status recording, writer "
+              << d.writer_pid << " gone), " << d.frame_count << " frames kept\n";
+  }
+  for (const DemoInfo& d : r.cut_short_demos) {
+    std::cout << "cut short: demo " << d.id << " ended by a fault (" << d.fault << "), "
+              << d.frame_count << " frames kept\n";
+  }
+  for (const TrialInfo& t : r.interrupted_trials) {
+    std::cout << "cut short: trial " << t.id << " interrupted (outcome running, writer "
+              << t.writer_pid << " gone), " << t.step_count << " steps kept\n";
+  }
+  for (const TrialInfo& t : r.cut_short_trials) {
+    std::cout << "cut short: trial " << t.id << " " << ToString(t.reason) << " (" << t.fault
+              << "), " << t.step_count << " steps kept\n";
+  }
+  for (const std::string& p : r.problems) std::cout << "problem: " << p << "\n";
+  std::cout << (r.healthy ? "healthy"
+                          : "unhealthy: " + std::to_string(r.problems.size()) + " problem(s)")
+            << "\n";
+}
+
+void ListDemos(const db::Store& store) {
+  for (const DemoInfo& d : store.ListDemos()) {
+    const bool interrupted = d.status == DemoStatus::kRecording && !db::WriterAlive(d.writer_pid);
+    char line[160];
+    std::snprintf(line, sizeof line, "%6lld  %-6s  %5d frames  %5.1f Hz  %-11s  %s",
+                  static_cast<long long>(d.id), d.placement.c_str(), d.frame_count, d.achieved_hz,
+                  interrupted ? "interrupted" : ToString(d.status).data(),
+                  LocalTime(d.started_ms).c_str());
+    std::cout << line << "\n";
+  }
+}
+
+}  // namespace
+
+void AddDbCommands(CLI::App& app) {
+  auto* db_cmd = app.add_subcommand("db", "Store maintenance");
+  db_cmd->require_subcommand(1);
+  auto* check = db_cmd->add_subcommand(
+      "check",
+      "Integrity and foreign-key checks, record counts, cut-short demos and trials. Exit 1 "
+      "when the file has problems; cut-short records are listed but are not problems.");
+  // shared_ptr: the option writes the path and the callback reads it; both
+  // live as long as the CLI::App, which outlives this function.
+  auto check_db = std::make_shared<std::string>();
+  AddDbOption(*check, *check_db);
+  check->callback([check_db] {
+    const db::Store store = db::Store::OpenExisting(*check_db);
+    const db::CheckReport report = store.Check();
+    PrintCheck(store.path(), report);
+    if (!report.healthy) ExitCode() = 1;
+  });
+
+  auto* demos = app.add_subcommand("demos", "Recorded demonstrations");
+  demos->require_subcommand(1);
+  auto* list = demos->add_subcommand(
+      "list",
+      "One line per demo: id, placement, frames, achieved Hz, status (\"interrupted\" = "
+      "recording by a process that is gone), start date (local time)");
+  auto list_db = std::make_shared<std::string>();
+  AddDbOption(*list, *list_db);
+  list->callback([list_db] { ListDemos(db::Store::OpenExisting(*list_db)); });
+}
+
+}  // namespace bc::app

@@ -1,0 +1,37 @@
+#pragma once
+// What `db check` found: health of the file and a census of its records.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine/records.hpp"
+
+namespace bc::db {
+
+/// Result of Store::Check(). `healthy` is false exactly when `problems` is
+/// non-empty: a failed integrity_check or foreign_key_check, or a model whose
+/// weights blob fails its size or checksum. Cut-short and interrupted
+/// records are listed but keep the store healthy: keeping them, marked, is
+/// the design (DESIGN.md "Nothing is deleted by a crash").
+struct CheckReport {
+  bool healthy = true;
+  std::vector<std::string> problems;
+  std::string integrity;  ///< integrity_check's answer, "ok" when sound
+  int foreign_key_violations = 0;
+
+  int demos = 0, frames = 0, models = 0, trials = 0, experiments = 0;
+  std::map<std::string, int> demos_by_status;     ///< "complete" -> n ...
+  std::map<std::string, int> demos_by_placement;  ///< "left" -> n ...
+  std::map<std::string, int> trials_by_outcome;   ///< "success" -> n ...
+
+  /// status recording, but the writer process is gone (killed mid-demo).
+  std::vector<DemoInfo> interrupted_demos;
+  /// status cut_short: ended early by a driver fault (`fault` says why).
+  std::vector<DemoInfo> cut_short_demos;
+  /// outcome running, but the writer process is gone.
+  std::vector<TrialInfo> interrupted_trials;
+  /// failure with reason fault or aborted.
+  std::vector<TrialInfo> cut_short_trials;
+};
+
+}  // namespace bc::db

@@ -1,0 +1,53 @@
+#pragma once
+// Incremental, crash-safe recording of one demo (made by Store::BeginDemo).
+#include <cstdint>
+
+#include "db/group_commit.hpp"
+#include "db/sqlite.hpp"
+#include "engine/sinks.hpp"
+
+namespace bc::db {
+
+/// Appends frames to a demo row created with status `recording`.
+///
+/// Flush policy (FlushPolicy): by default every Append is its own commit. In
+/// WAL mode with synchronous=NORMAL a commit appends the frame's pages to the
+/// WAL and does not fsync, so a 10 Hz tick never waits on the disk flushing
+/// the demo, and a killed process leaves every frame appended before the
+/// kill (a power cut may lose the last commits; SQLite keeps the file
+/// consistent either way). kBatched groups commits for bulk import.
+///
+/// Not thread-safe; must not outlive the Store that made it. Destroyed
+/// without Finish (e.g. unwound by an exception), the demo is marked
+/// cut_short with the fault "recording ended without Finish".
+class DemoWriter : public bc::DemoSink {
+ public:
+  ~DemoWriter() override;
+  DemoWriter(const DemoWriter&) = delete;
+  DemoWriter& operator=(const DemoWriter&) = delete;
+
+  /// The new demo's id.
+  std::int64_t id() const { return id_; }
+  /// Commits pending rows now (a no-op with FlushPolicy::kEveryFrame).
+  /// Throws StoreError.
+  void Flush() { commits_.Flush(); }
+  /// Stores one frame (index, t_ms, rgb, joints, teleop command) and commits.
+  /// A fault (e.g. duplicate index, disk full) is returned, not thrown.
+  Status Append(const FrameRecord& frame) override;
+  /// Ends the demo: takes status (complete, discarded or cut_short, not
+  /// recording), ended_ms, achieved_hz, late_ticks, fault and notes from
+  /// `final_info`. Frame count is what was appended. Once only.
+  Status Finish(const DemoInfo& final_info) override;
+
+ private:
+  friend class Store;
+  DemoWriter(Connection& db, std::int64_t id, FlushPolicy policy);
+
+  Connection& db_;
+  std::int64_t id_;
+  Statement insert_;
+  GroupCommit commits_;  // after insert_: pending rows commit before it finalises
+  bool finished_ = false;
+};
+
+}  // namespace bc::db

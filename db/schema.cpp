@@ -1,0 +1,182 @@
+#include "db/schema.hpp"
+
+#include <string>
+
+namespace bc::db {
+namespace {
+
+struct Migration {
+  int version;
+  const char* sql;
+};
+
+// Times are Unix epoch ms except t_ms (ms since the episode started). Joint
+// columns j0..j5 and velocity/command columns follow base..gripper. Frame
+// and step counts are not stored: the child tables are the only truth, so a
+// demo cut short by a kill still reports what it kept.
+// ON DELETE: an episode's rows go with it (CASCADE); a demo or model that
+// a model or trial was built from cannot be deleted under it (RESTRICT); an
+// experiment's members outlive it (SET NULL).
+constexpr Migration kMigrations[] = {
+    {1, R"sql(
+CREATE TABLE experiments (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL,
+  config_json TEXT NOT NULL,
+  status TEXT NOT NULL,
+  created_ms INTEGER NOT NULL,
+  finished_ms INTEGER NOT NULL,
+  notes TEXT NOT NULL
+);
+CREATE TABLE demos (
+  id INTEGER PRIMARY KEY,
+  placement TEXT NOT NULL,
+  offset REAL,
+  start_j0 REAL, start_j1 REAL, start_j2 REAL, start_j3 REAL, start_j4 REAL, start_j5 REAL,
+  operator_name TEXT NOT NULL,
+  driver TEXT NOT NULL,
+  started_ms INTEGER NOT NULL,
+  ended_ms INTEGER NOT NULL,
+  status TEXT NOT NULL CHECK (status IN ('recording', 'complete', 'discarded', 'cut_short')),
+  achieved_hz REAL,
+  late_ticks INTEGER NOT NULL,
+  seed INTEGER NOT NULL,
+  config TEXT NOT NULL,
+  fault TEXT NOT NULL,
+  notes TEXT NOT NULL,
+  writer_pid INTEGER NOT NULL
+);
+CREATE TABLE frames (
+  demo_id INTEGER NOT NULL REFERENCES demos(id) ON DELETE CASCADE,
+  idx INTEGER NOT NULL,
+  t_ms INTEGER NOT NULL,
+  j0 REAL, j1 REAL, j2 REAL, j3 REAL, j4 REAL, j5 REAL,
+  v0 REAL, v1 REAL, v2 REAL, v3 REAL, v4 REAL, v5 REAL,
+  buttons INTEGER NOT NULL,
+  rgb BLOB NOT NULL CHECK (length(rgb) = 12288),
+  PRIMARY KEY (demo_id, idx)
+);
+CREATE TABLE models (
+  id INTEGER PRIMARY KEY,
+  arch TEXT NOT NULL,
+  rep TEXT NOT NULL CHECK (rep IN ('delta', 'position')),
+  hyper_json TEXT NOT NULL,
+  split_seed INTEGER NOT NULL,
+  norm_json TEXT NOT NULL,
+  weight_count INTEGER NOT NULL,
+  weight_checksum INTEGER NOT NULL,
+  curve_json TEXT NOT NULL,
+  best_epoch INTEGER NOT NULL,
+  train_mse REAL, train_mse_joints TEXT NOT NULL,
+  val_mse REAL, val_mse_joints TEXT NOT NULL,
+  test_mse REAL, test_mse_joints TEXT NOT NULL,
+  wall_seconds REAL,
+  code_version TEXT NOT NULL,
+  created_ms INTEGER NOT NULL,
+  experiment_id INTEGER REFERENCES experiments(id) ON DELETE SET NULL,
+  notes TEXT NOT NULL,
+  weights BLOB NOT NULL
+);
+CREATE INDEX models_by_experiment ON models(experiment_id);
+CREATE TABLE model_demos (
+  model_id INTEGER NOT NULL REFERENCES models(id) ON DELETE CASCADE,
+  part TEXT NOT NULL CHECK (part IN ('train', 'val', 'test')),
+  pos INTEGER NOT NULL,
+  demo_id INTEGER NOT NULL REFERENCES demos(id) ON DELETE RESTRICT,
+  PRIMARY KEY (model_id, part, pos)
+);
+CREATE INDEX model_demos_by_demo ON model_demos(demo_id);
+CREATE TABLE trials (
+  id INTEGER PRIMARY KEY,
+  model_id INTEGER NOT NULL REFERENCES models(id) ON DELETE RESTRICT,
+  experiment_id INTEGER REFERENCES experiments(id) ON DELETE SET NULL,
+  placement TEXT NOT NULL,
+  offset REAL,
+  driver TEXT NOT NULL,
+  started_ms INTEGER NOT NULL,
+  ended_ms INTEGER NOT NULL,
+  outcome TEXT NOT NULL CHECK (outcome IN ('running', 'success', 'failure')),
+  reason TEXT NOT NULL,
+  scorer TEXT NOT NULL,
+  seed INTEGER NOT NULL,
+  fault TEXT NOT NULL,
+  notes TEXT NOT NULL,
+  writer_pid INTEGER NOT NULL
+);
+CREATE INDEX trials_by_model ON trials(model_id);
+CREATE INDEX trials_by_experiment ON trials(experiment_id);
+CREATE TABLE trial_steps (
+  trial_id INTEGER NOT NULL REFERENCES trials(id) ON DELETE CASCADE,
+  idx INTEGER NOT NULL,
+  t_ms INTEGER NOT NULL,
+  j0 REAL, j1 REAL, j2 REAL, j3 REAL, j4 REAL, j5 REAL,
+  c0 REAL, c1 REAL, c2 REAL, c3 REAL, c4 REAL, c5 REAL,
+  has_truth INTEGER NOT NULL,
+  centre_x REAL, centre_y REAL, visible REAL,
+  frame BLOB CHECK (frame IS NULL OR length(frame) = 12288),
+  PRIMARY KEY (trial_id, idx)
+);
+CREATE TABLE trial_closures (
+  trial_id INTEGER NOT NULL REFERENCES trials(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL,
+  step INTEGER NOT NULL,
+  t_ms INTEGER NOT NULL,
+  PRIMARY KEY (trial_id, seq)
+);
+)sql"},
+};
+
+int ReadPragmaInt(Connection& db, const char* pragma) {
+  Statement st(db, pragma);
+  return st.Step() ? static_cast<int>(st.Int(0)) : 0;
+}
+
+void Apply(Connection& db, const Migration& m) {
+  Transaction tx(db);
+  // Re-read under the write lock: another process may have migrated first.
+  if (ReadPragmaInt(db, "PRAGMA user_version") >= m.version) return;
+  db.Exec(m.sql);
+  if (m.version == 1) db.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
+  // PRAGMA takes no parameters; the version is this code's constant.
+  db.Exec("PRAGMA user_version = " + std::to_string(m.version));
+  tx.Commit();
+}
+
+}  // namespace
+
+void PrepareStore(Connection& db) {
+  // Only reads until every refusal has been decided, so a refused file is
+  // left byte-for-byte as it was.
+  int app_id = 0;
+  int version = 0;
+  try {
+    app_id = ReadPragmaInt(db, "PRAGMA application_id");
+    version = ReadPragmaInt(db, "PRAGMA user_version");
+  } catch (const StoreError&) {
+    db.Fail("not a bcstation store (not an SQLite database)");
+  }
+  if (app_id != 0 && app_id != kApplicationId) {
+    db.Fail("not a bcstation store (SQLite file of another application)");
+  }
+  if (version > kSchemaVersion) {
+    db.Fail("schema version " + std::to_string(version) + " is newer than this bcstation knows (" +
+            std::to_string(kSchemaVersion) + "); use a newer bcstation");
+  }
+  if (version == 0 && ReadPragmaInt(db, "SELECT count(*) FROM sqlite_master") > 0) {
+    db.Fail("not a bcstation store (SQLite file with tables but no schema version)");
+  }
+  // 64 KiB pages hold five 12 KB frames each instead of chaining every
+  // frame through overflow pages: several times faster bulk append and load.
+  // Only takes effect on a file with no tables yet (before WAL is set).
+  if (version == 0) db.Exec("PRAGMA page_size = 65536");
+  // WAL + NORMAL: a commit appends to the WAL without an fsync, and every
+  // committed frame survives a killed process (not a power cut).
+  db.Exec("PRAGMA journal_mode = WAL");
+  db.Exec("PRAGMA synchronous = NORMAL");
+  db.Exec("PRAGMA foreign_keys = ON");
+  for (const Migration& m : kMigrations) {
+    if (m.version > version) Apply(db, m);
+  }
+}
+
+}  // namespace bc::db

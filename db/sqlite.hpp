@@ -1,0 +1,135 @@
+#pragma once
+// Thin RAII over the SQLite C API (after SQLiteCpp): a connection, a prepared
+// statement, a transaction. sqlite3 is forward-declared so <sqlite3.h> stays
+// out of every header. Failures throw StoreError "<file>: <problem>".
+//
+// Thread-safety: a Connection and everything made from it belong to one
+// thread (DESIGN.md: one connection per thread).
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "db/store_error.hpp"
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace bc::db {
+
+/// One open database file. Non-copyable, non-movable: statements keep a
+/// reference to it, so owners hold it by unique_ptr.
+class Connection {
+ public:
+  /// Opens `path`. With `create` false a missing file is an error and is not
+  /// created. Does no I/O on the file beyond opening it.
+  Connection(const std::string& path, bool create);
+  ~Connection();
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+
+  const std::string& path() const { return path_; }
+  sqlite3* handle() const { return db_; }
+
+  /// Runs one or more statements that take no parameters (DDL, PRAGMAs).
+  void Exec(std::string_view sql);
+  /// Rowid of the last INSERT on this connection.
+  std::int64_t LastInsertId() const;
+  /// Rows changed by the last INSERT/UPDATE/DELETE on this connection.
+  int Changes() const;
+  /// True inside BEGIN ... COMMIT (e.g. a batched writer's open group).
+  bool InTransaction() const;
+  /// Throws StoreError "<file>: <problem>".
+  [[noreturn]] void Fail(std::string_view problem) const;
+  /// Throws StoreError with SQLite's message for the last failed call.
+  [[noreturn]] void FailWithSqliteMessage() const;
+
+ private:
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+/// A prepared statement. Values go in as bound parameters only; Bind* index
+/// from 1 like SQLite, Column* from 0. Non-copyable.
+class Statement {
+ public:
+  Statement(Connection& db, std::string_view sql);
+  ~Statement();
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  /// NaN is stored as NULL (SQLite's own rule), read back as NaN by Double().
+  void Bind(int index, double v);
+  void Bind(int index, std::int64_t v);
+  void Bind(int index, int v) { Bind(index, static_cast<std::int64_t>(v)); }
+  /// Seeds: the 64 bits are stored as SQLite's signed integer, read back
+  /// with Uint64().
+  void Bind(int index, std::uint64_t v) { Bind(index, static_cast<std::int64_t>(v)); }
+  void Bind(int index, std::string_view text);
+  void Bind(int index, const std::string& text) { Bind(index, std::string_view(text)); }
+  void Bind(int index, const char* text) { Bind(index, std::string_view(text)); }
+  void Bind(int index, std::span<const std::uint8_t> blob);
+  void Bind(int index, std::nullopt_t);
+  template <typename T>
+  void Bind(int index, const std::optional<T>& v) {
+    if (v) {
+      Bind(index, *v);
+    } else {
+      Bind(index, std::nullopt);
+    }
+  }
+  /// Binds the next parameter (1, 2, ... after construction or Reset), so
+  /// long column lists read in order without hand-counted indices.
+  template <typename T>
+  Statement& Add(const T& v) {
+    Bind(++next_param_, v);
+    return *this;
+  }
+  template <typename... T>
+  Statement& AddAll(const T&... v) {
+    (Add(v), ...);
+    return *this;
+  }
+
+  /// Advances; true while a row is available.
+  bool Step();
+  /// Steps a statement that returns no rows.
+  void Run();
+  /// Ready to run again with new bindings (Add starts again at 1).
+  void Reset();
+
+  bool IsNull(int col) const;
+  std::int64_t Int(int col) const;
+  std::uint64_t Uint64(int col) const { return static_cast<std::uint64_t>(Int(col)); }
+  double Double(int col) const;  ///< NULL reads as NaN
+  std::string Text(int col) const;
+  /// Valid until the next Step/Reset.
+  std::span<const std::uint8_t> Blob(int col) const;
+  std::optional<std::int64_t> OptionalInt(int col) const;
+
+ private:
+  Connection& db_;
+  sqlite3_stmt* stmt_ = nullptr;
+  int next_param_ = 0;
+};
+
+/// BEGIN IMMEDIATE ... COMMIT; rolls back in the destructor unless committed.
+/// IMMEDIATE takes the write lock up front so a busy writer waits on the
+/// busy timeout instead of failing half-way. Inside an open transaction it
+/// nests as a savepoint (committed with the outer one).
+class Transaction {
+ public:
+  explicit Transaction(Connection& db);
+  ~Transaction();
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+  void Commit();
+
+ private:
+  Connection& db_;
+  bool nested_ = false;
+  bool done_ = false;
+};
+
+}  // namespace bc::db

@@ -1,0 +1,483 @@
+#include "db/store.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cerrno>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+
+#include "db/record_json.hpp"
+#include "db/rows.hpp"
+#include "db/schema.hpp"
+
+namespace bc::db {
+namespace {
+
+static_assert(std::endian::native == std::endian::little,
+              "weights blobs are little-endian float32");
+
+constexpr const char* kDemoColumns =
+    "d.id, d.placement, d.offset, d.start_j0, d.start_j1, d.start_j2, d.start_j3, d.start_j4,"
+    " d.start_j5, d.operator_name, d.driver, d.started_ms, d.ended_ms, d.status,"
+    " (SELECT count(*) FROM frames f WHERE f.demo_id = d.id), d.achieved_hz, d.late_ticks,"
+    " d.seed, d.config, d.fault, d.notes, d.writer_pid FROM demos d";
+
+constexpr const char* kTrialColumns =
+    "t.id, t.model_id, t.experiment_id, t.placement, t.offset, t.driver, t.started_ms,"
+    " t.ended_ms, (SELECT count(*) FROM trial_steps s WHERE s.trial_id = t.id), t.outcome,"
+    " t.reason, t.scorer, t.seed, t.fault, t.notes, t.writer_pid FROM trials t";
+
+// Everything but the weights blob, which GetModel reads on its own.
+constexpr const char* kModelColumns =
+    "id, arch, rep, hyper_json, split_seed, norm_json, weight_count, weight_checksum,"
+    " curve_json, best_epoch, train_mse, train_mse_joints, val_mse, val_mse_joints, test_mse,"
+    " test_mse_joints, wall_seconds, code_version, created_ms, experiment_id, notes FROM models";
+
+constexpr const char* kExperimentColumns =
+    "id, name, config_json, status, created_ms, finished_ms, notes FROM experiments";
+
+constexpr const char* kSplitParts[3] = {"train", "val", "test"};
+
+std::string Select(const char* columns, const char* rest) {
+  return std::string("SELECT ") + columns + " " + rest;
+}
+
+/// FNV-1a, 64 bits, over the blob bytes: cheap and enough to catch a
+/// truncated or overwritten blob.
+std::uint64_t Checksum(std::span<const std::uint8_t> bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (std::uint8_t b : bytes) {
+    h ^= b;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::span<const std::uint8_t> WeightBytes(const std::vector<float>& w) {
+  return {reinterpret_cast<const std::uint8_t*>(w.data()), w.size() * sizeof(float)};
+}
+
+template <typename E>
+E ParseOrFail(const Connection& db, std::optional<E> v, const std::string& what) {
+  if (!v) db.Fail("unknown " + what);
+  return *v;
+}
+
+DemoInfo ReadDemo(const Connection& db, const Statement& st) {
+  int c = 0;
+  DemoInfo d;
+  d.id = st.Int(c++);
+  d.placement = st.Text(c++);
+  d.offset = st.Double(c++);
+  d.start_pose = ReadJoints(st, c);
+  d.operator_name = st.Text(c++);
+  d.driver = st.Text(c++);
+  d.started_ms = st.Int(c++);
+  d.ended_ms = st.Int(c++);
+  d.status = ParseOrFail(db, ParseDemoStatus(st.Text(c)), "demo status " + st.Text(c));
+  ++c;
+  d.frame_count = static_cast<int>(st.Int(c++));
+  d.achieved_hz = st.Double(c++);
+  d.late_ticks = static_cast<int>(st.Int(c++));
+  d.seed = st.Uint64(c++);
+  d.config = st.Text(c++);
+  d.fault = st.Text(c++);
+  d.notes = st.Text(c++);
+  d.writer_pid = st.Int(c++);
+  return d;
+}
+
+TrialInfo ReadTrial(const Connection& db, const Statement& st) {
+  int c = 0;
+  TrialInfo t;
+  t.id = st.Int(c++);
+  t.model_id = st.Int(c++);
+  t.experiment_id = st.OptionalInt(c++);
+  t.placement = st.Text(c++);
+  t.offset = st.Double(c++);
+  t.driver = st.Text(c++);
+  t.started_ms = st.Int(c++);
+  t.ended_ms = st.Int(c++);
+  t.step_count = static_cast<int>(st.Int(c++));
+  t.outcome = ParseOrFail(db, ParseTrialOutcome(st.Text(c)), "trial outcome " + st.Text(c));
+  ++c;
+  t.reason = ParseOrFail(db, ParseFailureReason(st.Text(c)), "failure reason " + st.Text(c));
+  ++c;
+  t.scorer = st.Text(c++);
+  t.seed = st.Uint64(c++);
+  t.fault = st.Text(c++);
+  t.notes = st.Text(c++);
+  t.writer_pid = st.Int(c++);
+  return t;
+}
+
+ExperimentRecord ReadExperiment(const Statement& st) {
+  return {st.Int(0), st.Text(1), st.Text(2), st.Text(3), st.Int(4), st.Int(5), st.Text(6)};
+}
+
+struct ModelRow {
+  ModelRecord model;
+  std::int64_t weight_count = 0;
+  std::uint64_t weight_checksum = 0;
+};
+
+ModelRow ReadModel(const Connection& db, const Statement& st) {
+  ModelRow row;
+  ModelRecord& m = row.model;
+  int c = 0;
+  m.id = st.Int(c++);
+  try {
+    m.arch = st.Text(c++);
+    m.rep = ParseOrFail(db, ParseActionRep(st.Text(c)), "representation " + st.Text(c));
+    ++c;
+    m.hyper = HyperFromJson(st.Text(c++));
+    m.split_seed = st.Uint64(c++);
+    m.norm = NormFromJson(st.Text(c++));
+    row.weight_count = st.Int(c++);
+    row.weight_checksum = st.Uint64(c++);
+    m.curve = CurveFromJson(st.Text(c++));
+    m.best_epoch = static_cast<int>(st.Int(c++));
+    for (MseReport* mse : {&m.train_mse, &m.val_mse, &m.test_mse}) {
+      mse->overall = st.Double(c++);
+      mse->per_joint = JointsFromJson(st.Text(c++));
+    }
+    m.wall_seconds = st.Double(c++);
+    m.code_version = st.Text(c++);
+    m.created_ms = st.Int(c++);
+    m.experiment_id = st.OptionalInt(c++);
+    m.notes = st.Text(c++);
+  } catch (const StoreError&) {
+    throw;
+  } catch (const std::exception& e) {
+    db.Fail("model " + std::to_string(m.id) + ": bad stored field: " + e.what());
+  }
+  return row;
+}
+
+void LoadSplit(Connection& db, ModelRecord& m) {
+  Statement st(db, "SELECT part, demo_id FROM model_demos WHERE model_id = ? ORDER BY part, pos");
+  st.Add(m.id);
+  while (st.Step()) {
+    const std::string part = st.Text(0);
+    auto& ids = part == "train" ? m.train_demo_ids
+                : part == "val" ? m.val_demo_ids
+                                : m.test_demo_ids;
+    ids.push_back(st.Int(1));
+  }
+}
+
+std::vector<ClosureEvent> LoadClosures(Connection& db, std::int64_t trial_id) {
+  Statement st(db, "SELECT step, t_ms FROM trial_closures WHERE trial_id = ? ORDER BY seq");
+  st.Add(trial_id);
+  std::vector<ClosureEvent> out;
+  while (st.Step()) out.push_back({static_cast<int>(st.Int(0)), st.Int(1)});
+  return out;
+}
+
+std::map<std::string, int> CountBy(Connection& db, const char* sql) {
+  std::map<std::string, int> out;
+  Statement st(db, sql);
+  while (st.Step()) out[st.Text(0)] = static_cast<int>(st.Int(1));
+  return out;
+}
+
+int CountRows(Connection& db, const char* sql) {
+  Statement st(db, sql);
+  return st.Step() ? static_cast<int>(st.Int(0)) : 0;
+}
+
+}  // namespace
+
+bool WriterAlive(std::int64_t pid) {
+  if (pid <= 0) return false;
+  // EPERM: the process exists but belongs to someone else.
+  return kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH;
+}
+
+Store::Store(const std::string& path) : Store(path, true) {}
+
+Store::Store(const std::string& path, bool create)
+    : path_(path), db_(std::make_unique<Connection>(path, create)) {
+  PrepareStore(*db_);
+}
+
+Store Store::OpenExisting(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw StoreError(path + ": no such store");
+  return Store(path, false);
+}
+
+std::unique_ptr<DemoWriter> Store::BeginDemo(const DemoInfo& info, FlushPolicy flush) {
+  Statement st(*db_,
+               "INSERT INTO demos (placement, offset, start_j0, start_j1, start_j2, start_j3,"
+               " start_j4, start_j5, operator_name, driver, started_ms, ended_ms, status,"
+               " achieved_hz, late_ticks, seed, config, fault, notes, writer_pid)"
+               " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'recording', ?, ?, ?, ?, ?, ?, ?)");
+  st.AddAll(info.placement, info.offset);
+  AddJoints(st, info.start_pose);
+  st.AddAll(info.operator_name, info.driver, info.started_ms, info.ended_ms, info.achieved_hz,
+            info.late_ticks, info.seed, info.config, info.fault, info.notes,
+            static_cast<std::int64_t>(getpid()));
+  st.Run();
+  return std::unique_ptr<DemoWriter>(new DemoWriter(*db_, db_->LastInsertId(), flush));
+}
+
+std::vector<DemoInfo> Store::ListDemos() const {
+  Statement st(*db_, Select(kDemoColumns, "ORDER BY d.id"));
+  std::vector<DemoInfo> out;
+  while (st.Step()) out.push_back(ReadDemo(*db_, st));
+  return out;
+}
+
+DemoInfo Store::GetDemo(std::int64_t id) const {
+  Statement st(*db_, Select(kDemoColumns, "WHERE d.id = ?"));
+  st.Add(id);
+  if (!st.Step()) db_->Fail("no demo " + std::to_string(id));
+  return ReadDemo(*db_, st);
+}
+
+std::vector<FrameRecord> Store::LoadFrames(std::int64_t demo_id) const {
+  Statement st(*db_,
+               "SELECT idx, t_ms, j0, j1, j2, j3, j4, j5, v0, v1, v2, v3, v4, v5, buttons, rgb"
+               " FROM frames WHERE demo_id = ? ORDER BY idx");
+  st.Add(demo_id);
+  std::vector<FrameRecord> out;
+  {
+    Statement count(*db_, "SELECT count(*) FROM frames WHERE demo_id = ?");
+    count.Add(demo_id);
+    // FrameRecord is 12 KB: reserve rather than copy on every growth.
+    if (count.Step()) out.reserve(static_cast<std::size_t>(count.Int(0)));
+  }
+  while (st.Step()) {
+    FrameRecord& f = out.emplace_back();
+    int c = 0;
+    f.index = static_cast<int>(st.Int(c++));
+    f.t_ms = st.Int(c++);
+    f.joints = ReadJoints(st, c);
+    f.command.velocity = ReadJoints(st, c);
+    f.command.buttons = static_cast<std::uint32_t>(st.Int(c++));
+    if (!ReadFrame(st.Blob(c), f.frame)) {
+      db_->Fail("demo " + std::to_string(demo_id) + " frame " + std::to_string(f.index) +
+                ": image blob has the wrong size");
+    }
+  }
+  return out;
+}
+
+void Store::SetDemoStatus(std::int64_t id, DemoStatus s) {
+  Statement st(*db_, "UPDATE demos SET status = ? WHERE id = ?");
+  st.AddAll(ToString(s), id).Run();
+  if (db_->Changes() == 0) db_->Fail("no demo " + std::to_string(id));
+}
+
+std::int64_t Store::InsertModel(const ModelRecord& m) {
+  Transaction tx(*db_);
+  Statement st(*db_,
+               "INSERT INTO models (arch, rep, hyper_json, split_seed, norm_json, weight_count,"
+               " weight_checksum, curve_json, best_epoch, train_mse, train_mse_joints, val_mse,"
+               " val_mse_joints, test_mse, test_mse_joints, wall_seconds, code_version,"
+               " created_ms, experiment_id, notes, weights)"
+               " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  const auto bytes = WeightBytes(m.weights);
+  st.AddAll(m.arch, ToString(m.rep), HyperToJson(m.hyper), m.split_seed, NormToJson(m.norm),
+            static_cast<std::int64_t>(m.weights.size()), Checksum(bytes), CurveToJson(m.curve),
+            m.best_epoch);
+  for (const MseReport* mse : {&m.train_mse, &m.val_mse, &m.test_mse}) {
+    st.AddAll(mse->overall, JointsToJson(mse->per_joint));
+  }
+  st.AddAll(m.wall_seconds, m.code_version, m.created_ms, m.experiment_id, m.notes, bytes);
+  st.Run();
+  const std::int64_t id = db_->LastInsertId();
+  Statement split(*db_,
+                  "INSERT INTO model_demos (model_id, part, pos, demo_id) VALUES (?, ?, ?, ?)");
+  const std::vector<std::int64_t>* parts[3] = {&m.train_demo_ids, &m.val_demo_ids,
+                                               &m.test_demo_ids};
+  for (int p = 0; p < 3; ++p) {
+    for (std::size_t i = 0; i < parts[p]->size(); ++i) {
+      split.Reset();
+      split.AddAll(id, kSplitParts[p], static_cast<std::int64_t>(i), (*parts[p])[i]).Run();
+    }
+  }
+  tx.Commit();
+  return id;
+}
+
+ModelRecord Store::GetModel(std::int64_t id) const {
+  Statement st(*db_, Select(kModelColumns, "WHERE id = ?"));
+  st.Add(id);
+  if (!st.Step()) db_->Fail("no model " + std::to_string(id));
+  ModelRow row = ReadModel(*db_, st);
+  Statement blob(*db_, "SELECT weights FROM models WHERE id = ?");
+  blob.Add(id);
+  blob.Step();
+  const auto bytes = blob.Blob(0);
+  const std::string name = "model " + std::to_string(id) + ": ";
+  if (row.weight_count < 0 ||
+      bytes.size() != static_cast<std::size_t>(row.weight_count) * sizeof(float)) {
+    db_->Fail(name + "weights blob is " + std::to_string(bytes.size()) + " bytes, expected " +
+              std::to_string(row.weight_count) + " float32");
+  }
+  if (Checksum(bytes) != row.weight_checksum) db_->Fail(name + "weights checksum mismatch");
+  row.model.weights.resize(static_cast<std::size_t>(row.weight_count));
+  if (!bytes.empty()) std::memcpy(row.model.weights.data(), bytes.data(), bytes.size());
+  LoadSplit(*db_, row.model);
+  return row.model;
+}
+
+std::vector<ModelRecord> Store::ListModels() const {
+  Statement st(*db_, Select(kModelColumns, "ORDER BY id"));
+  std::vector<ModelRecord> out;
+  while (st.Step()) out.push_back(ReadModel(*db_, st).model);
+  for (ModelRecord& m : out) LoadSplit(*db_, m);
+  return out;
+}
+
+std::unique_ptr<TrialWriter> Store::BeginTrial(const TrialInfo& info, FlushPolicy flush) {
+  Transaction tx(*db_);
+  Statement st(*db_,
+               "INSERT INTO trials (model_id, experiment_id, placement, offset, driver,"
+               " started_ms, ended_ms, outcome, reason, scorer, seed, fault, notes, writer_pid)"
+               " VALUES (?, ?, ?, ?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?)");
+  st.AddAll(info.model_id, info.experiment_id, info.placement, info.offset, info.driver,
+            info.started_ms, info.ended_ms, ToString(info.reason), info.scorer, info.seed,
+            info.fault, info.notes, static_cast<std::int64_t>(getpid()));
+  st.Run();
+  const std::int64_t id = db_->LastInsertId();
+  InsertClosures(*db_, id, info.closures);
+  tx.Commit();
+  return std::unique_ptr<TrialWriter>(new TrialWriter(*db_, id, flush));
+}
+
+TrialInfo Store::GetTrial(std::int64_t id) const {
+  Statement st(*db_, Select(kTrialColumns, "WHERE t.id = ?"));
+  st.Add(id);
+  if (!st.Step()) db_->Fail("no trial " + std::to_string(id));
+  TrialInfo t = ReadTrial(*db_, st);
+  t.closures = LoadClosures(*db_, t.id);
+  return t;
+}
+
+std::vector<TrialInfo> Store::ListTrials(std::optional<std::int64_t> experiment_id) const {
+  Statement st(*db_,
+               Select(kTrialColumns, "WHERE ?1 IS NULL OR t.experiment_id = ?1 ORDER BY t.id"));
+  st.Add(experiment_id);
+  std::vector<TrialInfo> out;
+  while (st.Step()) out.push_back(ReadTrial(*db_, st));
+  for (TrialInfo& t : out) t.closures = LoadClosures(*db_, t.id);
+  return out;
+}
+
+std::vector<TrialStep> Store::LoadTrialSteps(std::int64_t trial_id) const {
+  Statement st(*db_,
+               "SELECT idx, t_ms, j0, j1, j2, j3, j4, j5, c0, c1, c2, c3, c4, c5, has_truth,"
+               " centre_x, centre_y, visible, frame FROM trial_steps WHERE trial_id = ?"
+               " ORDER BY idx");
+  st.Add(trial_id);
+  std::vector<TrialStep> out;
+  while (st.Step()) {
+    TrialStep& s = out.emplace_back();
+    int c = 0;
+    s.index = static_cast<int>(st.Int(c++));
+    s.t_ms = st.Int(c++);
+    s.joints = ReadJoints(st, c);
+    s.command = ReadJoints(st, c);
+    if (st.Int(c++) != 0) s.truth = GroundTruth{st.Double(c), st.Double(c + 1), st.Double(c + 2)};
+    c += 3;
+    if (!st.IsNull(c) && !ReadFrame(st.Blob(c), s.frame.emplace())) {
+      db_->Fail("trial " + std::to_string(trial_id) + " step " + std::to_string(s.index) +
+                ": image blob has the wrong size");
+    }
+  }
+  return out;
+}
+
+std::int64_t Store::CreateExperiment(const ExperimentRecord& e) {
+  Statement st(*db_,
+               "INSERT INTO experiments (name, config_json, status, created_ms, finished_ms, notes)"
+               " VALUES (?, ?, ?, ?, ?, ?)");
+  st.AddAll(e.name, e.config_json, e.status, e.created_ms, e.finished_ms, e.notes).Run();
+  return db_->LastInsertId();
+}
+
+void Store::UpdateExperiment(const ExperimentRecord& e) {
+  Statement st(*db_,
+               "UPDATE experiments SET name = ?, config_json = ?, status = ?, created_ms = ?,"
+               " finished_ms = ?, notes = ? WHERE id = ?");
+  st.AddAll(e.name, e.config_json, e.status, e.created_ms, e.finished_ms, e.notes, e.id).Run();
+  if (db_->Changes() == 0) db_->Fail("no experiment " + std::to_string(e.id));
+}
+
+ExperimentRecord Store::GetExperiment(std::int64_t id) const {
+  Statement st(*db_, Select(kExperimentColumns, "WHERE id = ?"));
+  st.Add(id);
+  if (!st.Step()) db_->Fail("no experiment " + std::to_string(id));
+  return ReadExperiment(st);
+}
+
+std::vector<ExperimentRecord> Store::ListExperiments() const {
+  Statement st(*db_, Select(kExperimentColumns, "ORDER BY id"));
+  std::vector<ExperimentRecord> out;
+  while (st.Step()) out.push_back(ReadExperiment(st));
+  return out;
+}
+
+CheckReport Store::Check() const {
+  CheckReport r;
+  {
+    Statement st(*db_, "PRAGMA integrity_check");
+    while (st.Step()) {
+      const std::string line = st.Text(0);
+      if (r.integrity.empty()) r.integrity = line;
+      if (line != "ok") r.problems.push_back("integrity: " + line);
+    }
+  }
+  {
+    Statement st(*db_, "PRAGMA foreign_key_check");
+    while (st.Step()) {
+      ++r.foreign_key_violations;
+      r.problems.push_back("foreign key: " + st.Text(0) + " row " + std::to_string(st.Int(1)) +
+                           " refers to a missing " + st.Text(2) + " row");
+    }
+  }
+  {
+    Statement st(*db_, "SELECT id, weight_count, weight_checksum, weights FROM models");
+    while (st.Step()) {
+      const auto bytes = st.Blob(3);
+      if (bytes.size() != static_cast<std::size_t>(st.Int(1)) * sizeof(float) ||
+          Checksum(bytes) != st.Uint64(2)) {
+        r.problems.push_back("model " + std::to_string(st.Int(0)) +
+                             ": weights blob fails its size or checksum");
+      }
+    }
+  }
+  r.demos = CountRows(*db_, "SELECT count(*) FROM demos");
+  r.frames = CountRows(*db_, "SELECT count(*) FROM frames");
+  r.models = CountRows(*db_, "SELECT count(*) FROM models");
+  r.trials = CountRows(*db_, "SELECT count(*) FROM trials");
+  r.experiments = CountRows(*db_, "SELECT count(*) FROM experiments");
+  r.demos_by_status = CountBy(*db_, "SELECT status, count(*) FROM demos GROUP BY status");
+  r.demos_by_placement = CountBy(*db_, "SELECT placement, count(*) FROM demos GROUP BY placement");
+  r.trials_by_outcome = CountBy(*db_, "SELECT outcome, count(*) FROM trials GROUP BY outcome");
+  for (DemoInfo& d : ListDemos()) {
+    if (d.status == DemoStatus::kRecording && !WriterAlive(d.writer_pid)) {
+      r.interrupted_demos.push_back(std::move(d));
+    } else if (d.status == DemoStatus::kCutShort) {
+      r.cut_short_demos.push_back(std::move(d));
+    }
+  }
+  for (TrialInfo& t : ListTrials()) {
+    if (t.outcome == TrialOutcome::kRunning && !WriterAlive(t.writer_pid)) {
+      r.interrupted_trials.push_back(std::move(t));
+    } else if (t.outcome == TrialOutcome::kFailure &&
+               (t.reason == FailureReason::kFault || t.reason == FailureReason::kAborted)) {
+      r.cut_short_trials.push_back(std::move(t));
+    }
+  }
+  r.healthy = r.problems.empty();
+  return r;
+}
+
+}  // namespace bc::db

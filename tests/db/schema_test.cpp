@@ -1,0 +1,114 @@
+// Opening, migrating and refusing files.
+#include "db/schema.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "db/store.hpp"
+#include "tests/db/store_fixture.hpp"
+
+namespace bc::db {
+namespace {
+
+int UserVersion(const std::string& path) {
+  Connection raw(path, false);
+  Statement st(raw, "PRAGMA user_version");
+  return st.Step() ? static_cast<int>(st.Int(0)) : -1;
+}
+
+std::string OpenError(const std::string& path) {
+  try {
+    Store store(path);
+  } catch (const StoreError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(StoreTest, MigratesEmptyFileAndReopens) {
+  const std::string path = PathIn("empty.db");
+  std::ofstream(path).close();  // zero bytes: SQLite's empty database
+  std::int64_t id = 0;
+  {
+    Store store(path);
+    id = store.BeginDemo(SampleDemo())->id();
+  }
+  EXPECT_EQ(UserVersion(path), kSchemaVersion);
+  Store again(path);
+  EXPECT_EQ(again.GetDemo(id).operator_name, "ada");
+  Connection raw(path, false);
+  Statement mode(raw, "PRAGMA journal_mode");
+  ASSERT_TRUE(mode.Step());
+  EXPECT_EQ(mode.Text(0), "wal");
+  Statement app(raw, "PRAGMA application_id");
+  ASSERT_TRUE(app.Step());
+  EXPECT_EQ(app.Int(0), kApplicationId);
+}
+
+TEST_F(StoreTest, RefusesNewerSchemaAndLeavesFileUnchanged) {
+  const std::string path = PathIn("newer.db");
+  { Store store(path); }
+  {
+    Connection raw(path, false);
+    raw.Exec("PRAGMA user_version = 99");
+  }
+  const std::string before = ReadBytes(path);
+  const std::string error = OpenError(path);
+  EXPECT_EQ(error, path + ": schema version 99 is newer than this bcstation knows (" +
+                       std::to_string(kSchemaVersion) + "); use a newer bcstation");
+  EXPECT_EQ(ReadBytes(path), before);
+  EXPECT_EQ(UserVersion(path), 99);
+}
+
+TEST_F(StoreTest, RefusesNonSqliteFileAndLeavesFileUnchanged) {
+  const std::string path = PathIn("notes.txt");
+  {
+    std::ofstream out(path, std::ios::binary);
+    for (int i = 0; i < 200; ++i) out << "line " << i << ": not a database at all\n";
+  }
+  const std::string before = ReadBytes(path);
+  EXPECT_EQ(OpenError(path), path + ": not a bcstation store (not an SQLite database)");
+  EXPECT_THROW(Store::OpenExisting(path), StoreError);
+  EXPECT_EQ(ReadBytes(path), before);
+  EXPECT_FALSE(std::filesystem::exists(path + "-wal"));
+}
+
+TEST_F(StoreTest, RefusesForeignSqliteFileAndLeavesFileUnchanged) {
+  const std::string path = PathIn("other.db");
+  {
+    Connection raw(path, true);
+    raw.Exec("CREATE TABLE t (x); INSERT INTO t VALUES (1)");
+  }
+  const std::string before = ReadBytes(path);
+  EXPECT_NE(OpenError(path).find("not a bcstation store"), std::string::npos);
+  EXPECT_EQ(ReadBytes(path), before);
+}
+
+TEST_F(StoreTest, OpenExistingRefusesMissingFileWithoutCreatingIt) {
+  const std::string path = PathIn("missing.db");
+  try {
+    Store::OpenExisting(path);
+    FAIL() << "no throw";
+  } catch (const StoreError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": no such store");
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+TEST_F(StoreTest, ForeignKeysAreEnforced) {
+  Store store(PathIn("s.db"));
+  const std::int64_t demo = store.BeginDemo(SampleDemo())->id();
+  ModelRecord m;
+  m.train_demo_ids = {demo};
+  store.InsertModel(m);
+  Connection raw(store.path(), false);
+  raw.Exec("PRAGMA foreign_keys = ON");
+  // A demo a model was trained on cannot be deleted under it.
+  EXPECT_THROW(raw.Exec("DELETE FROM demos"), StoreError);
+  EXPECT_EQ(store.ListDemos().size(), 1u);
+}
+
+}  // namespace
+}  // namespace bc::db
