@@ -25,6 +25,8 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 reports false positives inside Eigen's AVX-512 intrinsics
   # (avx512fintrin.h '__Y may be used uninitialized') when inlined into our code.
   add_compile_options(-Wno-maybe-uninitialized)
+  # GCC 12 -O3 false positive on std::string concatenation (GCC PR 105329).
+  add_compile_options(-Wno-restrict)
 endif()
 if(BCSTATION_WERROR)
   add_compile_options(-Werror)

@@ -15,8 +15,12 @@ int RunCli(int argc, char** argv) {
   app.require_subcommand(0, 1);
   app.set_version_flag("--version", std::string(BCSTATION_VERSION) + " (" BCSTATION_GIT_VERSION ")");
   // Subcommand families register here as they land.
-  AddDbCommands(app);
   AddHwCommands(app);
+  AddDbCommands(app);
+  AddCollectCommand(app);
+  AddTrainCommands(app);
+  AddTrialCommands(app);
+  AddBenchCommand(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {

@@ -26,6 +26,8 @@ void AddDbCommands(CLI::App& app);        // db check, demos list/show     (cmd_
 void AddCollectCommand(CLI::App& app);    // collect                       (cmd_collect.cpp)
 void AddBenchCommand(CLI::App& app);      // bench                         (cmd_bench.cpp)
 void AddHwCommands(CLI::App& app);        // hw check, calibrate           (cmd_hw.cpp)
+void AddTrainCommands(CLI::App& app);     // train, models list, model ... (cmd_train.cpp)
+void AddTrialCommands(CLI::App& app);     // trial, report                 (cmd_trial.cpp)
 
 /// Parses and runs; returns the process exit code. Never throws.
 int RunCli(int argc, char** argv);

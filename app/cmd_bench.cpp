@@ -1,13 +1,14 @@
 // `bcstation bench [--json] [--only store,render,train]`: speed figures of the
 // station's hot paths. Benchmarks measure; they assert nothing.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
-#include <memory>
-#include <thread>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <sstream>
-#include <unistd.h>
+#include <thread>
 
 #include "app/bench.hpp"
 #include "app/cli.hpp"
@@ -35,8 +36,8 @@ void RunBench(const BenchArgs& a) {
   nlohmann::json out = nlohmann::json::object();
   out["cpu_threads"] = std::thread::hardware_concurrency();
   if (wanted("store")) {
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("bcstation-bench-" + std::to_string(::getpid()));
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("bcstation-bench-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     try {
       out["store"] = BenchStore(a.store_demos, 100, dir.string());

@@ -100,7 +100,9 @@ void AddCollectCommand(CLI::App& app) {
   AddDbOption(*collect, c->db);
   collect->add_flag("--sim", c->sim, "Use the simulated arm and expert (required)");
   collect->add_option("--count", c->count, "Number of demos")->check(CLI::Range(1, 100000));
-  collect->add_option("--placement", c->placement, "left, right, alternate (balanced) or OFFSET in [-1,1]")
+  collect
+      ->add_option("--placement", c->placement,
+                   "left, right, alternate (balanced) or OFFSET in [-1,1]")
       ->default_val("alternate");
   collect->add_option("--seed", c->seed, "Base seed; demo i uses a seed derived from it");
   collect->add_flag("--quiet", c->quiet, "No progress line");

@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <map>
+#include <memory>
 #include <set>
 
 #include "app/cli.hpp"
 #include "drivers/sim/expert_teleop.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
+#include "engine/nn/policy.hpp"
 #include "engine/nn/split.hpp"
 #include "engine/recorder.hpp"
 #include "engine/trial_rules.hpp"
@@ -64,9 +66,11 @@ std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const Placeme
     info.seed = demo_seed;
     info.config = world.ConfigJson();
     info.notes = expert.Describe();
-    auto writer = store.BeginDemo(info);
+    // Simulated demos are regenerated from their seed: batch the commits.
+    auto writer = store.BeginDemo(info, db::FlushPolicy::kBatched);
     info.id = writer->id();
-    RecordResult r = RecordDemo(world.arm(), world.camera(), expert, clock, info, *writer, {}, stop);
+    RecordResult r =
+        RecordDemo(world.arm(), world.camera(), expert, clock, info, *writer, {}, stop);
     out.push_back(r.info);
     if (progress) progress({i + 1, count, r.info});
   }
@@ -149,6 +153,54 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
   m.id = out.id;
   out.record = std::move(m);
   return out;
+}
+
+namespace {
+/// The learned policy behind the trial loop's interface.
+class LearnedPolicy final : public ControlPolicy {
+ public:
+  explicit LearnedPolicy(const ModelRecord& model) : policy_(model) {}
+  Status Reset(const Frame& first) override {
+    policy_.Reset(first);
+    return {};
+  }
+  Status Act(const Frame& newest, const Joints& current, Joints& target) override {
+    return policy_.Step(newest, current, target);
+  }
+
+ private:
+  nn::Policy policy_;
+};
+}  // namespace
+
+TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
+                                const SimTrialRequest& request, const std::atomic<bool>* abort) {
+  VirtualClock clock;
+  sim::SimWorld world(request.offset, request.seed, clock);
+  std::unique_ptr<LearnedPolicy> policy;
+  try {
+    policy = std::make_unique<LearnedPolicy>(model);
+  } catch (const std::invalid_argument& e) {
+    throw CliError("model " + std::to_string(model.id) + ": " + e.what());
+  }
+  GroundTruthJudge judge([&world] { return world.Truth(); });
+  TrialInfo info;
+  info.model_id = request.model_id;
+  info.experiment_id = request.experiment_id;
+  info.offset = world.offset();
+  info.placement = PlacementLabel(info.offset);
+  info.driver = "sim";
+  info.started_ms = UnixMsNow();
+  info.seed = request.seed;
+  info.notes = "code " + CodeVersion();
+  auto writer = store.BeginTrial(info, db::FlushPolicy::kBatched);
+  info.id = writer->id();
+  TrialOptions options = request.options;
+  options.store_frames = request.store_frames;
+  TrialResult r =
+      RunTrial(world.arm(), world.camera(), *policy, judge, clock, info, *writer, options, abort);
+  r.info.id = info.id;
+  return r;
 }
 
 reports::ReportData LoadReportData(const db::Store& store,

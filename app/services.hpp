@@ -71,6 +71,21 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
                            const nn::ProgressFn& progress = {},
                            const std::atomic<bool>* cancel = nullptr);
 
+struct SimTrialRequest {
+  std::int64_t model_id = 0;
+  double offset = -1.0;  ///< plant placement, -1 left .. +1 right
+  std::uint64_t seed = 0;  ///< scene (plant, lighting, noise) of this trial
+  std::optional<std::int64_t> experiment_id;
+  bool store_frames = false;
+  TrialOptions options;  ///< steps, live-view callback
+};
+
+/// Runs one closed-loop trial of `model` in the simulator (virtual clock),
+/// stores every step and the automatic score, and returns the result.
+TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
+                                const SimTrialRequest& request,
+                                const std::atomic<bool>* abort = nullptr);
+
 /// Loads demos as the trainer sees them.
 std::vector<nn::DemoData> LoadDemoData(const db::Store& store,
                                        const std::vector<std::int64_t>& ids);

@@ -1,0 +1,127 @@
+// `bcstation trial --model ID --sim [--placement P] [--count N]` and
+// `bcstation report [--experiment ID] --format F [-o FILE]`.
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include "app/cli.hpp"
+#include "app/services.hpp"
+#include "reports/format.hpp"
+
+namespace bc::app {
+namespace {
+
+struct TrialArgs {
+  std::string db = kDefaultDb;
+  std::int64_t model = 0;
+  bool sim = false;
+  std::string placement = "alternate";
+  int count = 1;
+  std::uint64_t seed = 0;
+  bool frames = false;
+};
+
+std::string ClosureTimes(const TrialInfo& t) {
+  std::string s;
+  for (const ClosureEvent& c : t.closures) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%s%.1fs", s.empty() ? "" : ",", c.t_ms / 1000.0);
+    s += buf;
+  }
+  return s.empty() ? "-" : s;
+}
+
+void RunTrials(const TrialArgs& a) {
+  if (!a.sim) {
+    throw CliError(
+        "trial on the command line runs the simulator and needs --sim; run trials on "
+        "the real arm from the console (bcstation console --arm ssc32 ...)");
+  }
+  const PlacementPlan plan(a.placement);
+  db::Store store = db::Store::OpenExisting(a.db);
+  const ModelRecord model = store.GetModel(a.model);
+  int successes = 0;
+  for (int i = 0; i < a.count; ++i) {
+    SimTrialRequest req;
+    req.model_id = a.model;
+    req.offset = plan.OffsetFor(i);
+    req.seed = DeriveSeed(a.seed ^ 0x7472696131ull, static_cast<std::uint64_t>(i));
+    req.store_frames = a.frames;
+    const TrialResult r = RunSimTrialAndStore(store, model, req);
+    const TrialInfo& t = r.info;
+    if (t.outcome == TrialOutcome::kSuccess) ++successes;
+    const GroundTruth last =
+        r.steps.empty() || !r.steps.back().truth ? GroundTruth{} : *r.steps.back().truth;
+    std::printf(
+        "trial %lld: model %lld %s  %-7s closures %zu at %s  -> %s%s%s  (final centre %+.1f px, "
+        "visible %.0f%%)\n",
+        static_cast<long long>(t.id), static_cast<long long>(a.model),
+        std::string(ToString(model.rep)).c_str(), t.placement.c_str(), t.closures.size(),
+        ClosureTimes(t).c_str(), std::string(ToString(t.outcome)).c_str(),
+        t.reason == FailureReason::kNone ? "" : " ", std::string(ToString(t.reason)).c_str(),
+        last.centre_x - kImageCentrePx, 100.0 * last.visible);
+    if (!t.fault.empty()) std::printf("  fault: %s\n", t.fault.c_str());
+  }
+  std::printf("success %d/%d\n", successes, a.count);
+}
+
+struct ReportArgs {
+  std::string db = kDefaultDb;
+  std::int64_t experiment = 0;
+  std::string format = "table";
+  std::string section = "all";
+  std::string output;
+};
+
+void RunReport(const ReportArgs& a) {
+  const auto format = reports::ParseFormat(a.format);
+  if (!format) throw CliError("--format '" + a.format + "': use table, markdown, csv or latex");
+  const auto section = reports::ParseSection(a.section);
+  if (!section) {
+    throw CliError("--table '" + a.section +
+                   "': use all, table1, wilson, generalisation or trials");
+  }
+  db::Store store = db::Store::OpenExisting(a.db);
+  std::optional<std::int64_t> experiment;
+  if (a.experiment > 0) experiment = a.experiment;
+  const std::string text =
+      reports::RenderReport(LoadReportData(store, experiment), *format, *section);
+  if (a.output.empty()) {
+    std::fputs(text.c_str(), stdout);
+    return;
+  }
+  std::ofstream out(a.output, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) throw CliError(a.output + ": cannot write the report");
+  std::printf("wrote %s\n", a.output.c_str());
+}
+
+}  // namespace
+
+void AddTrialCommands(CLI::App& app) {
+  // Shared with the callbacks, which CLI11 keeps until parsing is done.
+  auto t = std::make_shared<TrialArgs>();
+  CLI::App* trial = app.add_subcommand("trial", "Run timed 10 s closed-loop trials of a model");
+  AddDbOption(*trial, t->db);
+  trial->add_option("--model", t->model, "Model id")->required();
+  trial->add_flag("--sim", t->sim, "In the simulator, scored from ground truth (required)");
+  trial->add_option("--placement", t->placement, "left, right, alternate or OFFSET in [-1,1]")
+      ->default_val("alternate");
+  trial->add_option("--count", t->count, "Number of trials")->check(CLI::Range(1, 10000));
+  trial->add_option("--seed", t->seed, "Base seed of the trial scenes");
+  trial->add_flag("--frames", t->frames, "Store each step's frame with the trial");
+  trial->callback([t] { RunTrials(*t); });
+
+  auto r = std::make_shared<ReportArgs>();
+  CLI::App* report = app.add_subcommand("report", "Table I and the other results tables");
+  AddDbOption(*report, r->db);
+  report->add_option("--experiment", r->experiment, "Experiment id (default: the whole store)");
+  report->add_option("--format", r->format, "table, markdown, csv or latex")->default_val("table");
+  report->add_option("--table", r->section, "all, table1, wilson, generalisation, trials")
+      ->default_val("all");
+  report->add_option("-o,--output", r->output, "Write to FILE instead of standard output");
+  report->callback([r] { RunReport(*r); });
+}
+
+}  // namespace bc::app
