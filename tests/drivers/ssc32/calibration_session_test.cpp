@@ -44,7 +44,7 @@ TEST_F(CalibrationSession, NudgesOneJointSetsItsValuesAndSaves) {
           true);
   EXPECT_NE(out.find("shoulder centre = 1540 us"), std::string::npos) << out;
   ASSERT_TRUE(emu_.WaitForLines(2 + 7));  // VER, QP, then 7 moves
-  EXPECT_EQ(emu_.Target(1), 2300);  // the shoulder's servo went where it was told
+  EXPECT_EQ(emu_.Target(1), 2300);        // the shoulder's servo went where it was told
   EXPECT_EQ(emu_.Target(5), 2050);
   const Calibration back = Calibration::Load(path_);
   EXPECT_EQ(back.arm()[1].centre_us, 1540);
