@@ -20,6 +20,7 @@ int RunCli(int argc, char** argv) {
   AddCollectCommand(app);
   AddTrainCommands(app);
   AddTrialCommands(app);
+  AddExperimentCommand(app);
   AddBenchCommand(app);
   try {
     app.parse(argc, argv);

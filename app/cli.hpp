@@ -28,6 +28,7 @@ void AddBenchCommand(CLI::App& app);      // bench                         (cmd_
 void AddHwCommands(CLI::App& app);        // hw check, calibrate           (cmd_hw.cpp)
 void AddTrainCommands(CLI::App& app);     // train, models list, model ... (cmd_train.cpp)
 void AddTrialCommands(CLI::App& app);     // trial, report                 (cmd_trial.cpp)
+void AddExperimentCommand(CLI::App& app); // experiment                    (cmd_experiment.cpp)
 
 /// Parses and runs; returns the process exit code. Never throws.
 int RunCli(int argc, char** argv);

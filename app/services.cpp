@@ -8,6 +8,7 @@
 #include <set>
 
 #include "app/cli.hpp"
+#include "app/experiment.hpp"
 #include "drivers/sim/expert_teleop.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
@@ -99,8 +100,10 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
                            const nn::ProgressFn& progress, const std::atomic<bool>* cancel) {
   std::vector<DemoInfo> demos;
   std::set<std::string> drivers;
+  const std::set<std::int64_t> pool(request.demo_ids.begin(), request.demo_ids.end());
   for (DemoInfo& d : store.ListDemos()) {
     if (d.status != DemoStatus::kComplete || d.frame_count < 2) continue;
+    if (!pool.empty() && pool.count(d.id) == 0) continue;
     if (!request.driver.empty() && d.driver != request.driver) continue;
     drivers.insert(d.driver);
     demos.push_back(std::move(d));
@@ -203,6 +206,38 @@ TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
   return r;
 }
 
+RecordResult RecordDemoToStore(db::Store& store, Arm& arm, Camera& camera, Teleop& teleop,
+                               Clock& clock, DemoInfo info, const RecordOptions& options,
+                               const std::atomic<bool>* stop) {
+  Joints start{};
+  if (arm.Read(start)) info.start_pose = start;
+  info.started_ms = UnixMsNow();
+  auto writer = store.BeginDemo(info, db::FlushPolicy::kEveryFrame);
+  info.id = writer->id();
+  RecordResult r = RecordDemo(arm, camera, teleop, clock, info, *writer, options, stop);
+  r.info.id = info.id;
+  return r;
+}
+
+TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& arm,
+                             Camera& camera, Clock& clock, Judge& judge, TrialInfo info,
+                             const TrialOptions& options, const std::atomic<bool>* abort) {
+  std::unique_ptr<LearnedPolicy> policy;
+  try {
+    policy = std::make_unique<LearnedPolicy>(model);
+  } catch (const std::invalid_argument& e) {
+    throw CliError("model " + std::to_string(model.id) + ": " + e.what());
+  }
+  info.model_id = model.id;
+  info.started_ms = UnixMsNow();
+  info.notes = "code " + CodeVersion();
+  auto writer = store.BeginTrial(info, db::FlushPolicy::kEveryFrame);
+  info.id = writer->id();
+  TrialResult r = RunTrial(arm, camera, *policy, judge, clock, info, *writer, options, abort);
+  r.info.id = info.id;
+  return r;
+}
+
 reports::ReportData LoadReportData(const db::Store& store,
                                    std::optional<std::int64_t> experiment_id) {
   reports::ReportData data;
@@ -215,7 +250,8 @@ reports::ReportData LoadReportData(const db::Store& store,
   for (ModelRecord& m : store.ListModels()) {
     if (!experiment_id || m.experiment_id == experiment_id) data.models.push_back(std::move(m));
   }
-  data.trials = store.ListTrials(experiment_id);
+  data.trials = experiment_id ? CountedTrials(store.ListTrials(experiment_id))
+                              : store.ListTrials(experiment_id);
   for (const TrialInfo& t : data.trials) {
     const std::vector<TrialStep> steps = store.LoadTrialSteps(t.id);
     if (!steps.empty() && steps.back().truth) {

@@ -14,6 +14,7 @@
 
 #include "db/store.hpp"
 #include "engine/nn/trainer.hpp"
+#include "engine/recorder.hpp"
 #include "engine/records.hpp"
 #include "engine/trial_runner.hpp"
 #include "reports/table1.hpp"
@@ -56,6 +57,8 @@ struct TrainRequest {
   int epochs = 30;
   int min_steps = 300;
   std::string driver;  ///< use demos of this driver only; empty: the only one present
+  /// Split only these demos (an experiment's pool); empty: every complete demo.
+  std::vector<std::int64_t> demo_ids;
   std::optional<std::int64_t> experiment_id;
   bool iid_batches = false;  ///< the frame-sharing speed trick off (comparison)
 };
@@ -85,6 +88,24 @@ struct SimTrialRequest {
 TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
                                 const SimTrialRequest& request,
                                 const std::atomic<bool>* abort = nullptr);
+
+/// Records one demo with any arm, camera, teleop and clock (the console's
+/// keyboard or gamepad on the real arm or the sim on a wall clock, the expert
+/// on a virtual clock). `info` gives placement, driver, operator, seed,
+/// config and notes; start pose and started_ms are filled here. Frames commit
+/// one by one, so a crash keeps all but the tick in flight. Returns the demo
+/// as finished (info.id set).
+RecordResult RecordDemoToStore(db::Store& store, Arm& arm, Camera& camera, Teleop& teleop,
+                               Clock& clock, DemoInfo info, const RecordOptions& options = {},
+                               const std::atomic<bool>* stop = nullptr);
+
+/// Runs one closed-loop trial of `model` on any arm and camera (the real arm,
+/// with an OperatorJudge), storing every step and the score. `info` gives
+/// model_id, placement, driver and seed; started_ms and notes are filled here.
+TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& arm,
+                             Camera& camera, Clock& clock, Judge& judge, TrialInfo info,
+                             const TrialOptions& options = {},
+                             const std::atomic<bool>* abort = nullptr);
 
 /// Loads demos as the trainer sees them.
 std::vector<nn::DemoData> LoadDemoData(const db::Store& store,

@@ -1,0 +1,148 @@
+// `bcstation experiment --sim [...]`: the paper's sweep, resumable, with a
+// progress view, ending with Table I.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "app/cli.hpp"
+#include "app/experiment.hpp"
+#include "app/interrupt.hpp"
+#include "app/progress.hpp"
+#include "app/services.hpp"
+#include "reports/format.hpp"
+
+namespace bc::app {
+namespace {
+
+struct ExperimentArgs {
+  std::string db = kDefaultDb;
+  bool sim = false;
+  bool quick = false;
+  std::vector<int> counts;
+  std::vector<std::string> reps;
+  std::vector<std::uint64_t> seeds;
+  std::vector<double> offsets;
+  int trials = -1, gen_trials = -1, pool = -1, epochs = -1, min_steps = -1;
+  std::uint64_t pool_seed = 0;
+  std::int64_t resume = 0;
+  bool quiet = false;
+};
+
+ExperimentConfig ConfigFrom(const ExperimentArgs& a) {
+  ExperimentConfig c = a.quick ? ExperimentConfig::Quick() : ExperimentConfig{};
+  if (!a.counts.empty()) c.counts = a.counts;
+  if (!a.reps.empty()) {
+    c.reps.clear();
+    for (const std::string& r : a.reps) {
+      const auto rep = ParseActionRep(r);
+      if (!rep) throw CliError("--reps '" + r + "': use delta, position");
+      c.reps.push_back(*rep);
+    }
+  }
+  if (!a.seeds.empty()) c.seeds = a.seeds;
+  if (!a.offsets.empty()) c.offsets = a.offsets;
+  if (a.trials >= 0) c.trials = a.trials;
+  if (a.gen_trials >= 0) c.gen_trials = a.gen_trials;
+  if (a.epochs >= 0) c.epochs = a.epochs;
+  if (a.min_steps >= 0) c.min_steps = a.min_steps;
+  if (a.pool >= 0) {
+    c.pool = a.pool;
+  } else if (!a.counts.empty()) {
+    // Enough demos that 80% cover the largest count.
+    const int max_count = *std::max_element(c.counts.begin(), c.counts.end());
+    c.pool = std::max(c.pool, static_cast<int>(std::ceil(max_count / 0.8)));
+  }
+  c.pool_seed = a.pool_seed;
+  c.Validate();
+  return c;
+}
+
+void RunExperimentCommand(const ExperimentArgs& a) {
+  if (!a.sim) {
+    throw CliError("experiment runs the simulated sweep and needs --sim (hardware trials are run "
+                   "from the console)");
+  }
+  std::optional<std::int64_t> resume;
+  if (a.resume > 0) resume = a.resume;
+  const ExperimentConfig config = resume ? ExperimentConfig{} : ConfigFrom(a);
+  db::Store store(a.db);
+  if (resume) store.GetExperiment(*resume);  // "no experiment N" before anything else
+  const std::atomic<bool>& stop = InstallInterruptFlag();
+  ProgressLine line(!a.quiet);
+  const ExperimentOutcome out = RunExperiment(
+      store, config, resume,
+      [&](const ExperimentProgress& p) {
+        if (!p.message.empty()) {
+          line.Done();
+          std::printf("  %s\n", p.message.c_str());
+          std::fflush(stdout);
+          return;
+        }
+        char buf[200];
+        if (p.phase == "pool") {
+          std::snprintf(buf, sizeof buf, "experiment: recording the demo pool...");
+        } else if (p.phase == "train") {
+          const double frac = (p.train.epoch - 1 + static_cast<double>(p.train.batch) /
+                                                       std::max(1, p.train.batches)) /
+                              std::max(1, p.train.epochs);
+          std::snprintf(buf, sizeof buf, "cell %d/%d  %2d demos %-8s train %s ep %d/%d  %s  ETA %s",
+                        p.cell, p.cells, p.demo_count, std::string(ToString(p.rep)).c_str(),
+                        Bar(frac, 12).c_str(), p.train.epoch, p.train.epochs,
+                        Duration(p.elapsed_seconds).c_str(), Duration(p.eta_seconds).c_str());
+        } else if (p.phase == "trials") {
+          std::snprintf(buf, sizeof buf, "cell %d/%d  %2d demos %-8s trial %d/%d  %s  ETA %s",
+                        p.cell, p.cells, p.demo_count, std::string(ToString(p.rep)).c_str(),
+                        p.trial, p.trials, Duration(p.elapsed_seconds).c_str(),
+                        Duration(p.eta_seconds).c_str());
+        } else {
+          return;
+        }
+        line.Update(buf);
+      },
+      &stop);
+  line.Done();
+  if (!out.complete) {
+    std::printf("experiment %lld interrupted after %s (%d models, %d trials this run); resume "
+                "with: bcstation experiment --sim --resume %lld --db %s\n",
+                static_cast<long long>(out.id), Duration(out.seconds).c_str(), out.models_trained,
+                out.trials_run, static_cast<long long>(out.id), a.db.c_str());
+    ExitCode() = 130;
+    return;
+  }
+  std::printf("experiment %lld complete in %s (%d models trained, %d trials run by this call)\n\n",
+              static_cast<long long>(out.id), Duration(out.seconds).c_str(), out.models_trained,
+              out.trials_run);
+  std::fputs(reports::RenderReport(LoadReportData(store, out.id), reports::Format::kTable)
+                 .c_str(),
+             stdout);
+}
+
+}  // namespace
+
+void AddExperimentCommand(CLI::App& app) {
+  // Shared with the callback, which CLI11 keeps until parsing is done.
+  auto a = std::make_shared<ExperimentArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "experiment", "The delta-vs-position sweep over demo counts, with trials (resumable)");
+  AddDbOption(*cmd, a->db);
+  cmd->add_flag("--sim", a->sim, "Simulated arm and expert (required)");
+  cmd->add_flag("--quick", a->quick, "Counts 2,4, short training, few trials (under a minute)");
+  cmd->add_option("--counts", a->counts, "Demo counts (default 2,4,8,16,32,64)")->delimiter(',');
+  cmd->add_option("--reps", a->reps, "Representations (default delta,position)")->delimiter(',');
+  cmd->add_option("--seeds", a->seeds, "Model seeds, one model per seed and cell (default 0)")
+      ->delimiter(',');
+  cmd->add_option("--trials", a->trials, "Trials per model at left/right (default 10)");
+  cmd->add_option("--offsets", a->offsets, "Intermediate placements (default -0.5,-0.25,0.25,0.5)")
+      ->delimiter(',');
+  cmd->add_option("--gen-trials", a->gen_trials, "Trials per model and offset (default 2)");
+  cmd->add_option("--pool", a->pool, "Demos in the pool (default 80: 64 to train on)");
+  cmd->add_option("--pool-seed", a->pool_seed, "Seed of the split, the draws and new demos");
+  cmd->add_option("--epochs", a->epochs, "Epochs per model (default 30)");
+  cmd->add_option("--min-steps", a->min_steps, "Adam steps at least per model (default 300)");
+  cmd->add_option("--resume", a->resume, "Resume experiment ID where it stopped");
+  cmd->add_flag("--quiet", a->quiet, "No progress line");
+  cmd->callback([a] { RunExperimentCommand(*a); });
+}
+
+}  // namespace bc::app

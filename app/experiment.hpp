@@ -1,0 +1,77 @@
+#pragma once
+// The paper's experiment as one resumable sweep (issue 5): a pool of sim
+// demos split 80/10/10, one model per (seed, demo count, representation),
+// trials at the demonstrated placements and at offsets never demonstrated.
+// Everything lands in the store under one experiment id; a cell whose model
+// and trials are stored is never redone.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/store.hpp"
+#include "engine/nn/trainer.hpp"
+#include "engine/records.hpp"
+
+namespace bc::app {
+
+struct ExperimentConfig {
+  std::vector<int> counts{2, 4, 8, 16, 32, 64};
+  std::vector<ActionRep> reps{ActionRep::kDelta, ActionRep::kPosition};
+  std::vector<std::uint64_t> seeds{0};  ///< model seeds; one model per seed and cell
+  int trials = 10;  ///< per model at the demonstrated placements, alternating left/right
+  std::vector<double> offsets{-0.5, -0.25, 0.25, 0.5};  ///< never demonstrated
+  int gen_trials = 2;  ///< per model and intermediate offset
+  int pool = 80;       ///< demos in the pool: 80/10/10 leaves 64 to train on
+  std::uint64_t pool_seed = 0;  ///< seeds the split, the nested draws and new demos
+  int epochs = 30;
+  int min_steps = 300;
+  std::vector<std::int64_t> demo_ids;  ///< the pool, fixed when the experiment starts
+
+  /// The `--quick` sweep: demo counts 2 and 4, short training, few trials.
+  static ExperimentConfig Quick();
+  std::string ToJson() const;
+  /// Throws CliError on malformed or inconsistent stored config.
+  static ExperimentConfig FromJson(const std::string& text);
+  /// Throws CliError naming the first inconsistent setting.
+  void Validate() const;
+};
+
+struct ExperimentProgress {
+  std::int64_t experiment_id = 0;
+  int cell = 0, cells = 0;   ///< 1-based cell being worked on
+  int demo_count = 0;
+  ActionRep rep = ActionRep::kDelta;
+  std::uint64_t seed = 0;
+  std::string phase;         ///< "pool", "train", "trials", "done"
+  nn::TrainProgress train;   ///< while training
+  int trial = 0, trials = 0; ///< trial k of n of this cell
+  double elapsed_seconds = 0.0;
+  double eta_seconds = 0.0;  ///< NaN while unknown
+  std::string message;       ///< a finished cell's summary line, else empty
+};
+using ExperimentProgressFn = std::function<void(const ExperimentProgress&)>;
+
+struct ExperimentOutcome {
+  std::int64_t id = 0;
+  bool complete = false;  ///< false when stopped; resume with the same id
+  int models_trained = 0, trials_run = 0;  ///< by this call (resume skips finished work)
+  double seconds = 0.0;
+};
+
+/// Runs (resume_id empty) or resumes an experiment. `stop` (may be null) ends
+/// it early between steps, keeping what is finished; a half-trained model is
+/// not stored. Throws CliError for bad settings before storing anything.
+ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config,
+                                std::optional<std::int64_t> resume_id,
+                                const ExperimentProgressFn& progress,
+                                const std::atomic<bool>* stop = nullptr);
+
+/// Trials of one experiment that count: the newest finished one per (model,
+/// seed, placement); trials left running or aborted by an interrupted run and
+/// then redone are superseded.
+std::vector<TrialInfo> CountedTrials(const std::vector<TrialInfo>& trials);
+
+}  // namespace bc::app

@@ -1,0 +1,131 @@
+// The binary's answers to bad input: one line naming the problem, a non-zero
+// exit, and nothing changed in the store.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+struct RunResult {
+  int code = 0;
+  std::string out;  ///< stdout and stderr together
+};
+
+RunResult Bcstation(const std::string& args) {
+  const std::string cmd = std::string(BC_BINARY) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("bc-cli-test-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    db_ = (dir_ / "store.db").string();
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+  std::string db_;
+};
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+TEST_F(Cli, MissingStoreIsOneLineErrorAndNotCreated) {
+  for (const char* cmd : {"db check", "demos list", "models list", "train --rep delta --demos 2",
+                          "report --format table"}) {
+    const RunResult r = Bcstation(std::string(cmd) + " --db " + db_);
+    EXPECT_NE(r.code, 0) << cmd;
+    EXPECT_EQ(Lines(r.out), 1) << cmd << ": " << r.out;
+    EXPECT_NE(r.out.find("no such store"), std::string::npos) << cmd << ": " << r.out;
+    EXPECT_FALSE(std::filesystem::exists(db_)) << cmd;
+  }
+}
+
+TEST_F(Cli, BadFlagsNameTheProblemAndChangeNothing) {
+  ASSERT_EQ(Bcstation("collect --sim --count 4 --quiet --db " + db_).code, 0);
+  // Let SQLite fold the WAL into the file so the bytes compare stably.
+  ASSERT_EQ(Bcstation("db check --db " + db_).code, 0);
+  const std::string before = Slurp(db_);
+  struct Case {
+    std::string args, says;
+  };
+  const Case cases[] = {
+      {"collect --sim --count 2 --placement middle", "placement 'middle'"},
+      {"collect --count 2", "needs --sim"},
+      {"train --rep velocity --demos 2", "--rep 'velocity'"},
+      {"train --rep delta --demos 50", "train"},
+      {"trial --model 99 --sim", "no model 99"},
+      {"report --format pdf", "--format 'pdf'"},
+      {"demos show 77", "no demo 77"},
+      {"experiment --sim --counts 2,64 --pool 20", "--pool 20"},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = Bcstation(c.args + " --db " + db_);
+    EXPECT_NE(r.code, 0) << c.args;
+    EXPECT_EQ(Lines(r.out), 1) << c.args << ": " << r.out;
+    EXPECT_NE(r.out.find(c.says), std::string::npos) << c.args << ": " << r.out;
+  }
+  ASSERT_EQ(Bcstation("db check --db " + db_).code, 0);
+  EXPECT_EQ(Slurp(db_), before);
+}
+
+TEST_F(Cli, CorruptSafetensorsImportIsRefused) {
+  ASSERT_EQ(Bcstation("collect --sim --count 3 --quiet --db " + db_).code, 0);
+  const auto bad = dir_ / "bad.safetensors";
+  std::ofstream(bad, std::ios::binary) << "\x10\0\0\0\0\0\0\0{not json at all";
+  const RunResult r = Bcstation("model import " + bad.string() + " --db " + db_);
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("bad.safetensors"), std::string::npos) << r.out;
+  EXPECT_NE(Bcstation("models list --db " + db_).out.find("no models"), std::string::npos);
+}
+
+TEST_F(Cli, CollectTrainTrialReportEndToEnd) {
+  ASSERT_EQ(Bcstation("collect --sim --count 10 --quiet --db " + db_).code, 0);
+  const RunResult train = Bcstation("train --rep delta --demos 2 --epochs 1 --min-steps 10 --quiet --db " + db_);
+  ASSERT_EQ(train.code, 0) << train.out;
+  EXPECT_NE(train.out.find("model 1: delta on 2 demos"), std::string::npos) << train.out;
+  const RunResult trial = Bcstation("trial --model 1 --sim --count 2 --db " + db_);
+  ASSERT_EQ(trial.code, 0) << trial.out;
+  EXPECT_NE(trial.out.find("trial 2: model 1 delta  right"), std::string::npos) << trial.out;
+  const auto tex = dir_ / "table.tex";
+  ASSERT_EQ(Bcstation("report --format latex --table table1 -o " + tex.string() + " --db " + db_).code, 0);
+  const std::string latex = Slurp(tex);
+  EXPECT_NE(latex.find("\\begin{tabular}{c rr c rr c}"), std::string::npos);
+  EXPECT_NE(latex.find("\n2 & "), std::string::npos) << latex;
+  const auto st = dir_ / "m.safetensors";
+  ASSERT_EQ(Bcstation("model export 1 -o " + st.string() + " --db " + db_).code, 0);
+  const RunResult imp = Bcstation("model import " + st.string() + " --db " + db_);
+  ASSERT_EQ(imp.code, 0) << imp.out;
+  EXPECT_NE(imp.out.find("as model 2"), std::string::npos) << imp.out;
+  const RunResult pred = Bcstation("model predict 2 --demo 1 --csv --db " + db_);
+  ASSERT_EQ(pred.code, 0) << pred.out;
+  EXPECT_EQ(pred.out.rfind("t,true_base", 0), 0u) << pred.out;
+}
+
+}  // namespace
