@@ -20,12 +20,14 @@ int RunCli(int argc, char** argv) {
   AddCollectCommand(app);
   AddTrainCommands(app);
   AddTrialCommands(app);
+  AddTrialsCommands(app);
   AddExperimentCommand(app);
   AddBenchCommand(app);
+  AddConsoleCommand(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {
-      std::cout << app.help();
+      RunDefaultConsole();
     }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -28,6 +28,10 @@ void AddBenchCommand(CLI::App& app);      // bench                         (cmd_
 void AddHwCommands(CLI::App& app);        // hw check, calibrate           (cmd_hw.cpp)
 void AddTrainCommands(CLI::App& app);     // train, models list, model ... (cmd_train.cpp)
 void AddTrialCommands(CLI::App& app);     // trial, report                 (cmd_trial.cpp)
+void AddTrialsCommands(CLI::App& app);    // trials list, trials show      (cmd_trial.cpp)
+void AddConsoleCommand(CLI::App& app);    // console                (console/cmd_console.cpp)
+/// `bcstation` with no arguments: the console on the simulated arm, ./bcstation.db.
+void RunDefaultConsole();
 void AddExperimentCommand(CLI::App& app); // experiment                    (cmd_experiment.cpp)
 
 /// Parses and runs; returns the process exit code. Never throws.

@@ -130,7 +130,7 @@ void Renderer::Render(const Pose& camera, double gripper, Frame& out) {
   const Rgb& wall = scene_.wall_rgb;
   hi_.setTo(cv::Scalar(wall[0], wall[1], wall[2]));
 
-  // Table: the disc inside the backdrop's foot, clipped to the near plane.
+  // Table top: the rectangle up to the backdrop's foot, clipped to the near plane.
   const auto& outline = scene_.table_outline;
   const int outline_n = static_cast<int>(outline.size());
   for (int i = 0; i < outline_n; ++i) clip_b_[i] = camera.ToLocal(outline[i]);

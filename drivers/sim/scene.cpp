@@ -94,11 +94,10 @@ Scene MakeScene(double offset, std::uint64_t seed, const SceneLayout& layout) {
   const double azimuth = -offset * layout.arc_half_angle;
   scene.plant_base = {layout.arc_radius * std::cos(azimuth), layout.arc_radius * std::sin(azimuth),
                       0.0};
-  for (int i = 0; i < 48; ++i) {
-    const double a = 2 * std::numbers::pi * i / 48;
-    scene.table_outline.push_back(
-        {layout.backdrop_radius * std::cos(a), layout.backdrop_radius * std::sin(a), 0.0});
-  }
+  scene.table_outline = {{layout.table_near, -layout.table_half_width, 0.0},
+                         {layout.table_far, -layout.table_half_width, 0.0},
+                         {layout.table_far, layout.table_half_width, 0.0},
+                         {layout.table_near, layout.table_half_width, 0.0}};
 
   PlantParams& p = scene.plant;
   p.pot_bottom_radius = Uniform(rng, 36, 42);
@@ -232,7 +231,9 @@ nlohmann::json SceneJson(const Scene& s) {
       {"layout",
        {{"arc_radius_mm", s.layout.arc_radius},
         {"arc_half_angle_rad", s.layout.arc_half_angle},
-        {"backdrop_radius_mm", s.layout.backdrop_radius}}},
+        {"table_near_mm", s.layout.table_near},
+        {"table_far_mm", s.layout.table_far},
+        {"table_half_width_mm", s.layout.table_half_width}}},
       {"plant",
        {{"base_mm", {s.plant_base.x, s.plant_base.y, s.plant_base.z}},
         {"centre_mm", {s.centre.x, s.centre.y, s.centre.z}},

@@ -21,7 +21,13 @@ using Rgb = std::array<std::uint8_t, 3>;
 struct SceneLayout {
   double arc_radius = 460.0;        ///< mm from the base axis to the pot's axis
   double arc_half_angle = 0.42;     ///< radians (24.1 deg) at offset +-1
-  double backdrop_radius = 1100.0;  ///< mm; the white backdrop is a cylinder round the base
+  /// The bench: a rectangular table top (x forward, y left, mm) whose far
+  /// edge meets a flat white backdrop board standing across the table, as on
+  /// a real lab bench. Not rotationally symmetric round the base on purpose:
+  /// the seam's tilt and the table's side edges tell where the camera points.
+  double table_near = -300.0;  ///< x of the table's near edge (behind the base)
+  double table_far = 1000.0;   ///< x of the far edge, where the backdrop stands
+  double table_half_width = 700.0;  ///< |y| of the side edges
 };
 
 /// One flat, convex, pre-shaded polygon of the scene (world frame, mm).
@@ -63,7 +69,7 @@ struct Scene {
   Lighting lighting;
   Vec3 plant_base;  ///< centre of the pot's bottom on the table, mm
   Rgb wall_rgb{}, table_rgb{};
-  /// Backdrop-foot circle on the table (the table's visible extent), world mm.
+  /// The table top's corners (its visible extent against the backdrop), world mm.
   std::vector<Vec3> table_outline;
   std::vector<Vec3> vertices;          ///< shared by `polygons`
   std::vector<ScenePolygon> polygons;  ///< shadow, pot, soil, stem, leaves
