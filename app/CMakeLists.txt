@@ -1,6 +1,6 @@
 # The bcstation binary: CLI subcommands and the ncurses console. Everything but
 # main() lives in bc_app so tests can drive commands and screens headless.
-file(GLOB BC_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB_RECURSE BC_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM BC_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(bc_app STATIC ${BC_APP_SOURCES})
 target_include_directories(bc_app PUBLIC ${CMAKE_SOURCE_DIR})

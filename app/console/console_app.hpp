@@ -1,0 +1,62 @@
+#pragma once
+// The console without the terminal: the screens, the rig and training
+// workers, and the UI thread's own store. The curses layer feeds it keys and
+// draws what Draw() returns; tests drive it the same way, headless.
+#include <array>
+#include <memory>
+#include <string>
+
+#include "app/console/rig_worker.hpp"
+#include "app/console/screens.hpp"
+#include "app/console/train_worker.hpp"
+#include "db/store.hpp"
+
+namespace bc::app::console {
+
+struct ConsoleOptions {
+  std::string db_path = "bcstation.db";
+  std::unique_ptr<Hardware> hardware;  ///< null: the simulated arm
+  std::unique_ptr<Teleop> gamepad;     ///< optional
+  std::uint64_t seed = 0;              ///< sim scene seeds (stored with each demo and trial)
+};
+
+/// UI thread only (the workers behind it are thread-safe).
+class ConsoleApp {
+ public:
+  /// Opens the store (throws StoreError) and starts the workers.
+  explicit ConsoleApp(ConsoleOptions options);
+  ~ConsoleApp();
+  ConsoleApp(const ConsoleApp&) = delete;
+  ConsoleApp& operator=(const ConsoleApp&) = delete;
+
+  /// One key (keys.hpp codes). False when the console should close.
+  bool HandleKey(int key);
+  /// One action on the current screen. False when the console should close.
+  bool HandleAction(Action action);
+  /// Copies the workers' state; re-reads the store only when it changed.
+  void Refresh();
+  View Draw() const { return screens_[static_cast<int>(screen_)]->Draw(snapshot_); }
+  ScreenId screen() const { return screen_; }
+  const StationSnapshot& snapshot() const { return snapshot_; }
+  void set_colour_mode(std::string mode) { snapshot_.colour_mode = std::move(mode); }
+  /// Ends a demo in progress (kept, cut short), cancels training, joins the workers.
+  void Shutdown();
+
+ private:
+  void Execute(const Command& c);
+  void LoadStore();
+  void LoadReference();
+
+  std::string db_path_;
+  db::Store store_;  // the UI thread's connection
+  RigWorker rig_;
+  TrainWorker trainer_;
+  std::array<std::unique_ptr<Screen>, kScreenCount> screens_;
+  CollectScreen* collect_ = nullptr;
+  ScreenId screen_ = ScreenId::kStation;
+  StationSnapshot snapshot_;
+  std::uint64_t seen_rig_version_ = ~0ull, seen_train_version_ = ~0ull;
+  double reference_offset_ = 99.0;
+};
+
+}  // namespace bc::app::console

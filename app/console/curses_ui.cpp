@@ -1,0 +1,374 @@
+#include "app/console/curses_ui.hpp"
+
+#include <curses.h>
+
+#include <chrono>
+#include <clocale>
+#include <csignal>
+#include <cstdlib>
+#include <cwchar>
+#include <string>
+#include <vector>
+
+#include "app/console/frame_view.hpp"
+
+namespace bc::app::console {
+namespace {
+
+// A signal handler can only reach a flag with static storage; it is the one
+// piece of shared state here, and only ever set by the handlers.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+void OnSignal(int sig) { g_stop_signal = sig; }
+
+enum class ColourMode { kMono, kXterm256, kDirect };
+
+constexpr int kPairGood = 1, kPairBad = 2, kPairWarn = 3, kPairHeading = 4;
+constexpr int kFirstImagePair = 16;
+
+constexpr Key TranslateFailed = static_cast<Key>(0);
+
+int Translate(int ch) {
+  switch (ch) {
+    case KEY_UP:
+      return kKeyUp;
+    case KEY_DOWN:
+      return kKeyDown;
+    case KEY_LEFT:
+      return kKeyLeft;
+    case KEY_RIGHT:
+      return kKeyRight;
+    case KEY_PPAGE:
+      return kKeyPageUp;
+    case KEY_NPAGE:
+      return kKeyPageDown;
+    case KEY_HOME:
+      return kKeyHome;
+    case KEY_END:
+      return kKeyEnd;
+    case KEY_ENTER:
+    case '\n':
+    case '\r':
+      return kKeyEnter;
+    case '\t':
+      return kKeyTab;
+    case KEY_BTAB:
+      return kKeyBackTab;
+    case 3:
+      return kKeyCtrlC;
+    default:
+      return ch >= 32 && ch < 127 ? ch : TranslateFailed;
+  }
+}
+
+std::wstring Widen(const std::string& s) {
+  std::wstring w(s.size() + 1, L'\0');
+  const std::size_t n = std::mbstowcs(w.data(), s.c_str(), w.size());
+  if (n == static_cast<std::size_t>(-1)) return std::wstring(s.begin(), s.end());
+  w.resize(n);
+  return w;
+}
+
+attr_t StyleAttr(Style s, bool colour) {
+  const auto pair = [&](int p) { return colour ? COLOR_PAIR(p) : A_NORMAL; };
+  switch (s) {
+    case Style::kNormal:
+      return A_NORMAL;
+    case Style::kDim:
+      return A_DIM;
+    case Style::kBold:
+      return A_BOLD;
+    case Style::kGood:
+      return pair(kPairGood) | A_BOLD;
+    case Style::kBad:
+      return pair(kPairBad) | A_BOLD;
+    case Style::kWarn:
+      return pair(kPairWarn) | A_BOLD;
+    case Style::kSelected:
+      return A_REVERSE;
+    case Style::kHeading:
+      return pair(kPairHeading) | A_BOLD;
+  }
+  return A_NORMAL;
+}
+
+class Terminal {
+ public:
+  Terminal() {
+    std::setlocale(LC_ALL, "");
+    initscr();
+    cbreak();
+    noecho();
+    nonl();
+    keypad(stdscr, TRUE);
+    curs_set(0);
+    set_escdelay(25);
+    if (has_colors()) {
+      start_color();
+      use_default_colors();
+      init_pair(kPairGood, COLOR_GREEN, -1);
+      init_pair(kPairBad, COLOR_RED, -1);
+      init_pair(kPairWarn, COLOR_YELLOW, -1);
+      init_pair(kPairHeading, COLOR_CYAN, -1);
+      if (COLORS >= (1 << 24)) {
+        mode_ = ColourMode::kDirect;
+      } else if (COLORS >= 256) {
+        mode_ = ColourMode::kXterm256;
+      }
+    }
+    const int pairs = COLOR_PAIRS - kFirstImagePair;
+    if (mode_ != ColourMode::kMono && pairs < 64) mode_ = ColourMode::kMono;
+    cache_ = std::make_unique<PairCache>(kFirstImagePair, std::max(1, pairs));
+  }
+  ~Terminal() {
+    DropWindows();
+    endwin();
+  }
+
+  std::string ModeName() const {
+    switch (mode_) {
+      case ColourMode::kDirect:
+        return "truecolour";
+      case ColourMode::kXterm256: {
+        const char* ct = std::getenv("COLORTERM");
+        const bool wants =
+            ct != nullptr && (std::string(ct) == "truecolor" || std::string(ct) == "24bit");
+        return wants ? "256-colour (TERM lacks direct colour; try TERM=xterm-direct)"
+                     : "256-colour";
+      }
+      case ColourMode::kMono:
+        return "monochrome (shaded characters)";
+    }
+    return "";
+  }
+
+  void Draw(const ConsoleApp& app, bool force) {
+    const View view = app.Draw();
+    const int rows = LINES, cols = COLS;
+    const int body = rows - 2;
+    // Images beside the text: as many as fit at a useful size.
+    int count = static_cast<int>(view.images.size());
+    int side = 0;
+    while (count > 0) {
+      const int area = std::min(cols - 46, count * (kFrameSide + 1) - 1);
+      side = PanelSide(area, body, count);
+      if (side > 0) break;
+      --count;
+    }
+    if (force || rows != rows_ || cols != cols_ || count != count_ || side != side_ ||
+        app.screen() != screen_) {
+      Layout(rows, cols, count, side);
+      screen_ = app.screen();
+      versions_.assign(count, ~0ull);
+      erase();
+      wnoutrefresh(stdscr);
+    }
+    DrawTabs(app);
+    DrawText(view);
+    const int generation = cache_->generation();
+    for (int i = 0; i < count_; ++i) {
+      const ImagePanel& p = view.images[i];
+      if (p.version == versions_[i] && generation == generation_) continue;
+      DrawImage(images_[i], p);
+      versions_[i] = p.version;
+    }
+    if (cache_->generation() != generation_) {
+      generation_ = cache_->generation();
+      versions_.assign(count_, ~0ull);  // pairs were reused: redraw next tick
+    }
+    DrawHelp(app);
+    doupdate();
+  }
+
+ private:
+  void DropWindows() {
+    if (text_ != nullptr) delwin(text_);
+    text_ = nullptr;
+    for (WINDOW* w : images_) delwin(w);
+    images_.clear();
+  }
+
+  void Layout(int rows, int cols, int count, int side) {
+    DropWindows();
+    rows_ = rows;
+    cols_ = cols;
+    count_ = count;
+    side_ = side;
+    const int body = std::max(1, rows - 2);
+    const int image_cols = count > 0 ? count * side + (count - 1) : 0;
+    const int text_cols = std::max(1, cols - image_cols - (count > 0 ? 1 : 0));
+    text_ = newwin(body, text_cols, 1, 0);
+    for (int i = 0; i < count; ++i) {
+      images_.push_back(newwin(side / 2 + 1, side, 1, text_cols + 1 + i * (side + 1)));
+    }
+  }
+
+  void DrawTabs(const ConsoleApp& app) {
+    move(0, 0);
+    clrtoeol();
+    for (int i = 0; i < kScreenCount; ++i) {
+      const auto id = static_cast<ScreenId>(i);
+      const std::string tab = " " + std::to_string(i + 1) + " " + std::string(ScreenName(id)) + " ";
+      const attr_t a = id == app.screen() ? A_REVERSE | A_BOLD : A_NORMAL;
+      attron(a);
+      addnstr(tab.c_str(), std::max(0, COLS - getcurx(stdscr)));
+      attroff(a);
+    }
+    const StationSnapshot& s = app.snapshot();
+    std::string right = s.sim ? "sim" : "hardware";
+    right += s.job == RigJob::kIdle        ? " | idle"
+             : s.job == RigJob::kRecording ? " | RECORDING"
+                                           : " | TRIAL";
+    if (s.train.running) right += " | training";
+    if (s.estopped) right += " | E-STOP";
+    const int x = COLS - static_cast<int>(right.size()) - 1;
+    if (x > getcurx(stdscr)) {
+      const attr_t a = s.estopped ? StyleAttr(Style::kBad, mode_ != ColourMode::kMono) : A_BOLD;
+      attron(a);
+      mvaddstr(0, x, right.c_str());
+      attroff(a);
+    }
+    wnoutrefresh(stdscr);
+  }
+
+  void DrawText(const View& view) {
+    werase(text_);
+    const int h = getmaxy(text_), w = getmaxx(text_);
+    int y = 0;
+    for (const Line& line : view.lines) {
+      if (y >= h) break;
+      int x = 0;
+      for (const Span& sp : line.spans) {
+        if (x >= w) break;
+        const std::wstring t = Widen(sp.text);
+        const int n = std::min(static_cast<int>(t.size()), w - x);
+        const attr_t a = StyleAttr(sp.style, mode_ != ColourMode::kMono);
+        wattron(text_, a);
+        mvwaddnwstr(text_, y, x, t.c_str(), n);
+        wattroff(text_, a);
+        x += n;
+      }
+      ++y;
+    }
+    wnoutrefresh(text_);
+  }
+
+  int Colour(Rgb c) const {
+    return mode_ == ColourMode::kDirect ? DirectColour(c) : NearestXterm256(c);
+  }
+
+  void DrawImage(WINDOW* win, const ImagePanel& panel) {
+    werase(win);
+    const int side = getmaxx(win), rows = getmaxy(win) - 1;
+    const std::wstring caption = Widen(panel.caption);
+    wattron(win, A_DIM);
+    mvwaddnwstr(win, 0, 0, caption.c_str(), std::min(side, static_cast<int>(caption.size())));
+    wattroff(win, A_DIM);
+    if (!panel.frame) {
+      mvwaddnstr(win, 1 + rows / 2, std::max(0, side / 2 - 5), "(no frame)", side);
+      wnoutrefresh(win);
+      return;
+    }
+    const std::vector<HalfBlock> cells = SampleFrame(*panel.frame, side, rows);
+    static constexpr const char kShades[] = " .:-=+*#%@";
+    for (int r = 0; r < rows; ++r) {
+      wmove(win, 1 + r, 0);
+      for (int c = 0; c < side; ++c) {
+        const HalfBlock& hb = cells[r * side + c];
+        if (mode_ == ColourMode::kMono) {
+          const int lum =
+              (hb.upper.r + hb.upper.g + hb.upper.b + hb.lower.r + hb.lower.g + hb.lower.b) / 6;
+          waddch(win, static_cast<chtype>(kShades[lum * 9 / 255]));
+          continue;
+        }
+        const int fg = Colour(hb.upper), bg = Colour(hb.lower);
+        const PairCache::Slot slot = cache_->Get(fg, bg);
+        if (slot.fresh) init_extended_pair(slot.pair, fg, bg);
+        cchar_t cc;
+        int pair = slot.pair;
+        setcchar(&cc, L"\u2580", A_NORMAL, 0, &pair);
+        wadd_wch(win, &cc);
+      }
+    }
+    wnoutrefresh(win);
+  }
+
+  void DrawHelp(const ConsoleApp& app) {
+    move(LINES - 1, 0);
+    clrtoeol();
+    attron(A_REVERSE);
+    const std::string help = HelpLine(app.screen(), COLS - 1);
+    addnstr(help.c_str(), COLS - 1);
+    attroff(A_REVERSE);
+    wnoutrefresh(stdscr);
+  }
+
+  ColourMode mode_ = ColourMode::kMono;
+  std::unique_ptr<PairCache> cache_;
+  int generation_ = 0;
+  WINDOW* text_ = nullptr;
+  std::vector<WINDOW*> images_;
+  std::vector<std::uint64_t> versions_;
+  int rows_ = -1, cols_ = -1, count_ = -1, side_ = -1;
+  ScreenId screen_ = ScreenId::kStation;
+};
+
+}  // namespace
+
+void RunCursesConsole(ConsoleApp& app) {
+  g_stop_signal = 0;
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  struct sigaction old_int {
+  }, old_term{}, old_hup{};
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+  sigaction(SIGHUP, &sa, &old_hup);
+  {
+    Terminal term;
+    app.set_colour_mode(term.ModeName());
+    using SteadyClock = std::chrono::steady_clock;
+    const auto period = std::chrono::milliseconds(100);
+    auto next_tick = SteadyClock::now();
+    bool resized = true;
+    while (true) {
+      if (g_stop_signal != 0) break;  // quit?
+      if (resized) {                  // resized?
+        app.Refresh();
+        term.Draw(app, true);
+        resized = false;
+        next_tick = SteadyClock::now() + period;
+        continue;
+      }
+      const auto now = SteadyClock::now();
+      if (now >= next_tick) {  // tick due?
+        app.Refresh();
+        term.Draw(app, false);
+        next_tick += period;
+        if (next_tick < now) next_tick = now + period;
+        continue;
+      }
+      const auto wait =  // else poll input
+          std::chrono::duration_cast<std::chrono::milliseconds>(next_tick - now).count();
+      timeout(static_cast<int>(std::max<long long>(1, wait)));
+      const int ch = getch();
+      if (ch == ERR) continue;
+      if (ch == KEY_RESIZE) {
+        resized = true;
+        continue;
+      }
+      const int key = Translate(ch);
+      if (key == TranslateFailed) continue;
+      if (!app.HandleKey(key)) break;
+      app.Refresh();
+      term.Draw(app, false);  // answer a key at once, not at the next tick
+    }
+  }  // endwin before the workers are joined: the terminal is back even if a join is slow
+  app.Shutdown();
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  sigaction(SIGHUP, &old_hup, nullptr);
+}
+
+}  // namespace bc::app::console

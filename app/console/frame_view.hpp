@@ -1,0 +1,26 @@
+#pragma once
+// The 64x64 camera frame as terminal cells: each cell is U+2580 (upper half
+// block) with the upper pixel as foreground and the lower as background, so
+// 64 columns x 32 rows show every pixel. Smaller panels sample the frame
+// (nearest pixel) rather than break the layout. Pure logic.
+#include <vector>
+
+#include "app/console/colour.hpp"
+#include "engine/types.hpp"
+
+namespace bc::app::console {
+
+struct HalfBlock {
+  Rgb upper, lower;
+};
+
+/// `cols` x `rows` cells (row-major) showing `frame` scaled to cols x 2*rows
+/// pixels. Allocates the result.
+std::vector<HalfBlock> SampleFrame(const Frame& frame, int cols, int rows);
+
+/// Side (columns; rows are half) of `count` square panels laid side by side
+/// with one blank column between them, at most 64, fitting `cols` x `rows`
+/// (one row of each panel is its caption). 0 when not even 8 fits.
+int PanelSide(int cols, int rows, int count);
+
+}  // namespace bc::app::console

@@ -1,0 +1,61 @@
+#include "app/console/keyboard_teleop.hpp"
+
+#include <algorithm>
+
+namespace bc::app::console {
+
+KeyboardTeleop::KeyboardTeleop(std::unique_ptr<Teleop> gamepad) : gamepad_(std::move(gamepad)) {}
+
+void KeyboardTeleop::Nudge(int joint, double direction) {
+  if (joint < 0 || joint >= kJointCount) return;
+  std::lock_guard lock(mutex_);
+  const double dir = direction >= 0 ? 1.0 : -1.0;
+  if (joint == kGripper) {
+    direction_[joint] = dir;
+    ticks_[joint] = kGripperTicks;
+    return;
+  }
+  // Reversing cancels what was queued the other way.
+  if (direction_[joint] != dir) ticks_[joint] = 0;
+  direction_[joint] = dir;
+  ticks_[joint] = std::min(kMaxBacklog, ticks_[joint] + kTicksPerPress);
+}
+
+void KeyboardTeleop::Halt() {
+  std::lock_guard lock(mutex_);
+  ticks_.fill(0);
+}
+
+void KeyboardTeleop::Press(TeleopButton button) {
+  std::lock_guard lock(mutex_);
+  buttons_ |= button;
+}
+
+void KeyboardTeleop::Reset() {
+  std::lock_guard lock(mutex_);
+  ticks_.fill(0);
+  direction_ = {};
+  buttons_ = 0;
+}
+
+Status KeyboardTeleop::Poll(TeleopCommand& out) {
+  out = {};
+  Status status;
+  if (gamepad_) status = gamepad_->Poll(out);
+  std::lock_guard lock(mutex_);
+  for (int j = 0; j < kJointCount; ++j) {
+    if (ticks_[j] > 0) {
+      out.velocity[j] += direction_[j] * kSpeed[j];
+      --ticks_[j];
+    }
+  }
+  out.buttons |= buttons_;
+  buttons_ = 0;
+  return status;
+}
+
+std::string KeyboardTeleop::Describe() const {
+  return gamepad_ ? "keyboard + " + gamepad_->Describe() : "keyboard";
+}
+
+}  // namespace bc::app::console

@@ -1,0 +1,126 @@
+#pragma once
+// Everything the screens read, copied once per UI tick from the workers and
+// the UI thread's store (so a screen never touches a lock, a thread or SQL),
+// and the commands screens hand back for the console to carry out.
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "app/services.hpp"
+#include "engine/records.hpp"
+#include "engine/types.hpp"
+#include "reports/format.hpp"
+
+namespace bc::app::console {
+
+enum class RigJob { kIdle, kRecording, kTrial };
+
+struct PlacementCounts {
+  std::string placement;  ///< PlacementLabel
+  int complete = 0, discarded = 0, cut_short = 0, recording = 0;
+};
+
+struct ModelSummary {
+  std::int64_t id = 0;
+  ActionRep rep = ActionRep::kDelta;
+  int demos = 0;          ///< training-set size
+  double test_mse = 0.0;  ///< rad^2
+  int successes = 0, trials = 0;
+};
+
+struct TrainState {
+  bool running = false;
+  int job = 0, jobs = 0;  ///< 1-based model of the plan being trained
+  std::string what;       ///< "delta N=4"
+  nn::TrainProgress progress;
+  std::deque<double> losses;  ///< recent batch losses, oldest first
+  std::string message;        ///< last outcome ("model 7 stored", "cancelled", an error)
+};
+
+struct StationSnapshot {
+  // station
+  bool sim = true;
+  std::string arm, camera, teleop, db_path, colour_mode;
+  Joints joints{};
+  bool joints_ok = false;
+  std::optional<Frame> live;
+  std::uint64_t live_version = 0;
+  std::string last_fault;
+  bool estopped = false;
+  std::string notice;  ///< last message for the operator
+
+  // store
+  std::vector<PlacementCounts> demos;
+  int demo_total = 0;
+  std::vector<ModelSummary> models;
+  std::vector<TrialInfo> recent_trials;  ///< newest last
+  int trial_total = 0;
+
+  // the rig worker
+  RigJob job = RigJob::kIdle;
+  int ticks = 0;     ///< of the demo or trial in progress
+  int closures = 0;  ///< trial in progress
+  int trial_steps = 100;
+  bool awaiting_score = false;        ///< hardware trial ended: operator must score
+  std::optional<DemoInfo> last_demo;  ///< as finished
+  double since_last_demo_s = -1.0;    ///< reset timer; < 0 before the first demo
+  std::optional<TrialInfo> last_trial;
+
+  // collect
+  std::optional<Frame> reference;  ///< first frame of an earlier demo at the chosen placement
+  std::uint64_t reference_version = 0;
+
+  // train
+  TrainState train;
+
+  // reports
+  std::string table1_preview;
+};
+
+namespace cmd {
+struct SetPlacement {
+  double offset;
+};
+struct StartRecording {
+  double offset;
+  bool expert;
+};
+struct StopRecording {
+  bool keep;
+  bool rerecord;
+};
+struct Teleop {
+  int joint;
+  double direction;
+};  ///< nudge a joint; direction +-1
+struct Halt {};
+struct Home {};
+struct StartTraining {
+  std::vector<TrainRequest> plan;
+};
+struct CancelTraining {};
+struct StartTrial {
+  std::int64_t model_id;
+  double offset;
+  bool paced;
+};
+struct AbortTrial {};
+struct Score {
+  bool success;
+};
+struct Export {
+  reports::Format format;
+  std::string path;
+};
+struct EmergencyStop {};
+}  // namespace cmd
+
+using Command =
+    std::variant<cmd::SetPlacement, cmd::StartRecording, cmd::StopRecording, cmd::Teleop, cmd::Halt,
+                 cmd::Home, cmd::StartTraining, cmd::CancelTraining, cmd::StartTrial,
+                 cmd::AbortTrial, cmd::Score, cmd::Export, cmd::EmergencyStop>;
+
+}  // namespace bc::app::console

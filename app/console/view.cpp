@@ -1,0 +1,18 @@
+#include "app/console/view.hpp"
+
+namespace bc::app::console {
+
+std::string Line::Text() const {
+  std::string s;
+  for (const Span& sp : spans) s += sp.text;
+  return s;
+}
+
+std::string View::Text() const {
+  std::string s;
+  for (const Line& l : lines) s += l.Text() + "\n";
+  for (const ImagePanel& p : images) s += "[" + p.caption + "]\n";
+  return s;
+}
+
+}  // namespace bc::app::console

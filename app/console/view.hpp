@@ -1,0 +1,49 @@
+#pragma once
+// What a screen draws, as plain values: styled text lines and camera panels.
+// The curses layer lays them out; screens never see the terminal.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/types.hpp"
+
+namespace bc::app::console {
+
+enum class Style { kNormal, kDim, kBold, kGood, kBad, kWarn, kSelected, kHeading };
+
+struct Span {
+  std::string text;
+  Style style = Style::kNormal;
+};
+
+struct Line {
+  std::vector<Span> spans;
+  Line() = default;
+  Line(std::string text, Style style = Style::kNormal) {
+    spans.push_back({std::move(text), style});
+  }
+  Line& Add(std::string text, Style style = Style::kNormal) {
+    spans.push_back({std::move(text), style});
+    return *this;
+  }
+  /// The line's characters without styles (tests, width checks).
+  std::string Text() const;
+};
+
+/// A camera frame to show. `version` changes whenever the pixels do, so the
+/// terminal layer redraws a panel only when it changed.
+struct ImagePanel {
+  std::string caption;
+  std::optional<Frame> frame;  ///< absent: "no frame" placeholder
+  std::uint64_t version = 0;
+};
+
+struct View {
+  std::vector<Line> lines;         ///< the screen's text, top to bottom
+  std::vector<ImagePanel> images;  ///< 0..2 panels, beside the text
+  /// All text of the view (tests).
+  std::string Text() const;
+};
+
+}  // namespace bc::app::console
