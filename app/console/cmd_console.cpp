@@ -32,9 +32,6 @@ struct ConsoleArgs {
 
 void RunConsole(const ConsoleArgs& a) {
   if (a.arm != "sim" && a.arm != "ssc32") throw CliError("--arm '" + a.arm + "': use sim or ssc32");
-  if (isatty(STDIN_FILENO) == 0 || isatty(STDOUT_FILENO) == 0) {
-    throw CliError("the console needs a terminal (run a subcommand for scripts; see --help)");
-  }
   console::ConsoleOptions options;
   options.db_path = a.db;
   // Sim scenes differ from session to session unless a seed is given; each
@@ -67,6 +64,9 @@ void RunConsole(const ConsoleArgs& a) {
     throw;
   } catch (const std::exception& e) {
     throw CliError(e.what());
+  }
+  if (isatty(STDIN_FILENO) == 0 || isatty(STDOUT_FILENO) == 0) {
+    throw CliError("the console needs a terminal (run a subcommand for scripts; see --help)");
   }
   console::ConsoleApp app(std::move(options));
   console::RunCursesConsole(app);

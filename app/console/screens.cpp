@@ -89,7 +89,7 @@ void AddField(View& v, bool selected, const std::string& name, const std::string
   Line l;
   l.Add(selected ? "> " : "  ", Style::kBold);
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%-14s", name.c_str());
+  std::snprintf(buf, sizeof buf, "%-15s", name.c_str());
   l.Add(buf);
   l.Add("< " + value + " >", selected ? Style::kSelected : Style::kNormal);
   v.lines.push_back(l);
