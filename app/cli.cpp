@@ -14,8 +14,9 @@ int RunCli(int argc, char** argv) {
   CLI::App app{"bcstation: behaviour cloning with active perception, evaluation station"};
   app.require_subcommand(0, 1);
   app.set_version_flag("--version", std::string(BCSTATION_VERSION) + " (" BCSTATION_GIT_VERSION ")");
-  // Subcommand families register here as they land.
-  AddHwCommands(app);
+  // In the order `--help` lists them; AddDbCommands makes `demos` before
+  // AddCollectCommand adds `demos show` to it.
+  AddConsoleCommand(app);
   AddDbCommands(app);
   AddCollectCommand(app);
   AddTrainCommands(app);
@@ -23,7 +24,7 @@ int RunCli(int argc, char** argv) {
   AddTrialsCommands(app);
   AddExperimentCommand(app);
   AddBenchCommand(app);
-  AddConsoleCommand(app);
+  AddHwCommands(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {

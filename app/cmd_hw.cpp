@@ -145,16 +145,16 @@ void AddHwCommands(CLI::App& app) {
   // Options must outlive parsing: CLI11 writes into them and the callbacks read them.
   static HwOptions check_opts;
   static HwOptions cal_opts;
-  CLI::App* hw = app.add_subcommand("hw", "real hardware");
+  CLI::App* hw = app.add_subcommand("hw", "Real hardware: check the arm, camera and gamepad");
   hw->require_subcommand(1);
-  CLI::App* check = hw->add_subcommand("check", "open each given device and report what it is");
+  CLI::App* check = hw->add_subcommand("check", "Open each given device and report what it is");
   check->add_option("--port", check_opts.port, "SSC-32U serial port (/dev/ttyUSB0)");
   check->add_option("--camera", check_opts.camera, "wrist camera: V4L2 index or path");
   check->add_option("--joystick", check_opts.joystick, "gamepad (/dev/input/js0)");
   AddPortOptions(*check, check_opts);
   check->callback([] { RunHwCheck(check_opts); });
 
-  CLI::App* cal = app.add_subcommand("calibrate", "move one servo at a time, save its calibration");
+  CLI::App* cal = app.add_subcommand("calibrate", "Move one servo at a time and save the arm's calibration");
   cal->add_option("--port", cal_opts.port, "SSC-32U serial port")->required();
   AddPortOptions(*cal, cal_opts);
   cal->get_option("--calibration")->default_val("al5d-calibration.json");
