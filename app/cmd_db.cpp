@@ -7,20 +7,12 @@
 #include <string>
 
 #include "app/cli.hpp"
+#include "app/progress.hpp"
 #include "db/schema.hpp"
 #include "db/store.hpp"
 
 namespace bc::app {
 namespace {
-
-std::string LocalTime(std::int64_t unix_ms) {
-  const std::time_t t = static_cast<std::time_t>(unix_ms / 1000);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M", &tm);
-  return buf;
-}
 
 std::string Census(const std::map<std::string, int>& counts) {
   std::string out;

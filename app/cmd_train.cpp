@@ -15,12 +15,6 @@
 namespace bc::app {
 namespace {
 
-std::string Milli(double mse) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", mse * 1e3);
-  return buf;
-}
-
 ActionRep ParseRepOrThrow(const std::string& s) {
   const auto rep = ParseActionRep(s);
   if (!rep) throw CliError("--rep '" + s + "': use delta or position");
@@ -58,7 +52,7 @@ void RunTrain(const TrainArgs& a) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "train %s %s epoch %d/%d loss %.4f val %s ETA %s", a.rep.c_str(),
                   Bar(done).c_str(), p.epoch, p.epochs, p.loss,
-                  std::isfinite(p.val_mse) ? (Milli(p.val_mse) + "e-3").c_str() : "-",
+                  std::isfinite(p.val_mse) ? (MilliMse(p.val_mse) + "e-3").c_str() : "-",
                   Duration(p.eta_seconds).c_str());
     line.Update(buf, p.batch == p.batches && p.epoch == p.epochs);
   };
@@ -69,17 +63,8 @@ void RunTrain(const TrainArgs& a) {
       "model %lld: %s on %zu demos, best epoch %d of %zu, %.1f s\n"
       "  MSE x1e-3 (joint-position space): train %s  val %s  test %s\n",
       static_cast<long long>(m.id), std::string(ToString(r.rep)).c_str(), r.train_demo_ids.size(),
-      r.best_epoch, r.curve.size(), r.wall_seconds, Milli(r.train_mse.overall).c_str(),
-      Milli(r.val_mse.overall).c_str(), Milli(r.test_mse.overall).c_str());
-}
-
-std::string LocalTime(std::int64_t unix_ms) {
-  const std::time_t t = static_cast<std::time_t>(unix_ms / 1000);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M", &tm);
-  return buf;
+      r.best_epoch, r.curve.size(), r.wall_seconds, MilliMse(r.train_mse.overall).c_str(),
+      MilliMse(r.val_mse.overall).c_str(), MilliMse(r.test_mse.overall).c_str());
 }
 
 void RunModelsList(const std::string& path) {
@@ -94,8 +79,8 @@ void RunModelsList(const std::string& path) {
   for (const ModelRecord& m : models) {
     std::printf("%5lld  %-8s %5zu %6zu  %8s %8s %8s  %6.1fs  %-16s %s\n",
                 static_cast<long long>(m.id), std::string(ToString(m.rep)).c_str(),
-                m.train_demo_ids.size(), m.curve.size(), Milli(m.train_mse.overall).c_str(),
-                Milli(m.val_mse.overall).c_str(), Milli(m.test_mse.overall).c_str(), m.wall_seconds,
+                m.train_demo_ids.size(), m.curve.size(), MilliMse(m.train_mse.overall).c_str(),
+                MilliMse(m.val_mse.overall).c_str(), MilliMse(m.test_mse.overall).c_str(), m.wall_seconds,
                 LocalTime(m.created_ms).c_str(),
                 m.experiment_id ? std::to_string(*m.experiment_id).c_str() : "-");
   }
@@ -165,7 +150,7 @@ void RunPredict(const ModelArgs& a) {
       ++n;
     }
   }
-  if (!a.csv && n > 0) std::printf("MSE x1e-3 over the demo: %s\n", Milli(sq / n).c_str());
+  if (!a.csv && n > 0) std::printf("MSE x1e-3 over the demo: %s\n", MilliMse(sq / n).c_str());
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "app/cli.hpp"
+#include "app/progress.hpp"
 #include "app/services.hpp"
 #include "engine/recorder.hpp"
 
@@ -92,12 +93,6 @@ std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
   pool.insert(pool.end(), right.begin(), right.end());
   std::sort(pool.begin(), pool.end());
   return pool;
-}
-
-std::string Milli(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v * 1e3);
-  return buf;
 }
 
 }  // namespace
@@ -359,8 +354,8 @@ ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config
     if (stop != nullptr && stop->load()) break;
     p.message = "count " + std::to_string(cell.count) + " " + std::string(ToString(cell.rep)) +
                 " seed " + std::to_string(cell.seed) + ": model " + std::to_string(model->id) +
-                "  MSE x1e-3 train " + Milli(model->train_mse.overall) + " test " +
-                Milli(model->test_mse.overall) + "  success " + std::to_string(successes) + "/" +
+                "  MSE x1e-3 train " + MilliMse(model->train_mse.overall) + " test " +
+                MilliMse(model->test_mse.overall) + "  success " + std::to_string(successes) + "/" +
                 std::to_string(demonstrated);
     report("trials");
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 
 namespace bc::app {
 
@@ -20,6 +21,21 @@ std::string Duration(double seconds) {
   } else {
     std::snprintf(buf, sizeof buf, "%lds", s);
   }
+  return buf;
+}
+
+std::string LocalTime(std::int64_t unix_ms) {
+  const std::time_t t = static_cast<std::time_t>(unix_ms / 1000);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M", &tm);
+  return buf;
+}
+
+std::string MilliMse(double mse) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", mse * 1e3);
   return buf;
 }
 

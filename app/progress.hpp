@@ -1,6 +1,8 @@
 #pragma once
-// A one-line progress display on stderr, redrawn at most every 200 ms.
+// Text for the terminal: a one-line progress display on stderr, redrawn at
+// most every 200 ms, and the formats the commands share.
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -36,5 +38,9 @@ class ProgressLine {
 std::string Bar(double fraction, int width = 20);
 /// "1m05s" / "12s".
 std::string Duration(double seconds);
+/// Unix epoch ms as local "YYYY-MM-DD HH:MM".
+std::string LocalTime(std::int64_t unix_ms);
+/// An MSE in rad^2 in the reports' unit, x1e-3, two decimals ("5.16").
+std::string MilliMse(double mse);
 
 }  // namespace bc::app

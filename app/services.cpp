@@ -230,7 +230,7 @@ TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& ar
   }
   info.model_id = model.id;
   info.started_ms = UnixMsNow();
-  info.notes = "code " + CodeVersion();
+  info.notes += (info.notes.empty() ? "code " : "; code ") + CodeVersion();
   auto writer = store.BeginTrial(info, db::FlushPolicy::kEveryFrame);
   info.id = writer->id();
   TrialResult r = RunTrial(arm, camera, *policy, judge, clock, info, *writer, options, abort);

@@ -350,6 +350,7 @@ void RigWorker::Trial(const Job& job) {
     info.offset = job.offset;
     info.placement = PlacementLabel(job.offset);
     info.driver = hardware_->driver;
+    info.notes = hardware_->config;  // which calibration (hash) drove the arm
     WallClock clock;
     r = RunTrialAndStore(store_, model, *hardware_->arm, *hardware_->camera, clock, judge, info,
                          options, &abort_);

@@ -6,60 +6,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "tests/reports/fixture.hpp"
+
 namespace bc::reports {
 namespace {
-
-// A small fixed experiment: demo counts 2 and 4, both representations, one
-// model each (two seeds for delta@4), trials at the demonstrated placements
-// and at two intermediate offsets.
-ReportData Fixture() {
-  ReportData d;
-  d.title = "experiment 1 (fixture)";
-  std::int64_t next_model = 1;
-  auto model = [&](ActionRep rep, int demos, double train, double test) {
-    ModelRecord m;
-    m.id = next_model++;
-    m.rep = rep;
-    for (int i = 0; i < demos; ++i) m.train_demo_ids.push_back(100 + i);
-    m.train_mse.overall = train;
-    m.test_mse.overall = test;
-    d.models.push_back(m);
-    return m.id;
-  };
-  const auto d2 = model(ActionRep::kDelta, 2, 5.16e-3, 6.22e-3);
-  const auto p2 = model(ActionRep::kPosition, 2, 17.13e-3, 157.48e-3);
-  const auto d4a = model(ActionRep::kDelta, 4, 5.20e-3, 6.10e-3);
-  const auto d4b = model(ActionRep::kDelta, 4, 5.26e-3, 6.20e-3);
-  const auto p4 = model(ActionRep::kPosition, 4, 13.23e-3, 189.08e-3);
-  std::int64_t next_trial = 1;
-  auto trial = [&](std::int64_t model_id, double offset, bool success, FailureReason why,
-                   std::vector<int> closure_steps, double dx) {
-    TrialInfo t;
-    t.id = next_trial++;
-    t.model_id = model_id;
-    t.offset = offset;
-    t.placement = PlacementLabel(offset);
-    t.outcome = success ? TrialOutcome::kSuccess : TrialOutcome::kFailure;
-    t.reason = why;
-    t.scorer = "auto";
-    t.seed = 1000 + t.id;
-    for (int s : closure_steps) t.closures.push_back({s, s * 100});
-    d.trials.push_back(t);
-    d.final_centre_dx[t.id] = dx;
-  };
-  for (double off : {-1.0, 1.0}) {
-    trial(d2, off, false, FailureReason::kNoClosure, {}, 20.0);
-    trial(p2, off, false, FailureReason::kEarlyClosure, {12}, -15.5);
-    trial(d4a, off, true, FailureReason::kNone, {55}, 0.5);
-    trial(d4b, off, true, FailureReason::kNone, {61}, -1.0);
-    trial(p4, off, false, FailureReason::kRepeatedClosure, {40, 70}, 3.0);
-  }
-  for (double off : {-0.5, 0.5}) {
-    trial(d4a, off, true, FailureReason::kNone, {50}, 1.5);
-    trial(p4, off, false, FailureReason::kEarlyClosure, {30}, 14.0);
-  }
-  return d;
-}
 
 std::string Golden(const std::string& name, const std::string& actual) {
   const std::string path = std::string(BC_TEST_DATA_DIR) + "/reports/" + name;
@@ -82,7 +32,7 @@ class ReportGolden : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ReportGolden, MatchesGoldenFile) {
   const Case c = GetParam();
-  const std::string actual = RenderReport(Fixture(), c.format, c.section);
+  const std::string actual = RenderReport(testing::ReportFixture(), c.format, c.section);
   EXPECT_EQ(actual, Golden(c.file, actual)) << "regenerate with BC_UPDATE_GOLDEN=1 if intended";
 }
 
@@ -105,7 +55,7 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(Table1, AggregatesSeedsAndCountsOnlyDemonstratedPlacements) {
-  const auto rows = BuildTable1(Fixture());
+  const auto rows = BuildTable1(testing::ReportFixture());
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[1].demo_count, 4);
   EXPECT_EQ(rows[1].delta.models, 2);
@@ -129,14 +79,14 @@ TEST(Table1, WilsonIntervalMatchesClosedForm) {
 }
 
 TEST(Table1, LatexHasThePapersColumnLayout) {
-  const std::string tex = RenderReport(Fixture(), Format::kLatex, Section::kTable1);
+  const std::string tex = RenderReport(testing::ReportFixture(), Format::kLatex, Section::kTable1);
   EXPECT_NE(tex.find("\\begin{tabular}{c rr c rr c}"), std::string::npos);
   EXPECT_NE(tex.find("\\cmidrule(lr){2-4} \\cmidrule(lr){5-7}"), std::string::npos);
   EXPECT_NE(tex.find("2 & 5.16 & 6.22 & 0/2 & 17.13 & 157.48 & 0/2 \\\\"), std::string::npos);
 }
 
 TEST(Generalisation, OnlyIntermediateOffsets) {
-  const auto rows = BuildGeneralisation(Fixture());
+  const auto rows = BuildGeneralisation(testing::ReportFixture());
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_DOUBLE_EQ(rows[0].offset, -0.5);
   EXPECT_EQ(rows[0].delta.success.successes, 1);
