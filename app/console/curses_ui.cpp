@@ -92,11 +92,36 @@ attr_t StyleAttr(Style s, bool colour) {
   return A_NORMAL;
 }
 
+/// COLORTERM=truecolor|24bit says the terminal takes 24-bit SGR colours even
+/// when its TERM entry (xterm-256color, tmux-256color) does not say so; ncurses
+/// only draws direct colour through a terminfo entry that has it, so open the
+/// screen with the matching "-direct" entry when one is installed (Debian's
+/// ncurses-term). Returns null when none applies: then initscr() as usual.
+SCREEN* OpenDirectColourScreen() {
+  const char* ct = std::getenv("COLORTERM");
+  const char* term = std::getenv("TERM");
+  if (ct == nullptr || term == nullptr) return nullptr;
+  const std::string wants(ct), type(term);
+  if ((wants != "truecolor" && wants != "24bit") || type.find("direct") != std::string::npos) {
+    return nullptr;
+  }
+  const std::string family = type.substr(0, type.find('-'));
+  for (const std::string& candidate : {family + "-direct", std::string("xterm-direct")}) {
+    if (SCREEN* screen = newterm(candidate.c_str(), stdout, stdin)) return screen;
+  }
+  return nullptr;
+}
+
 class Terminal {
  public:
   Terminal() {
     std::setlocale(LC_ALL, "");
-    initscr();
+    term_screen_ = OpenDirectColourScreen();
+    if (term_screen_ != nullptr) {
+      set_term(term_screen_);
+    } else {
+      initscr();
+    }
     cbreak();
     noecho();
     nonl();
@@ -123,6 +148,7 @@ class Terminal {
   ~Terminal() {
     DropWindows();
     endwin();
+    if (term_screen_ != nullptr) delscreen(term_screen_);
   }
 
   std::string ModeName() const {
@@ -311,6 +337,7 @@ class Terminal {
   std::vector<std::uint64_t> versions_;
   int rows_ = -1, cols_ = -1, count_ = -1, side_ = -1;
   ScreenId screen_ = ScreenId::kStation;
+  SCREEN* term_screen_ = nullptr;  ///< owned when opened with newterm (direct colour)
 };
 
 }  // namespace
