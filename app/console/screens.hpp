@@ -77,9 +77,10 @@ class TrainScreen : public Screen {
  private:
   int field_ = 0;
   int rep_ = 0;        // delta, position, both
-  int demos_ = 0;      // index into kDemoChoices; the last is the sweep
-  int epochs_ = 0;     // index into kEpochChoices
-  int min_steps_ = 0;  // index into kMinStepChoices
+  // Defaults are the command line's: 8 demos, 30 epochs, at least 300 steps.
+  int demos_ = 5;      // index into kDemoChoices; the last is the sweep
+  int epochs_ = 5;     // index into kEpochChoices
+  int min_steps_ = 2;  // index into kMinStepChoices
   int seed_ = 0;
 };
 

@@ -91,9 +91,12 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   tmux.Keys("e");
   ASSERT_TRUE(tmux.WaitFor("demo 3 left complete")) << tmux.last();
 
-  // Train one quick model (the defaults: delta, N=1, 1 epoch, 20 steps).
+  // Train one quick model: delta, N=1, 1 epoch, at least 20 steps (the
+  // form starts at N=8, 30 epochs, 300 steps).
   tmux.Keys("3");
   ASSERT_TRUE(tmux.WaitFor("3 complete demos")) << tmux.last();
+  tmux.Keys("Down Left Left Left Left Left Down Left Left Left Left Left Down Left Left");
+  ASSERT_TRUE(tmux.WaitFor("< 20 >")) << tmux.last();
   tmux.Keys("Enter");
   ASSERT_TRUE(tmux.WaitFor("model 1 stored", 60)) << tmux.last();
 

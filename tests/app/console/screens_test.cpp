@@ -135,9 +135,9 @@ TEST(Train, FormBuildsThePlan) {
   // representation -> both; demos -> sweep (one step left of 1 wraps to the sweep)
   t.HandleKey(Action::kValueDown, s, out);  // rep: delta -> both
   t.HandleKey(Action::kFieldDown, s, out);
-  t.HandleKey(Action::kValueDown, s, out);  // demos: 1 -> sweep
+  for (int i = 0; i < 7; ++i) t.HandleKey(Action::kValueUp, s, out);  // demos: 8 -> sweep
   t.HandleKey(Action::kFieldDown, s, out);
-  t.HandleKey(Action::kValueUp, s, out);  // epochs 1 -> 2
+  for (int i = 0; i < 4; ++i) t.HandleKey(Action::kValueDown, s, out);  // epochs 30 -> 2
   const auto plan = t.Plan(s);
   ASSERT_EQ(plan.size(), 6u);  // N = 2, 4, 8 x delta, position
   EXPECT_EQ(plan[0].demos, 2);
