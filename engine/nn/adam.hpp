@@ -6,6 +6,8 @@
 #include <span>
 #include <vector>
 
+#include "engine/nn/eigen_views.hpp"
+
 namespace bc::nn {
 
 class Adam {
@@ -18,7 +20,7 @@ class Adam {
  private:
   double lr_, beta1_, beta2_, eps_;
   long t_ = 0;
-  std::vector<float> m_, v_;
+  AlignedVector<float> m_, v_;
 };
 
 }  // namespace bc::nn

@@ -11,6 +11,7 @@
 // [out_c, k*k*in_c] in (ky, kx, c) order ("OHWI"); PyTorch's OIHW order is
 // restored on export (safetensors.hpp). Parameters: weight, then bias [out_c].
 #include <vector>
+#include "engine/nn/eigen_views.hpp"
 
 namespace bc::nn {
 
@@ -44,8 +45,8 @@ class Conv2d {
 
  private:
   ConvShape shape_;
-  std::vector<S> cols_;   // [Taps, F*out_side^2]
-  std::vector<S> dcols_;  // same, for the input gradient
+  AlignedVector<S> cols_;   // [Taps, F*out_side^2]
+  AlignedVector<S> dcols_;  // same, for the input gradient
 };
 
 extern template class Conv2d<float>;

@@ -26,6 +26,7 @@
 #include "engine/nn/linear.hpp"
 #include "engine/nn/lstm.hpp"
 #include "engine/records.hpp"
+#include "engine/nn/eigen_views.hpp"
 
 namespace bc::nn {
 
@@ -111,12 +112,12 @@ class Network {
   Linear<S> enc_, head_;
   Lstm<S> lstm_;
   int frames_ = 0, windows_ = 0;
-  std::vector<S> x_;       // [3, side^2 * F]
-  std::vector<S> act_[4];  // conv outputs after ReLU
-  std::vector<S> feat_;    // [feature, F]
-  std::vector<S> pool_;    // [4h, pool]
-  std::vector<S> y_;       // [joints, B]
-  std::vector<S> dact_[4], dfeat_, dpool_, dh_;
+  AlignedVector<S> x_;       // [3, side^2 * F]
+  AlignedVector<S> act_[4];  // conv outputs after ReLU
+  AlignedVector<S> feat_;    // [feature, F]
+  AlignedVector<S> pool_;    // [4h, pool]
+  AlignedVector<S> y_;       // [joints, B]
+  AlignedVector<S> dact_[4], dfeat_, dpool_, dh_;
 };
 
 extern template class Network<float>;

@@ -24,7 +24,7 @@ Policy::Policy(const ModelRecord& model)
     : rep_(Checked(model).rep),
       norm_(model.norm),
       history_(model.hyper.history),
-      weights_(model.weights),
+      weights_(model.weights.begin(), model.weights.end()),
       net_(NetShape::From(model.hyper),
            Capacity{1, model.hyper.history, 1, model.hyper.history, false}),
       idx_(model.hyper.history) {}

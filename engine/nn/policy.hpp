@@ -31,7 +31,7 @@ class Policy {
   ActionRep rep_;
   Normalisation norm_;
   int history_;
-  std::vector<float> weights_;
+  AlignedVector<float> weights_;
   Network<float> net_;
   int head_ = 0;          // ring column that receives the next frame
   std::vector<int> idx_;  // [H], oldest first

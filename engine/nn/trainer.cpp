@@ -110,8 +110,9 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
   }
   BatchTrainer trainer(shape, h, o.rep, m.norm, data.train, cap, o.threads);
   Evaluator eval(shape, h);
-  std::vector<float> params = InitParams(shape, o.hyper.seed);
-  std::vector<float> grads(params.size()), best = params;
+  const std::vector<float> init = InitParams(shape, o.hyper.seed);
+  AlignedVector<float> params(init.begin(), init.end());
+  AlignedVector<float> grads(params.size()), best = params;
   Adam adam(params.size(), o.hyper.lr);
   Rng rng(o.hyper.seed ^ 0xba7c4e5ULL);
   std::vector<Chunk> chunks(cap.chunks);
@@ -150,10 +151,10 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
     }
   }
   if (m.best_epoch == 0) throw std::runtime_error("training diverged: val MSE was never finite");
-  m.weights = std::move(best);
-  m.train_mse = eval.Evaluate(m.weights, o.rep, m.norm, data.train);
-  m.val_mse = eval.Evaluate(m.weights, o.rep, m.norm, data.val);
-  m.test_mse = eval.Evaluate(m.weights, o.rep, m.norm, data.test);
+  m.weights.assign(best.begin(), best.end());
+  m.train_mse = eval.Evaluate(best, o.rep, m.norm, data.train);
+  m.val_mse = eval.Evaluate(best, o.rep, m.norm, data.val);
+  m.test_mse = eval.Evaluate(best, o.rep, m.norm, data.test);
   m.wall_seconds = elapsed();
   m.notes = "trained " + std::to_string(epochs) + " epochs (" + std::to_string(steps) +
             " Adam steps, at least " + std::to_string(o.min_steps) + "); batches: " +

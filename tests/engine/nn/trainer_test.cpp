@@ -52,6 +52,24 @@ TEST(NnTrainer, DeterministicForASeedAndThreadCount) {
   EXPECT_NE(Train(d.set, o).weights, a.weights);
 }
 
+TEST(NnTrainer, SameWeightsWhateverTheHeapLayout) {
+  // The full-size network, where buffers span many SIMD packets.
+  const Data d;
+  TrainOptions o;
+  o.hyper.seed = 5;
+  o.hyper.epochs = 1;
+  o.min_steps = 6;
+  const ModelRecord a = Train(d.set, o);
+  // Shift where the allocator places the trainer's buffers.
+  std::vector<std::vector<float>> junk;
+  for (int n : {3, 7, 13, 29, 61, 125, 253, 509, 1021, 4093, 16381, 65521, 262139}) {
+    junk.emplace_back(n, 1.f);
+  }
+  const ModelRecord b = Train(d.set, o);
+  EXPECT_EQ(a.weights, b.weights);
+  EXPECT_EQ(a.train_mse, b.train_mse);
+}
+
 TEST(NnTrainer, FillsTheRecordAndKeepsTheBestValCheckpoint) {
   const Data d;
   TrainOptions o;
