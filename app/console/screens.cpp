@@ -221,6 +221,24 @@ View StationScreen::Draw(const StationSnapshot& s) const {
 }
 
 // ---------------------------------------------------------------- Collect
+namespace {
+/// Teleop keys: which joint each drives, and which way (+ = the joint's
+/// positive direction, engine/types.hpp).
+struct JointKey {
+  Action action;
+  int joint;
+  int sign;
+};
+constexpr JointKey kJointKeys[] = {
+    {Action::kBaseLeft, 0, +1},         {Action::kBaseRight, 0, -1},
+    {Action::kShoulderFwd, 1, +1},      {Action::kShoulderBack, 1, -1},
+    {Action::kElbowDown, 2, +1},        {Action::kElbowUp, 2, -1},
+    {Action::kWristDown, 3, +1},        {Action::kWristUp, 3, -1},
+    {Action::kRotateLeft, 4, +1},       {Action::kRotateRight, 4, -1},
+    {Action::kGripClose, kGripper, +1}, {Action::kGripOpen, kGripper, -1},
+};
+}  // namespace
+
 KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
                                    std::vector<Command>& out) {
   const bool recording = s.job == RigJob::kRecording;
@@ -263,31 +281,10 @@ KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
     case Action::kHalt:
       out.push_back(cmd::Halt{});
       return KeyResult::Changed();
-    case Action::kBaseLeft:
-      return nudge(0, +1);
-    case Action::kBaseRight:
-      return nudge(0, -1);
-    case Action::kShoulderFwd:
-      return nudge(1, +1);
-    case Action::kShoulderBack:
-      return nudge(1, -1);
-    case Action::kElbowDown:
-      return nudge(2, +1);
-    case Action::kElbowUp:
-      return nudge(2, -1);
-    case Action::kWristDown:
-      return nudge(3, +1);
-    case Action::kWristUp:
-      return nudge(3, -1);
-    case Action::kRotateLeft:
-      return nudge(4, +1);
-    case Action::kRotateRight:
-      return nudge(4, -1);
-    case Action::kGripClose:
-      return nudge(kGripper, +1);
-    case Action::kGripOpen:
-      return nudge(kGripper, -1);
     default:
+      for (const JointKey& k : kJointKeys) {
+        if (k.action == action) return nudge(k.joint, k.sign);
+      }
       return KeyResult::Unchanged();
   }
 }

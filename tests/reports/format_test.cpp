@@ -28,6 +28,9 @@ struct Case {
   Section section;
 };
 
+// Names the case in test listings (instead of a byte dump).
+void PrintTo(const Case& c, std::ostream* os) { *os << c.file; }
+
 class ReportGolden : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ReportGolden, MatchesGoldenFile) {
@@ -36,23 +39,23 @@ TEST_P(ReportGolden, MatchesGoldenFile) {
   EXPECT_EQ(actual, Golden(c.file, actual)) << "regenerate with BC_UPDATE_GOLDEN=1 if intended";
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Formats, ReportGolden,
-    ::testing::Values(Case{"report.txt", Format::kTable, Section::kAll},
-                      Case{"report.md", Format::kMarkdown, Section::kAll},
-                      Case{"table1.csv", Format::kCsv, Section::kTable1},
-                      Case{"table1.tex", Format::kLatex, Section::kTable1},
-                      Case{"report.tex", Format::kLatex, Section::kAll},
-                      Case{"generalisation.csv", Format::kCsv, Section::kGeneralisation},
-                      Case{"wilson.csv", Format::kCsv, Section::kWilson},
-                      Case{"trials.csv", Format::kCsv, Section::kTrials}),
-    [](const auto& info) {
-      std::string n = info.param.file;
-      for (char& ch : n) {
-        if (ch == '.') ch = '_';
-      }
-      return n;
-    });
+INSTANTIATE_TEST_SUITE_P(Formats, ReportGolden,
+                         ::testing::Values(Case{"report.txt", Format::kTable, Section::kAll},
+                                           Case{"report.md", Format::kMarkdown, Section::kAll},
+                                           Case{"table1.csv", Format::kCsv, Section::kTable1},
+                                           Case{"table1.tex", Format::kLatex, Section::kTable1},
+                                           Case{"report.tex", Format::kLatex, Section::kAll},
+                                           Case{"generalisation.csv", Format::kCsv,
+                                                Section::kGeneralisation},
+                                           Case{"wilson.csv", Format::kCsv, Section::kWilson},
+                                           Case{"trials.csv", Format::kCsv, Section::kTrials}),
+                         [](const auto& info) {
+                           std::string n = info.param.file;
+                           for (char& ch : n) {
+                             if (ch == '.') ch = '_';
+                           }
+                           return n;
+                         });
 
 TEST(Table1, AggregatesSeedsAndCountsOnlyDemonstratedPlacements) {
   const auto rows = BuildTable1(testing::ReportFixture());
