@@ -13,7 +13,8 @@ int& ExitCode() {
 int RunCli(int argc, char** argv) {
   CLI::App app{"bcstation: behaviour cloning with active perception, evaluation station"};
   app.require_subcommand(0, 1);
-  app.set_version_flag("--version", std::string(BCSTATION_VERSION) + " (" BCSTATION_GIT_VERSION ")");
+  app.set_version_flag("--version",
+                       std::string(BCSTATION_VERSION) + " (" BCSTATION_GIT_VERSION ")");
   // In the order `--help` lists them; AddDbCommands makes `demos` before
   // AddCollectCommand adds `demos show` to it.
   AddConsoleCommand(app);

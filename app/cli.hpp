@@ -22,17 +22,17 @@ inline CLI::Option* AddDbOption(CLI::App& cmd, std::string& db) {
 /// Exit code of the command that ran (set by callbacks; 0 unless one fails).
 int& ExitCode();
 
-void AddDbCommands(CLI::App& app);        // db check, demos list/show     (cmd_db.cpp)
-void AddCollectCommand(CLI::App& app);    // collect                       (cmd_collect.cpp)
-void AddBenchCommand(CLI::App& app);      // bench                         (cmd_bench.cpp)
-void AddHwCommands(CLI::App& app);        // hw check, calibrate           (cmd_hw.cpp)
-void AddTrainCommands(CLI::App& app);     // train, models list, model ... (cmd_train.cpp)
-void AddTrialCommands(CLI::App& app);     // trial, report                 (cmd_trial.cpp)
-void AddTrialsCommands(CLI::App& app);    // trials list, trials show      (cmd_trial.cpp)
-void AddConsoleCommand(CLI::App& app);    // console                (console/cmd_console.cpp)
+void AddDbCommands(CLI::App& app);      // db check, demos list/show     (cmd_db.cpp)
+void AddCollectCommand(CLI::App& app);  // collect                       (cmd_collect.cpp)
+void AddBenchCommand(CLI::App& app);    // bench                         (cmd_bench.cpp)
+void AddHwCommands(CLI::App& app);      // hw check, calibrate           (cmd_hw.cpp)
+void AddTrainCommands(CLI::App& app);   // train, models list, model ... (cmd_train.cpp)
+void AddTrialCommands(CLI::App& app);   // trial, report                 (cmd_trial.cpp)
+void AddTrialsCommands(CLI::App& app);  // trials list, trials show      (cmd_trial.cpp)
+void AddConsoleCommand(CLI::App& app);  // console                (console/cmd_console.cpp)
 /// `bcstation` with no arguments: the console on the simulated arm, ./bcstation.db.
 void RunDefaultConsole();
-void AddExperimentCommand(CLI::App& app); // experiment                    (cmd_experiment.cpp)
+void AddExperimentCommand(CLI::App& app);  // experiment                    (cmd_experiment.cpp)
 
 /// Parses and runs; returns the process exit code. Never throws.
 int RunCli(int argc, char** argv);

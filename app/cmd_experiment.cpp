@@ -60,8 +60,9 @@ ExperimentConfig ConfigFrom(const ExperimentArgs& a) {
 
 void RunExperimentCommand(const ExperimentArgs& a) {
   if (!a.sim) {
-    throw CliError("experiment runs the simulated sweep and needs --sim (hardware trials are run "
-                   "from the console)");
+    throw CliError(
+        "experiment runs the simulated sweep and needs --sim (hardware trials are run "
+        "from the console)");
   }
   std::optional<std::int64_t> resume;
   if (a.resume > 0) resume = a.resume;
@@ -83,8 +84,8 @@ void RunExperimentCommand(const ExperimentArgs& a) {
         if (p.phase == "pool") {
           std::snprintf(buf, sizeof buf, "experiment: recording the demo pool...");
         } else if (p.phase == "train") {
-          const double frac = (p.train.epoch - 1 + static_cast<double>(p.train.batch) /
-                                                       std::max(1, p.train.batches)) /
+          const double frac = (p.train.epoch - 1 +
+                               static_cast<double>(p.train.batch) / std::max(1, p.train.batches)) /
                               std::max(1, p.train.epochs);
           std::snprintf(buf, sizeof buf, "cell %d/%d  %2d demos %-8s train %s ep %d/%d  %s  ETA %s",
                         p.cell, p.cells, p.demo_count, std::string(ToString(p.rep)).c_str(),
@@ -103,18 +104,18 @@ void RunExperimentCommand(const ExperimentArgs& a) {
       &stop);
   line.Done();
   if (!out.complete) {
-    std::printf("experiment %lld interrupted after %s (%d models, %d trials this run); resume "
-                "with: bcstation experiment --sim --resume %lld --db %s\n",
-                static_cast<long long>(out.id), Duration(out.seconds).c_str(), out.models_trained,
-                out.trials_run, static_cast<long long>(out.id), a.db.c_str());
+    std::printf(
+        "experiment %lld interrupted after %s (%d models, %d trials this run); resume "
+        "with: bcstation experiment --sim --resume %lld --db %s\n",
+        static_cast<long long>(out.id), Duration(out.seconds).c_str(), out.models_trained,
+        out.trials_run, static_cast<long long>(out.id), a.db.c_str());
     ExitCode() = 130;
     return;
   }
   std::printf("experiment %lld complete in %s (%d models trained, %d trials run by this call)\n\n",
               static_cast<long long>(out.id), Duration(out.seconds).c_str(), out.models_trained,
               out.trials_run);
-  std::fputs(reports::RenderReport(LoadReportData(store, out.id), reports::Format::kTable)
-                 .c_str(),
+  std::fputs(reports::RenderReport(LoadReportData(store, out.id), reports::Format::kTable).c_str(),
              stdout);
 }
 

@@ -154,7 +154,8 @@ void AddHwCommands(CLI::App& app) {
   AddPortOptions(*check, check_opts);
   check->callback([] { RunHwCheck(check_opts); });
 
-  CLI::App* cal = app.add_subcommand("calibrate", "Move one servo at a time and save the arm's calibration");
+  CLI::App* cal =
+      app.add_subcommand("calibrate", "Move one servo at a time and save the arm's calibration");
   cal->add_option("--port", cal_opts.port, "SSC-32U serial port")->required();
   AddPortOptions(*cal, cal_opts);
   cal->get_option("--calibration")->default_val("al5d-calibration.json");

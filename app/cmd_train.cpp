@@ -80,8 +80,8 @@ void RunModelsList(const std::string& path) {
     std::printf("%5lld  %-8s %5zu %6zu  %8s %8s %8s  %6.1fs  %-16s %s\n",
                 static_cast<long long>(m.id), std::string(ToString(m.rep)).c_str(),
                 m.train_demo_ids.size(), m.curve.size(), MilliMse(m.train_mse.overall).c_str(),
-                MilliMse(m.val_mse.overall).c_str(), MilliMse(m.test_mse.overall).c_str(), m.wall_seconds,
-                LocalTime(m.created_ms).c_str(),
+                MilliMse(m.val_mse.overall).c_str(), MilliMse(m.test_mse.overall).c_str(),
+                m.wall_seconds, LocalTime(m.created_ms).c_str(),
                 m.experiment_id ? std::to_string(*m.experiment_id).c_str() : "-");
   }
   std::printf("MSE x1e-3, joint-position space (rad^2)\n");

@@ -161,11 +161,12 @@ void RunTrialsShow(const TrialsArgs& a) {
   const TrialInfo t = store.GetTrial(a.id);
   const auto steps = store.LoadTrialSteps(a.id);
   if (!a.csv) {
-    std::printf("trial %lld: model %lld, %s, %s, %d steps, closures %zu at %s -> %s %s (scored %s)\n",
-                static_cast<long long>(t.id), static_cast<long long>(t.model_id),
-                t.placement.c_str(), t.driver.c_str(), t.step_count, t.closures.size(),
-                ClosureTimes(t).c_str(), std::string(ToString(t.outcome)).c_str(),
-                std::string(ToString(t.reason)).c_str(), t.scorer.c_str());
+    std::printf(
+        "trial %lld: model %lld, %s, %s, %d steps, closures %zu at %s -> %s %s (scored %s)\n",
+        static_cast<long long>(t.id), static_cast<long long>(t.model_id), t.placement.c_str(),
+        t.driver.c_str(), t.step_count, t.closures.size(), ClosureTimes(t).c_str(),
+        std::string(ToString(t.outcome)).c_str(), std::string(ToString(t.reason)).c_str(),
+        t.scorer.c_str());
     if (!t.fault.empty()) std::printf("  fault: %s\n", t.fault.c_str());
   }
   const char* sep = a.csv ? "," : " ";

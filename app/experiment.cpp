@@ -172,9 +172,8 @@ void ExperimentConfig::Validate() const {
   // SplitDemos keeps max(1, round(N/10)) demos each for val and test.
   const int held_out = 2 * std::max(1, static_cast<int>(std::lround(pool / 10.0)));
   if (pool - held_out < max_count) {
-    throw CliError("--pool " + std::to_string(pool) + " leaves " +
-                   std::to_string(pool - held_out) + " training demos, fewer than --counts " +
-                   std::to_string(max_count) + " needs");
+    throw CliError("--pool " + std::to_string(pool) + " leaves " + std::to_string(pool - held_out) +
+                   " training demos, fewer than --counts " + std::to_string(max_count) + " needs");
   }
   if (epochs < 1) throw CliError("--epochs must be at least 1");
 }
@@ -226,8 +225,8 @@ ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config
     config.demo_ids = BuildPool(store, config, stop);
     if (static_cast<int>(config.demo_ids.size()) < config.pool) {
       throw CliError("could not record a full demo pool (" +
-                     std::to_string(config.demo_ids.size()) + " of " +
-                     std::to_string(config.pool) + " complete demos)");
+                     std::to_string(config.demo_ids.size()) + " of " + std::to_string(config.pool) +
+                     " complete demos)");
     }
     record.name = "sim sweep";
     record.config_json = config.ToJson();
@@ -299,8 +298,8 @@ ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config
               const double so_far = elapsed() - start;
               // Until this call has finished a unit, extrapolate from this model alone.
               if (work_units <= 0.0 && frac > 0.02) {
-                p.eta_seconds = so_far / (frac * train_units) *
-                                (total_units - done_units - frac * train_units);
+                p.eta_seconds =
+                    so_far / (frac * train_units) * (total_units - done_units - frac * train_units);
               } else {
                 p.eta_seconds = eta(frac * train_units);
               }

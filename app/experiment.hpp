@@ -23,8 +23,8 @@ struct ExperimentConfig {
   std::vector<std::uint64_t> seeds{0};  ///< model seeds; one model per seed and cell
   int trials = 10;  ///< per model at the demonstrated placements, alternating left/right
   std::vector<double> offsets{-0.5, -0.25, 0.25, 0.5};  ///< never demonstrated
-  int gen_trials = 2;  ///< per model and intermediate offset
-  int pool = 80;       ///< demos in the pool: 80/10/10 leaves 64 to train on
+  int gen_trials = 2;                                   ///< per model and intermediate offset
+  int pool = 80;                ///< demos in the pool: 80/10/10 leaves 64 to train on
   std::uint64_t pool_seed = 0;  ///< seeds the split, the nested draws and new demos
   int epochs = 30;
   int min_steps = 300;
@@ -41,13 +41,13 @@ struct ExperimentConfig {
 
 struct ExperimentProgress {
   std::int64_t experiment_id = 0;
-  int cell = 0, cells = 0;   ///< 1-based cell being worked on
+  int cell = 0, cells = 0;  ///< 1-based cell being worked on
   int demo_count = 0;
   ActionRep rep = ActionRep::kDelta;
   std::uint64_t seed = 0;
-  std::string phase;         ///< "pool", "train", "trials", "done"
-  nn::TrainProgress train;   ///< while training
-  int trial = 0, trials = 0; ///< trial k of n of this cell
+  std::string phase;          ///< "pool", "train", "trials", "done"
+  nn::TrainProgress train;    ///< while training
+  int trial = 0, trials = 0;  ///< trial k of n of this cell
   double elapsed_seconds = 0.0;
   double eta_seconds = 0.0;  ///< NaN while unknown
   std::string message;       ///< a finished cell's summary line, else empty
@@ -56,7 +56,7 @@ using ExperimentProgressFn = std::function<void(const ExperimentProgress&)>;
 
 struct ExperimentOutcome {
   std::int64_t id = 0;
-  bool complete = false;  ///< false when stopped; resume with the same id
+  bool complete = false;                   ///< false when stopped; resume with the same id
   int models_trained = 0, trials_run = 0;  ///< by this call (resume skips finished work)
   double seconds = 0.0;
 };

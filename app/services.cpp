@@ -219,8 +219,8 @@ RecordResult RecordDemoToStore(db::Store& store, Arm& arm, Camera& camera, Teleo
   return r;
 }
 
-TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& arm,
-                             Camera& camera, Clock& clock, Judge& judge, TrialInfo info,
+TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& arm, Camera& camera,
+                             Clock& clock, Judge& judge, TrialInfo info,
                              const TrialOptions& options, const std::atomic<bool>* abort) {
   std::unique_ptr<LearnedPolicy> policy;
   try {

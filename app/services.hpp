@@ -76,7 +76,7 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
 
 struct SimTrialRequest {
   std::int64_t model_id = 0;
-  double offset = -1.0;  ///< plant placement, -1 left .. +1 right
+  double offset = -1.0;    ///< plant placement, -1 left .. +1 right
   std::uint64_t seed = 0;  ///< scene (plant, lighting, noise) of this trial
   std::optional<std::int64_t> experiment_id;
   bool store_frames = false;
@@ -102,8 +102,8 @@ RecordResult RecordDemoToStore(db::Store& store, Arm& arm, Camera& camera, Teleo
 /// Runs one closed-loop trial of `model` on any arm and camera (the real arm,
 /// with an OperatorJudge), storing every step and the score. `info` gives
 /// model_id, placement, driver and seed; started_ms and notes are filled here.
-TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& arm,
-                             Camera& camera, Clock& clock, Judge& judge, TrialInfo info,
+TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& arm, Camera& camera,
+                             Clock& clock, Judge& judge, TrialInfo info,
                              const TrialOptions& options = {},
                              const std::atomic<bool>* abort = nullptr);
 

@@ -8,8 +8,7 @@ WallClock::WallClock(std::chrono::milliseconds period)
     : period_(period), start_(SteadyClock::now()), next_(start_) {}
 
 std::int64_t WallClock::NowMs() const {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(SteadyClock::now() - start_)
-      .count();
+  return std::chrono::duration_cast<std::chrono::milliseconds>(SteadyClock::now() - start_).count();
 }
 
 void WallClock::Restart() {

@@ -71,7 +71,8 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
       break;
     }
   }
-  if (tick == options.max_ticks) fault = Status::Fault("demo reached the tick limit without a stop");
+  if (tick == options.max_ticks)
+    fault = Status::Fault("demo reached the tick limit without a stop");
 
   if (end == DemoStatus::kCutShort || end == DemoStatus::kDiscarded) {
     // Hold the pose; a failing e-stop is reported but never hides the first fault.

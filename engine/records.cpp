@@ -13,8 +13,8 @@ std::optional<E> ParseName(std::string_view s, const std::array<std::string_view
   }
   return std::nullopt;
 }
-constexpr std::array<std::string_view, 4> kDemoStatusNames = {"recording", "complete",
-                                                              "discarded", "cut_short"};
+constexpr std::array<std::string_view, 4> kDemoStatusNames = {"recording", "complete", "discarded",
+                                                              "cut_short"};
 constexpr std::array<std::string_view, 2> kRepNames = {"delta", "position"};
 constexpr std::array<std::string_view, 3> kOutcomeNames = {"running", "success", "failure"};
 constexpr std::array<std::string_view, 6> kReasonNames = {

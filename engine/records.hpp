@@ -16,7 +16,7 @@ enum class DemoStatus {
   kRecording,  ///< being written; left so by a crash = interrupted (cut short)
   kComplete,
   kDiscarded,
-  kCutShort,   ///< ended early by a driver fault; frames kept, `fault` says why
+  kCutShort,  ///< ended early by a driver fault; frames kept, `fault` says why
 };
 std::string_view ToString(DemoStatus s);
 std::optional<DemoStatus> ParseDemoStatus(std::string_view s);
@@ -34,16 +34,16 @@ struct DemoInfo {
   double offset = 0.0;    ///< see PlacementLabel
   Joints start_pose{};    ///< radians
   std::string operator_name;
-  std::string driver;     ///< "sim", "ssc32", "mock"
+  std::string driver;  ///< "sim", "ssc32", "mock"
   std::int64_t started_ms = 0;
   std::int64_t ended_ms = 0;  ///< 0 while recording
   DemoStatus status = DemoStatus::kRecording;
   int frame_count = 0;
   double achieved_hz = 0.0;
   int late_ticks = 0;
-  std::uint64_t seed = 0;       ///< sim scene/expert seed (0 on hardware)
-  std::string config;           ///< sim config JSON or calibration hash
-  std::string fault;            ///< why it was cut short
+  std::uint64_t seed = 0;  ///< sim scene/expert seed (0 on hardware)
+  std::string config;      ///< sim config JSON or calibration hash
+  std::string fault;       ///< why it was cut short
   std::string notes;
   std::int64_t writer_pid = 0;  ///< process that records it (liveness of `recording`)
 };
@@ -69,7 +69,7 @@ struct HyperParams {
   int feature = 128;
   int hidden = 128;
   double lr = 1e-3;
-  int batch = 32;   ///< windows per Adam step
+  int batch = 32;  ///< windows per Adam step
   int epochs = 30;
   std::uint64_t seed = 0;
   bool operator==(const HyperParams&) const = default;

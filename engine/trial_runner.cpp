@@ -55,7 +55,8 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
   const bool faulted = !fault.ok();
   if (faulted || aborted) {
     const Status held = arm.EmergencyStop();
-    if (!held && faulted) fault = Status::Fault(fault.what() + "; emergency stop failed: " + held.what());
+    if (!held && faulted)
+      fault = Status::Fault(fault.what() + "; emergency stop failed: " + held.what());
   }
 
   const TrialScore score = judge.Score(result.steps, faulted, aborted);

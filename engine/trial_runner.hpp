@@ -23,9 +23,9 @@ struct TrialOptions {
 };
 
 struct TrialResult {
-  TrialInfo info;            ///< as finished: outcome, reason, closures, scorer, fault
+  TrialInfo info;  ///< as finished: outcome, reason, closures, scorer, fault
   std::vector<TrialStep> steps;
-  Status status;             ///< the fault, if one ended the trial
+  Status status;  ///< the fault, if one ended the trial
 };
 
 /// Runs one trial. A fault (driver error, non-finite policy output, store

@@ -33,9 +33,9 @@ inline constexpr std::int64_t kTickMs = 100;
 
 /// Per-joint bounds applied to every command (real arm and sim alike).
 struct JointLimits {
-  Joints lo;            ///< radians
-  Joints hi;            ///< radians
-  Joints max_step;      ///< largest change of one command per 100 ms tick, radians
+  Joints lo;        ///< radians
+  Joints hi;        ///< radians
+  Joints max_step;  ///< largest change of one command per 100 ms tick, radians
 };
 
 /// AL5D defaults for the station's joint convention (0 rad = servo centre):

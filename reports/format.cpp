@@ -130,9 +130,9 @@ Grid Table1Grid(const std::vector<Table1Row>& rows) {
           "Position Test", "Position Success"},
          {}};
   for (const Table1Row& r : rows) {
-    g.rows.push_back({std::to_string(r.demo_count), Mse(r.delta.train_mse),
-                      Mse(r.delta.test_mse), Kn(r.delta.success), Mse(r.position.train_mse),
-                      Mse(r.position.test_mse), Kn(r.position.success)});
+    g.rows.push_back({std::to_string(r.demo_count), Mse(r.delta.train_mse), Mse(r.delta.test_mse),
+                      Kn(r.delta.success), Mse(r.position.train_mse), Mse(r.position.test_mse),
+                      Kn(r.position.success)});
   }
   return g;
 }
@@ -151,8 +151,8 @@ Grid GeneralisationGrid(const std::vector<GeneralisationRow>& rows) {
           "Position |dx| px"},
          {}};
   for (const GeneralisationRow& r : rows) {
-    g.rows.push_back({std::to_string(r.demo_count), PlacementLabel(r.offset),
-                      Kn(r.delta.success), Px(r.delta.mean_abs_final_dx), Kn(r.position.success),
+    g.rows.push_back({std::to_string(r.demo_count), PlacementLabel(r.offset), Kn(r.delta.success),
+                      Px(r.delta.mean_abs_final_dx), Kn(r.position.success),
                       Px(r.position.mean_abs_final_dx)});
   }
   return g;
@@ -176,10 +176,14 @@ std::string LatexGrid(const Grid& g, const std::string& caption, const std::stri
 
 std::string Heading(const std::string& text, Format f) {
   switch (f) {
-    case Format::kMarkdown: return "### " + text + "\n\n";
-    case Format::kLatex: return "% " + text + "\n";
-    case Format::kCsv: return "";
-    default: return text + "\n";
+    case Format::kMarkdown:
+      return "### " + text + "\n\n";
+    case Format::kLatex:
+      return "% " + text + "\n";
+    case Format::kCsv:
+      return "";
+    default:
+      return text + "\n";
   }
 }
 
@@ -205,7 +209,9 @@ std::optional<Section> ParseSection(std::string_view s) {
 std::string RenderTable1(const std::vector<Table1Row>& rows, Format f) {
   if (f == Format::kLatex) return LatexTable1(rows);
   std::string out = RenderGrid(Table1Grid(rows), f);
-  if (f == Format::kTable) out += "MSE x1e-3 in joint-position space (rad^2); success k/n at the demonstrated placements\n";
+  if (f == Format::kTable)
+    out +=
+        "MSE x1e-3 in joint-position space (rad^2); success k/n at the demonstrated placements\n";
   return out;
 }
 
@@ -244,10 +250,9 @@ std::string RenderTrials(const ReportData& data, Format f) {
     }
     g.rows.push_back({std::to_string(t.id), std::to_string(t.model_id),
                       it != by_id.end() ? std::string(ToString(it->second->rep)) : "?",
-                      it != by_id.end() ? std::to_string(DemoCount(*it->second)) : "?",
-                      t.placement, std::to_string(t.closures.size()), times,
-                      std::string(ToString(t.outcome)), std::string(ToString(t.reason)), t.scorer,
-                      std::to_string(t.seed)});
+                      it != by_id.end() ? std::to_string(DemoCount(*it->second)) : "?", t.placement,
+                      std::to_string(t.closures.size()), times, std::string(ToString(t.outcome)),
+                      std::string(ToString(t.reason)), t.scorer, std::to_string(t.seed)});
   }
   return RenderGrid(g, f == Format::kLatex ? Format::kCsv : f);
 }
@@ -255,11 +260,16 @@ std::string RenderTrials(const ReportData& data, Format f) {
 std::string RenderReport(const ReportData& data, Format f, Section s) {
   const auto table1 = BuildTable1(data);
   switch (s) {
-    case Section::kTable1: return RenderTable1(table1, f);
-    case Section::kWilson: return RenderWilson(table1, f);
-    case Section::kGeneralisation: return RenderGeneralisation(BuildGeneralisation(data), f);
-    case Section::kTrials: return RenderTrials(data, f);
-    case Section::kAll: break;
+    case Section::kTable1:
+      return RenderTable1(table1, f);
+    case Section::kWilson:
+      return RenderWilson(table1, f);
+    case Section::kGeneralisation:
+      return RenderGeneralisation(BuildGeneralisation(data), f);
+    case Section::kTrials:
+      return RenderTrials(data, f);
+    case Section::kAll:
+      break;
   }
   if (f == Format::kCsv) return RenderTable1(table1, f);
   std::string out;
@@ -268,8 +278,8 @@ std::string RenderReport(const ReportData& data, Format f, Section s) {
   out += Heading("Success with Wilson 95% intervals", f) + RenderWilson(table1, f) + "\n";
   const auto gen = BuildGeneralisation(data);
   if (!gen.empty()) {
-    out += Heading("Generalisation: placements never demonstrated", f) +
-           RenderGeneralisation(gen, f);
+    out +=
+        Heading("Generalisation: placements never demonstrated", f) + RenderGeneralisation(gen, f);
   }
   return out;
 }

@@ -13,8 +13,8 @@ namespace bc::reports {
 
 /// Everything a report is built from.
 struct ReportData {
-  std::string title;                 ///< e.g. "experiment 3 (sim, seeds 0)"
-  std::vector<ModelRecord> models;   ///< weights not needed
+  std::string title;                ///< e.g. "experiment 3 (sim, seeds 0)"
+  std::vector<ModelRecord> models;  ///< weights not needed
   std::vector<TrialInfo> trials;
   /// Per trial id: the plant's horizontal offset from the image centre at the
   /// last step, pixels (sim ground truth); absent on hardware.

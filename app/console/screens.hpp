@@ -76,7 +76,7 @@ class TrainScreen : public Screen {
 
  private:
   int field_ = 0;
-  int rep_ = 0;        // delta, position, both
+  int rep_ = 0;  // delta, position, both
   // Defaults are the command line's: 8 demos, 30 epochs, at least 300 steps.
   int demos_ = 5;      // index into kDemoChoices; the last is the sweep
   int epochs_ = 5;     // index into kEpochChoices

@@ -19,14 +19,14 @@ using Rgb = std::array<std::uint8_t, 3>;
 /// -o * arc_half_angle on a circle of `arc_radius` around the base axis, so
 /// centring it is a base turn of that angle (plus a little pitch).
 struct SceneLayout {
-  double arc_radius = 460.0;        ///< mm from the base axis to the pot's axis
-  double arc_half_angle = 0.42;     ///< radians (24.1 deg) at offset +-1
+  double arc_radius = 460.0;     ///< mm from the base axis to the pot's axis
+  double arc_half_angle = 0.42;  ///< radians (24.1 deg) at offset +-1
   /// The bench: a rectangular table top (x forward, y left, mm) whose far
   /// edge meets a flat white backdrop board standing across the table, as on
   /// a real lab bench. Not rotationally symmetric round the base on purpose:
   /// the seam's tilt and the table's side edges tell where the camera points.
-  double table_near = -300.0;  ///< x of the table's near edge (behind the base)
-  double table_far = 1000.0;   ///< x of the far edge, where the backdrop stands
+  double table_near = -300.0;       ///< x of the table's near edge (behind the base)
+  double table_far = 1000.0;        ///< x of the far edge, where the backdrop stands
   double table_half_width = 700.0;  ///< |y| of the side edges
 };
 

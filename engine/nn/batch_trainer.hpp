@@ -41,7 +41,7 @@ class BatchTrainer {
   ChunkCapacity cap_;
   WorkerPool pool_;
   std::vector<std::unique_ptr<Network<float>>> nets_;  // one per worker
-  std::vector<AlignedVector<float>> chunk_grads_;        // one per chunk
+  std::vector<AlignedVector<float>> chunk_grads_;      // one per chunk
   std::vector<AlignedVector<float>> dy_;               // [joints, windows] per worker
   std::vector<double> chunk_sse_;
 };

@@ -11,6 +11,7 @@
 // [out_c, k*k*in_c] in (ky, kx, c) order ("OHWI"); PyTorch's OIHW order is
 // restored on export (safetensors.hpp). Parameters: weight, then bias [out_c].
 #include <vector>
+
 #include "engine/nn/eigen_views.hpp"
 
 namespace bc::nn {

@@ -13,6 +13,7 @@
 // b_ih [4h], b_hh [4h]. Backward is BPTT over the H steps; dW_hh is one GEMM
 // over all steps at the end.
 #include <vector>
+
 #include "engine/nn/eigen_views.hpp"
 
 namespace bc::nn {
@@ -55,12 +56,12 @@ class Lstm {
   LstmShape shape_;
   int windows_ = 0, steps_ = 0;
   const int* idx_ = nullptr;  // the caller's index, alive until Backward
-  AlignedVector<S> gates_;      // [4h, B*H], post-activation i, f, g, o per step
-  AlignedVector<S> c_;          // [h, B*(H+1)], c_0 = 0 first
-  AlignedVector<S> h_;          // [h, B*(H+1)], h_0 = 0 first
-  AlignedVector<S> tc_;         // [h, B*H], tanh(c_t)
-  AlignedVector<S> da_;         // [4h, B*H], dLoss/da_t
-  AlignedVector<S> dh_, dc_;    // [h, B]
+  AlignedVector<S> gates_;    // [4h, B*H], post-activation i, f, g, o per step
+  AlignedVector<S> c_;        // [h, B*(H+1)], c_0 = 0 first
+  AlignedVector<S> h_;        // [h, B*(H+1)], h_0 = 0 first
+  AlignedVector<S> tc_;       // [h, B*H], tanh(c_t)
+  AlignedVector<S> da_;       // [4h, B*H], dLoss/da_t
+  AlignedVector<S> dh_, dc_;  // [h, B]
 };
 
 extern template class Lstm<float>;

@@ -23,10 +23,10 @@
 #include <vector>
 
 #include "engine/nn/conv2d.hpp"
+#include "engine/nn/eigen_views.hpp"
 #include "engine/nn/linear.hpp"
 #include "engine/nn/lstm.hpp"
 #include "engine/records.hpp"
-#include "engine/nn/eigen_views.hpp"
 
 namespace bc::nn {
 

@@ -107,14 +107,17 @@ TEST_F(Cli, CorruptSafetensorsImportIsRefused) {
 
 TEST_F(Cli, CollectTrainTrialReportEndToEnd) {
   ASSERT_EQ(Bcstation("collect --sim --count 10 --quiet --db " + db_).code, 0);
-  const RunResult train = Bcstation("train --rep delta --demos 2 --epochs 1 --min-steps 10 --quiet --db " + db_);
+  const RunResult train =
+      Bcstation("train --rep delta --demos 2 --epochs 1 --min-steps 10 --quiet --db " + db_);
   ASSERT_EQ(train.code, 0) << train.out;
   EXPECT_NE(train.out.find("model 1: delta on 2 demos"), std::string::npos) << train.out;
   const RunResult trial = Bcstation("trial --model 1 --sim --count 2 --db " + db_);
   ASSERT_EQ(trial.code, 0) << trial.out;
   EXPECT_NE(trial.out.find("trial 2: model 1 delta  right"), std::string::npos) << trial.out;
   const auto tex = dir_ / "table.tex";
-  ASSERT_EQ(Bcstation("report --format latex --table table1 -o " + tex.string() + " --db " + db_).code, 0);
+  ASSERT_EQ(
+      Bcstation("report --format latex --table table1 -o " + tex.string() + " --db " + db_).code,
+      0);
   const std::string latex = Slurp(tex);
   EXPECT_NE(latex.find("\\begin{tabular}{c rr c rr c}"), std::string::npos);
   EXPECT_NE(latex.find("\n2 & "), std::string::npos) << latex;

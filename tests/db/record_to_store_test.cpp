@@ -56,7 +56,7 @@ TEST_F(RecordToStore, StoresWhatTheLoopReadAndCompletes) {
   const auto frames = store.LoadFrames(writer->id());
   ASSERT_EQ(frames.size(), 7u);
   for (int t = 0; t < 7; ++t) {
-    EXPECT_EQ(frames[t].frame.rgb[0], t + 1);  // the mock camera's n-th frame
+    EXPECT_EQ(frames[t].frame.rgb[0], t + 1);           // the mock camera's n-th frame
     EXPECT_NEAR(frames[t].joints[0], 0.03 * t, 1e-12);  // the mock arm echoes each command
     EXPECT_EQ(frames[t].t_ms, 100 * t);
   }

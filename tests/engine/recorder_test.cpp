@@ -39,8 +39,8 @@ TEST(RecordDemo, StoresFrameJointsCommandPerTickAndCompletesOnStop) {
     const FrameRecord& f = sink.frames[t];
     EXPECT_EQ(f.index, t);
     EXPECT_EQ(f.t_ms, 100 * t);
-    EXPECT_EQ(f.frame.rgb[0], t);                       // the t-th grab
-    EXPECT_NEAR(f.joints[0], 0.05 * t, 1e-12);          // a[t] read before the command
+    EXPECT_EQ(f.frame.rgb[0], t);               // the t-th grab
+    EXPECT_NEAR(f.joints[0], 0.05 * t, 1e-12);  // a[t] read before the command
     EXPECT_DOUBLE_EQ(f.command.velocity[0], 0.5);
   }
   EXPECT_NEAR(arm.joints[0], 0.5, 1e-12);  // a[10] = a[9] + 0.5 rad/s * 0.1 s
