@@ -46,7 +46,9 @@ void RunConsole(const ConsoleArgs& a) {
       if (!a.calibration.empty()) so.calibration = ssc32::Calibration::Load(a.calibration);
       auto hw = std::make_unique<console::Hardware>();
       const std::string hash = so.calibration.Hash();
-      hw->arm = std::make_unique<ssc32::Ssc32Arm>(std::move(so));
+      auto arm = std::make_unique<ssc32::Ssc32Arm>(std::move(so));
+      hw->reconnect = [raw = arm.get()] { return raw->Reconnect(); };
+      hw->arm = std::move(arm);
       camera::CameraOptions co;
       co.device = a.camera;
       hw->camera = std::make_unique<camera::OpenCvCamera>(co);

@@ -178,7 +178,14 @@ void RigWorker::PreviewTick() {
   Frame frame;
   Joints joints{};
   if (hardware_) {
-    const bc::Status read = hardware_->arm->Read(joints);
+    bc::Status read = hardware_->arm->Read(joints);
+    // A dropped arm is reconnected while idle, once a second: the next
+    // connect recovers without restarting the station.
+    const auto now = std::chrono::steady_clock::now();
+    if (!read && hardware_->reconnect && now - last_reconnect_ >= std::chrono::seconds(1)) {
+      last_reconnect_ = now;
+      if (hardware_->reconnect()) read = hardware_->arm->Read(joints);
+    }
     const bc::Status grab = hardware_->camera->Grab(frame);
     Publish(grab ? &frame : nullptr, read ? &joints : nullptr);
     if (!read || !grab) {

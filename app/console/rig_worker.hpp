@@ -8,6 +8,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -28,6 +29,9 @@ struct Hardware {
   std::unique_ptr<Camera> camera;
   std::string driver = "ssc32";  ///< stored with demos and trials
   std::string config;            ///< calibration used, stored with demos
+  /// Reopens the arm's port after it dropped (USB unplugged, board reset);
+  /// sends no move. Called by the worker only; may be empty.
+  std::function<Status()> reconnect;
 };
 
 struct RigOptions {
@@ -137,7 +141,8 @@ class RigWorker {
   std::atomic<bool> stop_{false};   // ends a demo cut short
   std::atomic<bool> abort_{false};  // ends a trial aborted
   std::atomic<bool> quit_{false};
-  std::unique_ptr<SimScene> preview_;  // worker thread only
+  std::unique_ptr<SimScene> preview_;                       // worker thread only
+  std::chrono::steady_clock::time_point last_reconnect_{};  // worker thread only
   std::thread thread_;
 };
 
