@@ -100,6 +100,19 @@ int Step(int index, int count, Action a) {
   return (index + count - 1) % count;
 }
 
+/// Up/Down between a form's fields (wrapping); false for any other action.
+bool MoveField(Action a, int& field, int count) {
+  if (a == Action::kFieldUp) {
+    field = (field + count - 1) % count;
+    return true;
+  }
+  if (a == Action::kFieldDown) {
+    field = (field + 1) % count;
+    return true;
+  }
+  return false;
+}
+
 constexpr int kDemoChoices[] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64};
 constexpr int kDemoChoiceCount = static_cast<int>(std::size(kDemoChoices));  // + the sweep
 constexpr int kEpochChoices[] = {1, 2, 5, 10, 20, 30, 50};
@@ -365,13 +378,8 @@ std::vector<TrainRequest> TrainScreen::Plan(const StationSnapshot& s) const {
 
 KeyResult TrainScreen::HandleKey(Action action, const StationSnapshot& s,
                                  std::vector<Command>& out) {
+  if (MoveField(action, field_, kFieldCount)) return KeyResult::Changed();
   switch (action) {
-    case Action::kFieldUp:
-      field_ = (field_ + kFieldCount - 1) % kFieldCount;
-      return KeyResult::Changed();
-    case Action::kFieldDown:
-      field_ = (field_ + 1) % kFieldCount;
-      return KeyResult::Changed();
     case Action::kValueUp:
     case Action::kValueDown:
       if (s.train.running) return KeyResult::Unchanged();
@@ -473,13 +481,8 @@ KeyResult TrialsScreen::HandleKey(Action action, const StationSnapshot& s,
                                   std::vector<Command>& out) {
   const int models = static_cast<int>(s.models.size());
   const int model = model_ < 0 || model_ >= models ? models - 1 : model_;
+  if (MoveField(action, field_, kFieldCount)) return KeyResult::Changed();
   switch (action) {
-    case Action::kFieldUp:
-      field_ = (field_ + kFieldCount - 1) % kFieldCount;
-      return KeyResult::Changed();
-    case Action::kFieldDown:
-      field_ = (field_ + 1) % kFieldCount;
-      return KeyResult::Changed();
     case Action::kValueUp:
     case Action::kValueDown:
       if (s.job == RigJob::kTrial) return KeyResult::Unchanged();
