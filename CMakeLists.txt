@@ -14,6 +14,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(BCSTATION_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(BCSTATION_NATIVE "Tune for this machine's CPU (-march=native)" ON)
 option(BCSTATION_TESTS "Build the GoogleTest suite" ON)
+option(BCSTATION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BCSTATION_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -34,6 +36,21 @@ endif()
 if(BCSTATION_NATIVE)
   add_compile_options(-march=native)
 endif()
+# One sanitizer build of the whole suite (`./bootstrap sanitize`): any
+# report is fatal, so a finding fails its test instead of scrolling by.
+if(BCSTATION_SANITIZE OR BCSTATION_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(BCSTATION_SANITIZE=1)
+endif()
+if(BCSTATION_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "bcstation: BCSTATION_FUZZ needs clang (CXX=clang++; ./bootstrap fuzz)")
+  endif()
+  # Coverage feedback from every library the targets call, not only their own file.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 include(cmake/Dependencies.cmake)
 
@@ -47,8 +64,9 @@ if(NOT BCSTATION_GIT_VERSION)
   set(BCSTATION_GIT_VERSION "unknown")
 endif()
 
-# Layers, lowest first. Arrows point one way: app -> reports/db/drivers -> engine.
+# Layers, lowest first. Arrows point one way: app -> reports/db/drivers/formats -> engine.
 add_subdirectory(engine)
+add_subdirectory(formats)
 add_subdirectory(drivers)
 add_subdirectory(db)
 add_subdirectory(reports)

@@ -6,7 +6,7 @@ add_library(bc_app STATIC ${BC_APP_SOURCES})
 target_include_directories(bc_app PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(bc_app PRIVATE BCSTATION_VERSION="${PROJECT_VERSION}"
                                           BCSTATION_GIT_VERSION="${BCSTATION_GIT_VERSION}")
-target_link_libraries(bc_app PUBLIC bc_reports bc_db bc_drivers bc_engine CLI11::CLI11
+target_link_libraries(bc_app PUBLIC bc_reports bc_db bc_drivers bc_formats bc_engine CLI11::CLI11
                              nlohmann_json::nlohmann_json ${CURSES_LIBRARIES} ${OpenCV_LIBS})
 target_include_directories(bc_app SYSTEM PRIVATE ${CURSES_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 

@@ -2,12 +2,15 @@
 // them back, in a scratch file that is removed afterwards.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <span>
 #include <string>
 
 #include "app/bench.hpp"
 #include "app/cli.hpp"
+#include "db/frame_checksum.hpp"
 #include "db/store.hpp"
 
 namespace bc::app {
@@ -51,6 +54,31 @@ double AppendDemos(db::Store& store, int demos, int frames, db::FlushPolicy flus
 
 double PerSecond(double count, double seconds) { return seconds > 0 ? count / seconds : 0.0; }
 
+/// Byte-wise FNV-1a, 64 bits (the weights' checksum), for comparison only.
+std::uint64_t Fnv1aBytes(std::span<const std::uint8_t> bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (std::uint8_t b : bytes) {
+    h ^= b;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+/// Nanoseconds per frame of `checksum` over `frames` distinct 12,288-byte
+/// frames; the results are folded into `sink` so nothing is optimised away.
+template <typename Checksum>
+double NsPerFrame(Checksum checksum, int frames, std::uint64_t& sink) {
+  Frame frame;
+  for (int p = 0; p < kFrameBytes; ++p) frame.rgb[p] = static_cast<std::uint8_t>(p * 31 + 7);
+  const std::span<const std::uint8_t> bytes(frame.rgb.data(), frame.rgb.size());
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < frames; ++i) {
+    frame.rgb[static_cast<std::size_t>(i) % kFrameBytes] ^= 0x5a;
+    sink ^= checksum(bytes);
+  }
+  return SecondsSince(start) * 1e9 / frames;
+}
+
 }  // namespace
 
 nlohmann::json BenchStore(int demos, int frames, const std::string& dir) {
@@ -81,7 +109,20 @@ nlohmann::json BenchStore(int demos, int frames, const std::string& dir) {
     every_frame_s = AppendDemos(store, demos, frames, db::FlushPolicy::kEveryFrame);
   }
   RemoveStoreFiles(path);
+  // The frame checksum every append and load computes (db/frame_checksum.hpp).
+  std::uint64_t sink = 0;
+  const auto keep = [](std::uint64_t v) {
+    volatile std::uint64_t kept = v;  // the checksums must be computed
+    (void)kept;
+  };
+  const int checksum_frames = std::max(1000, static_cast<int>(total));
+  const double xxh64_ns = NsPerFrame(db::FrameChecksum, checksum_frames, sink);
+  const double fnv_ns = NsPerFrame(Fnv1aBytes, checksum_frames, sink);
+  keep(sink);
   return {{"append_frames_per_s", PerSecond(total, batched_s)},
+          {"frame_checksum", "xxh64"},
+          {"frame_checksum_ns", xxh64_ns},
+          {"frame_checksum_fnv1a_bytewise_ns", fnv_ns},
           {"append_every_frame_commit_frames_per_s", PerSecond(total, every_frame_s)},
           {"load_frames_per_s", PerSecond(static_cast<double>(loaded), load_s)},
           {"frames", loaded},

@@ -73,11 +73,11 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_flag("--json", args->json, "One JSON line instead of a listing");
   cmd->add_option("--only", args->only, "Run only these: store, render, train")->delimiter(',');
   cmd->add_option("--train-seconds", args->train_seconds, "Time budget of the training benchmark")
-      ->check(CLI::Range(1, 600));
+      ->check(IntIn(1, 600));
   cmd->add_option("--render-frames", args->render_frames, "Frames rendered")
-      ->check(CLI::Range(100, 10000000));
+      ->check(IntIn(100, 10000000));
   cmd->add_option("--store-demos", args->store_demos, "Demos of 100 frames appended")
-      ->check(CLI::Range(1, 10000));
+      ->check(IntIn(1, 10000));
   cmd->callback([args] { RunBench(*args); });
 }
 

@@ -7,8 +7,10 @@
 #include <memory>
 
 #include "app/cli.hpp"
+#include "app/output_file.hpp"
 #include "app/services.hpp"
 #include "drivers/sim/frame_images.hpp"
+#include "reports/escape.hpp"
 
 namespace bc::app {
 namespace {
@@ -30,7 +32,7 @@ void RunCollect(const CollectArgs& a) {
   }
   const PlacementPlan plan(a.placement);  // validate before touching the store
   if (a.count < 1) throw CliError("--count must be at least 1");
-  db::Store store(a.db);
+  db::Store store = db::Store::OpenForWriting(a.db);
   int complete = 0;
   const auto demos = CollectSimDemos(store, a.count, plan, a.seed, [&](const CollectProgress& p) {
     if (p.last.status == DemoStatus::kComplete) ++complete;
@@ -53,23 +55,50 @@ struct ShowArgs {
   std::string png_dir;
   std::string sheet;
   int every = 5;
+  bool force = false;  ///< replace existing PNGs / sheet
 };
 
+/// --png DIR: a folder (made when missing), never reached through a symlink.
+void CheckPngFolder(const std::string& dir) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::symlink_status(dir, ec);
+  if (std::filesystem::is_symlink(st)) {
+    throw CliError(dir + ": is a symlink; refusing to write through it (name the real folder)");
+  }
+  if (std::filesystem::exists(st) && !std::filesystem::is_directory(st)) {
+    throw CliError(dir + ": is not a folder");
+  }
+}
+
 void RunShow(const ShowArgs& a) {
-  db::Store store = db::Store::OpenExisting(a.db);
+  // Every target is checked before anything is written, so a refusal changes nothing.
+  const OutputPolicy policy{a.force, a.db};
+  if (!a.sheet.empty()) CheckOutputTarget(a.sheet, policy);
+  if (!a.png_dir.empty()) CheckPngFolder(a.png_dir);
+  db::Store store = db::Store::OpenReadOnly(a.db);
   const DemoInfo info = store.GetDemo(a.id);
-  std::printf("demo %lld: %s, %d frames, %.1f Hz, %s, driver %s, seed %llu\n",
-              static_cast<long long>(info.id), info.placement.c_str(), info.frame_count,
-              info.achieved_hz, std::string(ToString(info.status)).c_str(), info.driver.c_str(),
-              static_cast<unsigned long long>(info.seed));
-  if (!info.fault.empty()) std::printf("  fault: %s\n", info.fault.c_str());
   const std::vector<FrameRecord> frames = store.LoadFrames(a.id);
+  std::vector<std::string> pngs;
   if (!a.png_dir.empty()) {
-    std::filesystem::create_directories(a.png_dir);
     for (const FrameRecord& f : frames) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%04d.png", f.index);
-      sim::WriteFramePng(f.frame, (std::filesystem::path(a.png_dir) / name).string());
+      pngs.push_back((std::filesystem::path(a.png_dir) / name).string());
+      CheckOutputTarget(pngs.back(), policy);
+    }
+  }
+  std::printf("demo %lld: %s, %d frames, %.1f Hz, %s, driver %s, seed %llu\n",
+              static_cast<long long>(info.id), reports::TerminalText(info.placement).c_str(),
+              info.frame_count, info.achieved_hz, std::string(ToString(info.status)).c_str(),
+              reports::TerminalText(info.driver).c_str(),
+              static_cast<unsigned long long>(info.seed));
+  if (!info.fault.empty()) std::printf("  fault: %s\n", reports::TerminalText(info.fault).c_str());
+  if (!a.png_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.png_dir, ec);
+    if (ec) throw CliError(a.png_dir + ": cannot make the folder (" + ec.message() + ")");
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      WriteOutputFile(pngs[i], sim::EncodeFramePng(frames[i].frame), policy);
     }
     std::printf("wrote %zu PNGs to %s\n", frames.size(), a.png_dir.c_str());
   }
@@ -77,7 +106,13 @@ void RunShow(const ShowArgs& a) {
     std::vector<Frame> images;
     images.reserve(frames.size());
     for (const FrameRecord& f : frames) images.push_back(f.frame);
-    sim::WriteContactSheet(images, a.every, a.sheet);
+    std::vector<std::uint8_t> png;
+    try {
+      png = sim::EncodeContactSheet(images, a.every);
+    } catch (const std::runtime_error& e) {
+      throw CliError(a.sheet + ": " + e.what());
+    }
+    WriteOutputFile(a.sheet, png, policy);
     std::printf("wrote contact sheet (every %d frames) to %s\n", a.every, a.sheet.c_str());
   }
   if (a.png_dir.empty() && a.sheet.empty()) {
@@ -99,12 +134,14 @@ void AddCollectCommand(CLI::App& app) {
   CLI::App* collect = app.add_subcommand("collect", "Record demonstrations of the scripted expert");
   AddDbOption(*collect, c->db);
   collect->add_flag("--sim", c->sim, "Use the simulated arm and expert (required)");
-  collect->add_option("--count", c->count, "Number of demos")->check(CLI::Range(1, 100000));
+  collect->add_option("--count", c->count, "Number of demos")
+      ->check(IntIn(1, kMaxDemos, kMaxDemosWhy));
   collect
       ->add_option("--placement", c->placement,
                    "left, right, alternate (balanced) or OFFSET in [-1,1]")
       ->default_val("alternate");
-  collect->add_option("--seed", c->seed, "Base seed; demo i uses a seed derived from it");
+  collect->add_option("--seed", c->seed, "Base seed; demo i uses a seed derived from it")
+      ->check(Seed());
   collect->add_flag("--quiet", c->quiet, "No progress line");
   collect->callback([c] { RunCollect(*c); });
 
@@ -118,10 +155,11 @@ void AddCollectCommand(CLI::App& app) {
   }
   CLI::App* show = demos->add_subcommand("show", "Show one demo; write its frames as PNGs");
   AddDbOption(*show, s->db);
-  show->add_option("id", s->id, "Demo id")->required();
+  show->add_option("id", s->id, "Demo id")->required()->check(RecordId());
   show->add_option("--png", s->png_dir, "Write every frame as DIR/frame_NNNN.png");
   show->add_option("--sheet", s->sheet, "Write a contact sheet of every k-th frame");
-  show->add_option("--every", s->every, "k for --sheet")->check(CLI::Range(1, 1000));
+  show->add_option("--every", s->every, "k for --sheet")->check(IntIn(1, 1000));
+  show->add_flag("--force", s->force, "Replace existing PNGs and sheet");
   show->callback([s] { RunShow(*s); });
 }
 

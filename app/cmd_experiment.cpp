@@ -23,9 +23,10 @@ struct ExperimentArgs {
   std::vector<std::string> reps;
   std::vector<std::uint64_t> seeds;
   std::vector<double> offsets;
-  int trials = -1, gen_trials = -1, pool = -1, epochs = -1, min_steps = -1;
+  // Empty unless given; a given value has passed its range check.
+  std::optional<int> trials, gen_trials, pool, epochs, min_steps;
   std::uint64_t pool_seed = 0;
-  std::int64_t resume = 0;
+  std::optional<std::int64_t> resume;
   bool quiet = false;
 };
 
@@ -42,12 +43,12 @@ ExperimentConfig ConfigFrom(const ExperimentArgs& a) {
   }
   if (!a.seeds.empty()) c.seeds = a.seeds;
   if (!a.offsets.empty()) c.offsets = a.offsets;
-  if (a.trials >= 0) c.trials = a.trials;
-  if (a.gen_trials >= 0) c.gen_trials = a.gen_trials;
-  if (a.epochs >= 0) c.epochs = a.epochs;
-  if (a.min_steps >= 0) c.min_steps = a.min_steps;
-  if (a.pool >= 0) {
-    c.pool = a.pool;
+  if (a.trials) c.trials = *a.trials;
+  if (a.gen_trials) c.gen_trials = *a.gen_trials;
+  if (a.epochs) c.epochs = *a.epochs;
+  if (a.min_steps) c.min_steps = *a.min_steps;
+  if (a.pool) {
+    c.pool = *a.pool;
   } else if (!a.counts.empty()) {
     // Enough demos that 80% cover the largest count.
     const int max_count = *std::max_element(c.counts.begin(), c.counts.end());
@@ -64,10 +65,9 @@ void RunExperimentCommand(const ExperimentArgs& a) {
         "experiment runs the simulated sweep and needs --sim (hardware trials are run "
         "from the console)");
   }
-  std::optional<std::int64_t> resume;
-  if (a.resume > 0) resume = a.resume;
+  const std::optional<std::int64_t>& resume = a.resume;
   const ExperimentConfig config = resume ? ExperimentConfig{} : ConfigFrom(a);
-  db::Store store(a.db);
+  db::Store store = db::Store::OpenForWriting(a.db);
   if (resume) store.GetExperiment(*resume);  // "no experiment N" before anything else
   const std::atomic<bool>& stop = InstallInterruptFlag();
   ProgressLine line(!a.quiet);
@@ -103,6 +103,15 @@ void RunExperimentCommand(const ExperimentArgs& a) {
       },
       &stop);
   line.Done();
+  if (!out.complete && !out.stopped) {
+    // Nothing left to take: the other runs of this experiment hold the rest.
+    std::printf(
+        "experiment %lld: this run's share done in %s (%d models, %d trials); %d cell(s) still "
+        "held by other runs (bcstation db check --db %s lists them)\n",
+        static_cast<long long>(out.id), Duration(out.seconds).c_str(), out.models_trained,
+        out.trials_run, out.cells_held_elsewhere, a.db.c_str());
+    return;
+  }
   if (!out.complete) {
     std::printf(
         "experiment %lld interrupted after %s (%d models, %d trials this run); resume "
@@ -119,6 +128,14 @@ void RunExperimentCommand(const ExperimentArgs& a) {
              stdout);
 }
 
+/// An option that stays empty unless given, so no value stands for "not given".
+template <typename T>
+CLI::Option* AddOptional(CLI::App& cmd, const std::string& name, std::optional<T>& target,
+                         const std::string& help) {
+  return cmd.add_option_function<T>(
+      name, [&target](const T& v) { target = v; }, help);
+}
+
 }  // namespace
 
 void AddExperimentCommand(CLI::App& app) {
@@ -128,20 +145,46 @@ void AddExperimentCommand(CLI::App& app) {
       "experiment", "The delta-vs-position sweep over demo counts, with trials (resumable)");
   AddDbOption(*cmd, a->db);
   cmd->add_flag("--sim", a->sim, "Simulated arm and expert (required)");
-  cmd->add_flag("--quick", a->quick, "Counts 2,4, short training, few trials (under a minute)");
-  cmd->add_option("--counts", a->counts, "Demo counts (default 2,4,8,16,32,64)")->delimiter(',');
-  cmd->add_option("--reps", a->reps, "Representations (default delta,position)")->delimiter(',');
-  cmd->add_option("--seeds", a->seeds, "Model seeds, one model per seed and cell (default 0)")
-      ->delimiter(',');
-  cmd->add_option("--trials", a->trials, "Trials per model at left/right (default 10)");
-  cmd->add_option("--offsets", a->offsets, "Intermediate placements (default -0.5,-0.25,0.25,0.5)")
-      ->delimiter(',');
-  cmd->add_option("--gen-trials", a->gen_trials, "Trials per model and offset (default 2)");
-  cmd->add_option("--pool", a->pool, "Demos in the pool (default 80: 64 to train on)");
-  cmd->add_option("--pool-seed", a->pool_seed, "Seed of the split, the draws and new demos");
-  cmd->add_option("--epochs", a->epochs, "Epochs per model (default 30)");
-  cmd->add_option("--min-steps", a->min_steps, "Adam steps at least per model (default 300)");
-  cmd->add_option("--resume", a->resume, "Resume experiment ID where it stopped");
+  std::vector<CLI::Option*> settings;
+  settings.push_back(cmd->add_flag("--quick", a->quick,
+                                   "Counts 2,4, short training, few trials (under a minute)"));
+  settings.push_back(cmd->add_option("--counts", a->counts, "Demo counts (default 2,4,8,16,32,64)")
+                         ->delimiter(',')
+                         ->check(IntIn(1, kMaxCount, kMaxCountWhy)));
+  settings.push_back(cmd->add_option("--reps", a->reps, "Representations (default delta,position)")
+                         ->delimiter(','));
+  settings.push_back(
+      cmd->add_option("--seeds", a->seeds, "Model seeds, one model per seed and cell (default 0)")
+          ->delimiter(',')
+          ->check(Seed()));
+  settings.push_back(
+      AddOptional(*cmd, "--trials", a->trials, "Trials per model at left/right (default 10)")
+          ->check(IntIn(0, kMaxTrials)));
+  settings.push_back(cmd->add_option("--offsets", a->offsets,
+                                     "Intermediate placements (default -0.5,-0.25,0.25,0.5)")
+                         ->delimiter(',')
+                         ->check(RealBetween(-1.0, 1.0)));
+  settings.push_back(
+      AddOptional(*cmd, "--gen-trials", a->gen_trials, "Trials per model and offset (default 2)")
+          ->check(IntIn(0, kMaxTrials)));
+  settings.push_back(
+      AddOptional(*cmd, "--pool", a->pool, "Demos in the pool (default 80: 64 to train on)")
+          ->check(IntIn(kMinPool, kMaxDemos, kMaxDemosWhy)));
+  settings.push_back(
+      cmd->add_option("--pool-seed", a->pool_seed, "Seed of the split, the draws and new demos")
+          ->check(Seed()));
+  settings.push_back(AddOptional(*cmd, "--epochs", a->epochs, "Epochs per model (default 30)")
+                         ->check(IntIn(1, kMaxEpochs)));
+  settings.push_back(
+      AddOptional(*cmd, "--min-steps", a->min_steps, "Adam steps at least per model (default 300)")
+          ->check(IntIn(0, kMaxMinSteps)));
+  CLI::Option* resume =
+      AddOptional(*cmd, "--resume", a->resume,
+                  "Resume experiment ID where it stopped, with the settings it was started with")
+          ->check(RecordId());
+  // A resumed sweep keeps its stored settings; a setting given with --resume
+  // would be silently ignored, so it is refused.
+  for (CLI::Option* o : settings) resume->excludes(o);
   cmd->add_flag("--quiet", a->quiet, "No progress line");
   cmd->callback([a] { RunExperimentCommand(*a); });
 }

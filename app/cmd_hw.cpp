@@ -149,7 +149,8 @@ void AddHwCommands(CLI::App& app) {
   hw->require_subcommand(1);
   CLI::App* check = hw->add_subcommand("check", "Open each given device and report what it is");
   check->add_option("--port", check_opts.port, "SSC-32U serial port (/dev/ttyUSB0)");
-  check->add_option("--camera", check_opts.camera, "wrist camera: V4L2 index or path");
+  check->add_option("--camera", check_opts.camera, "wrist camera: V4L2 index or path")
+      ->check(CameraDevice());
   check->add_option("--joystick", check_opts.joystick, "gamepad (/dev/input/js0)");
   AddPortOptions(*check, check_opts);
   check->callback([] { RunHwCheck(check_opts); });

@@ -6,11 +6,12 @@
 #include <memory>
 
 #include "app/cli.hpp"
+#include "app/output_file.hpp"
 #include "app/progress.hpp"
 #include "app/services.hpp"
 #include "engine/nn/policy.hpp"
-#include "engine/nn/safetensors.hpp"
 #include "engine/recorder.hpp"
+#include "formats/model_file.hpp"
 
 namespace bc::app {
 namespace {
@@ -44,7 +45,7 @@ void RunTrain(const TrainArgs& a) {
   req.min_steps = a.min_steps;
   req.driver = a.driver;
   req.iid_batches = a.iid;
-  db::Store store = db::Store::OpenExisting(a.db);
+  db::Store store = db::Store::OpenForWriting(a.db, db::Store::IfMissing::kRefuse);
   ProgressLine line(!a.quiet);
   const auto progress = [&](const nn::TrainProgress& p) {
     const double done = (p.epoch - 1 + static_cast<double>(p.batch) / std::max(1, p.batches)) /
@@ -68,7 +69,7 @@ void RunTrain(const TrainArgs& a) {
 }
 
 void RunModelsList(const std::string& path) {
-  db::Store store = db::Store::OpenExisting(path);
+  db::Store store = db::Store::OpenReadOnly(path);
   const auto models = store.ListModels();
   if (models.empty()) {
     std::printf("no models in %s\n", path.c_str());
@@ -93,27 +94,52 @@ struct ModelArgs {
   std::string file;
   std::int64_t demo = 0;
   bool csv = false;
+  bool force = false;  ///< export: replace an existing file
 };
 
 void RunExport(const ModelArgs& a) {
-  db::Store store = db::Store::OpenExisting(a.db);
+  const OutputPolicy policy{a.force, a.db};
+  CheckOutputTarget(a.file, policy);  // before any work
+  db::Store store = db::Store::OpenReadOnly(a.db);
   const ModelRecord m = store.GetModel(a.id);
+  std::vector<std::uint8_t> bytes;
   try {
-    nn::ExportSafetensors(m, a.file);
+    bytes = formats::ModelFileBytes(m);
   } catch (const std::runtime_error& e) {
-    throw CliError(e.what());
+    throw CliError(a.file + ": cannot write model " + std::to_string(a.id) + " (" + e.what() + ")");
   }
+  WriteOutputFile(a.file, bytes, policy);
   std::printf("wrote model %lld to %s\n", static_cast<long long>(a.id), a.file.c_str());
 }
 
-void RunImport(const ModelArgs& a) {
+// What a file without bc.* metadata lacks, said by the user (model_file.hpp).
+struct ImportArgs {
+  std::string rep;
+  int history = 0;  ///< 0: not given
+  bool norm_identity = false;
+  std::string norm_json;
+};
+
+formats::ImportOptions ImportOptionsFrom(const ImportArgs& i) {
+  formats::ImportOptions o;
+  if (!i.rep.empty()) o.rep = ParseRepOrThrow(i.rep);
+  if (i.history != 0) o.history = i.history;
+  if (i.norm_identity) {
+    o.norm = Normalisation{};
+    o.norm->std.fill(1.0);
+  }
+  if (!i.norm_json.empty()) o.norm = formats::ReadNormalisationJson(i.norm_json);
+  return o;
+}
+
+void RunImport(const ModelArgs& a, const ImportArgs& i) {
   ModelRecord m;
   try {
-    m = nn::ImportSafetensors(a.file);
-  } catch (const std::runtime_error& e) {
+    m = formats::ImportSafetensors(a.file, ImportOptionsFrom(i));
+  } catch (const formats::FormatError& e) {
     throw CliError(e.what());
   }
-  db::Store store(a.db);
+  db::Store store = db::Store::OpenForWriting(a.db);
   m.created_ms = UnixMsNow();
   if (m.code_version.empty()) m.code_version = "imported from " + a.file;
   const std::int64_t id = store.InsertModel(m);
@@ -122,7 +148,7 @@ void RunImport(const ModelArgs& a) {
 }
 
 void RunPredict(const ModelArgs& a) {
-  db::Store store = db::Store::OpenExisting(a.db);
+  db::Store store = db::Store::OpenReadOnly(a.db);
   const ModelRecord m = store.GetModel(a.id);
   const auto demos = LoadDemoData(store, {a.demo});
   const nn::DemoData& d = demos.front();
@@ -163,13 +189,14 @@ void AddTrainCommands(CLI::App& app) {
   train->add_option("--rep", t->rep, "delta or position")->required();
   train->add_option("--demos", t->demos, "Training demos N (drawn balanced, nested)")
       ->required()
-      ->check(CLI::Range(1, 100000));
-  train->add_option("--seed", t->seed, "Initialisation and batch-order seed");
-  train->add_option("--split-seed", t->split_seed, "Seed of the 80/10/10 split and the draw of N");
+      ->check(IntIn(1, kMaxDemos, kMaxDemosWhy));
+  train->add_option("--seed", t->seed, "Initialisation and batch-order seed")->check(Seed());
+  train->add_option("--split-seed", t->split_seed, "Seed of the 80/10/10 split and the draw of N")
+      ->check(Seed());
   train->add_option("--epochs", t->epochs, "Epochs (at least --min-steps Adam steps are run)")
-      ->check(CLI::Range(1, 100000));
+      ->check(IntIn(1, kMaxEpochs));
   train->add_option("--min-steps", t->min_steps, "Adam steps at least")
-      ->check(CLI::Range(0, 10000000));
+      ->check(IntIn(0, kMaxMinSteps));
   train->add_option("--driver", t->driver, "Only demos of this driver (sim, ssc32)");
   train->add_flag("--iid", t->iid, "I.i.d. window batches (no frame sharing), for comparison");
   train->add_flag("--quiet", t->quiet, "No progress bar");
@@ -187,17 +214,28 @@ void AddTrainCommands(CLI::App& app) {
   model->require_subcommand(1);
   CLI::App* exp = model->add_subcommand("export", "Write a model as .safetensors (PyTorch names)");
   AddDbOption(*exp, m->db);
-  exp->add_option("id", m->id, "Model id")->required();
+  exp->add_option("id", m->id, "Model id")->required()->check(RecordId());
   exp->add_option("-o,--output", m->file, "Output .safetensors file")->required();
+  exp->add_flag("--force", m->force, "Replace the file if it exists");
   exp->callback([m] { RunExport(*m); });
   CLI::App* imp = model->add_subcommand("import", "Store a model from a .safetensors file");
   AddDbOption(*imp, m->db);
   imp->add_option("file", m->file, ".safetensors file")->required()->check(CLI::ExistingFile);
-  imp->callback([m] { RunImport(*m); });
+  auto im = std::make_shared<ImportArgs>();
+  imp->add_option("--rep", im->rep, "delta or position, for a file without bc.rep");
+  imp->add_option("--history", im->history, "H frames, for a file without bc.history")
+      ->check(CLI::Range(1, formats::ModelLimits::kMaxHistory));
+  CLI::Option* norm_id =
+      imp->add_flag("--norm-identity", im->norm_identity,
+                    "Targets not standardised (mean 0, std 1), for a file without bc.norm_*");
+  imp->add_option("--norm-json", im->norm_json,
+                  "{\"mean\": [6], \"std\": [6]} radians, for a file without bc.norm_*")
+      ->excludes(norm_id);
+  imp->callback([m, im] { RunImport(*m, *im); });
   CLI::App* pred = model->add_subcommand("predict", "Per-step predictions on a stored demo");
   AddDbOption(*pred, m->db);
-  pred->add_option("id", m->id, "Model id")->required();
-  pred->add_option("--demo", m->demo, "Demo id")->required();
+  pred->add_option("id", m->id, "Model id")->required()->check(RecordId());
+  pred->add_option("--demo", m->demo, "Demo id")->required()->check(RecordId());
   pred->add_flag("--csv", m->csv, "CSV output");
   pred->callback([m] { RunPredict(*m); });
 }

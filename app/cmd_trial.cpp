@@ -1,11 +1,12 @@
 // `bcstation trial --model ID --sim [--placement P] [--count N]` and
 // `bcstation report [--experiment ID] --format F [-o FILE]`.
 #include <cstdio>
-#include <fstream>
 #include <memory>
 
 #include "app/cli.hpp"
+#include "app/output_file.hpp"
 #include "app/services.hpp"
+#include "reports/escape.hpp"
 #include "reports/format.hpp"
 
 namespace bc::app {
@@ -38,7 +39,7 @@ void RunTrials(const TrialArgs& a) {
         "the real arm from the console (bcstation console --arm ssc32 ...)");
   }
   const PlacementPlan plan(a.placement);
-  db::Store store = db::Store::OpenExisting(a.db);
+  db::Store store = db::Store::OpenForWriting(a.db, db::Store::IfMissing::kRefuse);
   const ModelRecord model = store.GetModel(a.model);
   int successes = 0;
   for (int i = 0; i < a.count; ++i) {
@@ -71,6 +72,7 @@ struct ReportArgs {
   std::string format = "table";
   std::string section = "all";
   std::string output;
+  bool force = false;
 };
 
 void RunReport(const ReportArgs& a) {
@@ -81,7 +83,9 @@ void RunReport(const ReportArgs& a) {
     throw CliError("--table '" + a.section +
                    "': use all, table1, wilson, generalisation or trials");
   }
-  db::Store store = db::Store::OpenExisting(a.db);
+  const OutputPolicy policy{a.force, a.db};
+  if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
+  db::Store store = db::Store::OpenReadOnly(a.db);
   std::optional<std::int64_t> experiment;
   if (a.experiment > 0) experiment = a.experiment;
   const std::string text =
@@ -90,10 +94,7 @@ void RunReport(const ReportArgs& a) {
     std::fputs(text.c_str(), stdout);
     return;
   }
-  std::ofstream out(a.output, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw CliError(a.output + ": cannot write the report");
+  WriteOutputFile(a.output, text, policy);
   std::printf("wrote %s\n", a.output.c_str());
 }
 
@@ -104,23 +105,25 @@ void AddTrialCommands(CLI::App& app) {
   auto t = std::make_shared<TrialArgs>();
   CLI::App* trial = app.add_subcommand("trial", "Run timed 10 s closed-loop trials of a model");
   AddDbOption(*trial, t->db);
-  trial->add_option("--model", t->model, "Model id")->required();
+  trial->add_option("--model", t->model, "Model id")->required()->check(RecordId());
   trial->add_flag("--sim", t->sim, "In the simulator, scored from ground truth (required)");
   trial->add_option("--placement", t->placement, "left, right, alternate or OFFSET in [-1,1]")
       ->default_val("alternate");
-  trial->add_option("--count", t->count, "Number of trials")->check(CLI::Range(1, 10000));
-  trial->add_option("--seed", t->seed, "Base seed of the trial scenes");
+  trial->add_option("--count", t->count, "Number of trials")->check(IntIn(1, kMaxTrials));
+  trial->add_option("--seed", t->seed, "Base seed of the trial scenes")->check(Seed());
   trial->add_flag("--frames", t->frames, "Store each step's frame with the trial");
   trial->callback([t] { RunTrials(*t); });
 
   auto r = std::make_shared<ReportArgs>();
   CLI::App* report = app.add_subcommand("report", "Table I and the other results tables");
   AddDbOption(*report, r->db);
-  report->add_option("--experiment", r->experiment, "Experiment id (default: the whole store)");
+  report->add_option("--experiment", r->experiment, "Experiment id (default: the whole store)")
+      ->check(RecordId());
   report->add_option("--format", r->format, "table, markdown, csv or latex")->default_val("table");
   report->add_option("--table", r->section, "all, table1, wilson, generalisation, trials")
       ->default_val("all");
   report->add_option("-o,--output", r->output, "Write to FILE instead of standard output");
+  report->add_flag("--force", r->force, "With -o: replace the file if it exists");
   report->callback([r] { RunReport(*r); });
 }
 
@@ -137,7 +140,7 @@ struct TrialsArgs {
 };
 
 void RunTrialsList(const TrialsArgs& a) {
-  db::Store store = db::Store::OpenExisting(a.db);
+  db::Store store = db::Store::OpenReadOnly(a.db);
   std::optional<std::int64_t> experiment;
   if (a.experiment > 0) experiment = a.experiment;
   const auto trials = store.ListTrials(experiment);
@@ -149,25 +152,26 @@ void RunTrialsList(const TrialsArgs& a) {
               "close", "at", "outcome", "reason", "scorer");
   for (const TrialInfo& t : trials) {
     std::printf("%5lld %6lld %-8s %6d %5zu %-10s  %-8s %-16s %s\n", static_cast<long long>(t.id),
-                static_cast<long long>(t.model_id), t.placement.c_str(), t.step_count,
-                t.closures.size(), ClosureTimes(t).c_str(),
+                static_cast<long long>(t.model_id), reports::TerminalText(t.placement).c_str(),
+                t.step_count, t.closures.size(), ClosureTimes(t).c_str(),
                 std::string(ToString(t.outcome)).c_str(), std::string(ToString(t.reason)).c_str(),
-                t.scorer.c_str());
+                reports::TerminalText(t.scorer).c_str());
   }
 }
 
 void RunTrialsShow(const TrialsArgs& a) {
-  db::Store store = db::Store::OpenExisting(a.db);
+  db::Store store = db::Store::OpenReadOnly(a.db);
   const TrialInfo t = store.GetTrial(a.id);
   const auto steps = store.LoadTrialSteps(a.id);
   if (!a.csv) {
     std::printf(
         "trial %lld: model %lld, %s, %s, %d steps, closures %zu at %s -> %s %s (scored %s)\n",
-        static_cast<long long>(t.id), static_cast<long long>(t.model_id), t.placement.c_str(),
-        t.driver.c_str(), t.step_count, t.closures.size(), ClosureTimes(t).c_str(),
+        static_cast<long long>(t.id), static_cast<long long>(t.model_id),
+        reports::TerminalText(t.placement).c_str(), reports::TerminalText(t.driver).c_str(),
+        t.step_count, t.closures.size(), ClosureTimes(t).c_str(),
         std::string(ToString(t.outcome)).c_str(), std::string(ToString(t.reason)).c_str(),
-        t.scorer.c_str());
-    if (!t.fault.empty()) std::printf("  fault: %s\n", t.fault.c_str());
+        reports::TerminalText(t.scorer).c_str());
+    if (!t.fault.empty()) std::printf("  fault: %s\n", reports::TerminalText(t.fault).c_str());
   }
   const char* sep = a.csv ? "," : " ";
   std::printf("step%st_ms", sep);
@@ -196,11 +200,12 @@ void AddTrialsCommands(CLI::App& app) {
   trials->require_subcommand(1);
   CLI::App* list = trials->add_subcommand("list", "One line per trial");
   AddDbOption(*list, a->db);
-  list->add_option("--experiment", a->experiment, "Only this experiment's trials");
+  list->add_option("--experiment", a->experiment, "Only this experiment's trials")
+      ->check(RecordId());
   list->callback([a] { RunTrialsList(*a); });
   CLI::App* show = trials->add_subcommand("show", "Every step of one trial");
   AddDbOption(*show, a->db);
-  show->add_option("id", a->id, "Trial id")->required();
+  show->add_option("id", a->id, "Trial id")->required()->check(RecordId());
   show->add_flag("--csv", a->csv, "CSV output");
   show->callback([a] { RunTrialsShow(*a); });
 }

@@ -11,6 +11,7 @@
 #include "app/cli.hpp"
 #include "app/progress.hpp"
 #include "app/services.hpp"
+#include "db/cell_claim.hpp"
 #include "engine/recorder.hpp"
 
 namespace bc::app {
@@ -23,12 +24,6 @@ constexpr int kApproxWindowsPerDemo = 45;              // for the ETA only
 bool Finished(const TrialInfo& t) {
   return t.outcome != TrialOutcome::kRunning && t.reason != FailureReason::kAborted;
 }
-
-struct Cell {
-  std::uint64_t seed = 0;
-  int count = 0;
-  ActionRep rep = ActionRep::kDelta;
-};
 
 /// Work units for the ETA: Adam steps of training plus trials (a trial of 100
 /// policy steps costs about what one training step does).
@@ -95,6 +90,42 @@ std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
   return pool;
 }
 
+/// The sweep's plan: one cell per (seed, demo count, representation), in
+/// that nesting order, numbered from 1.
+std::vector<db::ExperimentCell> PlanCells(const ExperimentConfig& c) {
+  std::vector<db::ExperimentCell> cells;
+  for (std::uint64_t seed : c.seeds) {
+    for (int count : c.counts) {
+      for (ActionRep rep : c.reps) {
+        db::ExperimentCell& cell = cells.emplace_back();
+        cell.number = static_cast<int>(cells.size());
+        cell.demo_count = count;
+        cell.rep = rep;
+        cell.seed = seed;
+      }
+    }
+  }
+  return cells;
+}
+
+/// An experiment started before cells were stored (schema 1) gets its cells
+/// now; each adopts the oldest model already trained for it, so a resume
+/// keeps finished work and a cell trained twice by the old code counts once.
+void AdoptCells(db::Store& store, const ExperimentConfig& c, std::int64_t experiment_id) {
+  std::vector<db::ExperimentCell> cells = PlanCells(c);
+  for (const ModelRecord& m : store.ListModels()) {  // by id: the oldest first
+    if (m.experiment_id != experiment_id) continue;
+    for (db::ExperimentCell& cell : cells) {
+      if (!cell.model_id && m.rep == cell.rep && m.hyper.seed == cell.seed &&
+          static_cast<int>(m.train_demo_ids.size()) == cell.demo_count) {
+        cell.model_id = m.id;
+        break;
+      }
+    }
+  }
+  store.AddExperimentCells(experiment_id, cells);
+}
+
 }  // namespace
 
 ExperimentConfig ExperimentConfig::Quick() {
@@ -156,13 +187,17 @@ ExperimentConfig ExperimentConfig::FromJson(const std::string& text) {
 }
 
 void ExperimentConfig::Validate() const {
+  // The same ranges as the command line's checks (app/cli.hpp), for settings
+  // built in code or read back from a stored sweep.
   if (counts.empty()) throw CliError("--counts: at least one demo count");
-  for (int n : counts) {
-    if (n < 1) throw CliError("--counts: demo counts must be positive");
-  }
+  for (int n : counts) RequireIntIn("--counts", n, 1, kMaxCount, kMaxCountWhy);
   if (reps.empty()) throw CliError("--reps: at least one of delta, position");
   if (seeds.empty()) throw CliError("--seeds: at least one seed");
-  if (trials < 0 || gen_trials < 0) throw CliError("--trials must not be negative");
+  RequireIntIn("--trials", trials, 0, kMaxTrials);
+  RequireIntIn("--gen-trials", gen_trials, 0, kMaxTrials);
+  RequireIntIn("--pool", pool, kMinPool, kMaxDemos, kMaxDemosWhy);
+  RequireIntIn("--epochs", epochs, 1, kMaxEpochs);
+  RequireIntIn("--min-steps", min_steps, 0, kMaxMinSteps);
   for (double o : offsets) {
     if (!(o > -1.0 && o < 1.0)) {
       throw CliError("--offsets: intermediate offsets lie strictly between -1 and 1");
@@ -175,7 +210,6 @@ void ExperimentConfig::Validate() const {
     throw CliError("--pool " + std::to_string(pool) + " leaves " + std::to_string(pool - held_out) +
                    " training demos, fewer than --counts " + std::to_string(max_count) + " needs");
   }
-  if (epochs < 1) throw CliError("--epochs must be at least 1");
 }
 
 std::vector<TrialInfo> CountedTrials(const std::vector<TrialInfo>& trials) {
@@ -193,182 +227,249 @@ std::vector<TrialInfo> CountedTrials(const std::vector<TrialInfo>& trials) {
   return out;
 }
 
+namespace {
+
+/// Elapsed time and ETA of one call. Work units: Adam steps of training plus
+/// trials (a trial of 100 policy steps costs about what one training step
+/// does); the rate comes from units this call did, so cells done by another
+/// run or an earlier call only shorten what is left.
+class ProgressView {
+ public:
+  ProgressView(const ExperimentProgressFn& fn, const ExperimentConfig& config)
+      : fn_(fn), config_(config), t0_(std::chrono::steady_clock::now()) {}
+
+  ExperimentProgress& p() { return p_; }
+  double Elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  void Report(const std::string& phase) {
+    p_.phase = phase;
+    p_.elapsed_seconds = Elapsed();
+    if (fn_) fn_(p_);
+    p_.message.clear();
+  }
+  /// The sweep's cells as the store has them: the total, and what is done.
+  void SetCells(const std::vector<db::ExperimentCell>& cells) {
+    total_units_ = 0.0;
+    done_units_ = 0.0;
+    for (const db::ExperimentCell& c : cells) {
+      const double units = TrainUnits(config_, c.demo_count) + TrialUnits(config_);
+      total_units_ += units;
+      if (c.status == db::CellStatus::kDone) done_units_ += units;
+    }
+    p_.cells = static_cast<int>(cells.size());
+  }
+  void StartCell(const db::ExperimentCell& cell) {
+    p_.cell = cell.number;
+    p_.demo_count = cell.demo_count;
+    p_.rep = cell.rep;
+    p_.seed = cell.seed;
+    p_.trial = 0;
+    p_.trials = static_cast<int>(TrialUnits(config_));
+  }
+  /// `units` of the current cell passed; `seconds` > 0 when this call did them.
+  void Passed(double units, double seconds) {
+    done_units_ += units;
+    if (seconds > 0.0) {
+      work_seconds_ += seconds;
+      work_units_ += units;
+    }
+  }
+  /// While training: `frac` of `train_units` done in `so_far` seconds.
+  void Training(const nn::TrainProgress& tp, double so_far, double train_units) {
+    p_.train = tp;
+    const double frac = (tp.epoch - 1 + static_cast<double>(tp.batch) / std::max(1, tp.batches)) /
+                        std::max(1, tp.epochs);
+    // Until this call has finished a unit, extrapolate from this model alone.
+    if (work_units_ <= 0.0 && frac > 0.02) {
+      p_.eta_seconds =
+          so_far / (frac * train_units) * (total_units_ - done_units_ - frac * train_units);
+    } else {
+      p_.eta_seconds = Eta(frac * train_units);
+    }
+    Report("train");
+  }
+  double Eta(double extra_done) const {
+    const double units = work_units_ + extra_done;
+    if (units <= 0.0) return std::nan("");
+    const double rate = (work_seconds_ + 1e-9) / units;
+    return rate * std::max(0.0, total_units_ - done_units_ - extra_done);
+  }
+
+ private:
+  const ExperimentProgressFn& fn_;
+  const ExperimentConfig& config_;
+  std::chrono::steady_clock::time_point t0_;
+  ExperimentProgress p_;
+  double total_units_ = 0.0, done_units_ = 0.0;
+  double work_seconds_ = 0.0, work_units_ = 0.0;  // units done by this call
+};
+
+bool Stopped(const std::atomic<bool>* stop) { return stop != nullptr && stop->load(); }
+
+/// The experiment to work on: the stored one, or a new one with its pool
+/// recorded and its cells created.
+ExperimentRecord OpenOrCreate(db::Store& store, ExperimentConfig& config,
+                              std::optional<std::int64_t> resume_id, ProgressView& view,
+                              const std::atomic<bool>* stop) {
+  if (resume_id) {
+    ExperimentRecord record = store.GetExperiment(*resume_id);
+    config = ExperimentConfig::FromJson(record.config_json);
+    if (store.ListExperimentCells(record.id).empty()) AdoptCells(store, config, record.id);
+    return record;
+  }
+  config.Validate();
+  view.Report("pool");
+  config.demo_ids = BuildPool(store, config, stop);
+  if (static_cast<int>(config.demo_ids.size()) < config.pool) {
+    throw CliError("could not record a full demo pool (" + std::to_string(config.demo_ids.size()) +
+                   " of " + std::to_string(config.pool) + " complete demos)");
+  }
+  ExperimentRecord record;
+  record.name = "sim sweep";
+  record.config_json = config.ToJson();
+  record.status = "running";
+  record.created_ms = UnixMsNow();
+  record.id = store.CreateExperiment(record, PlanCells(config));
+  return record;
+}
+
+enum class CellEnd { kDone, kStopped, kLost };
+
+/// One claimed cell: its model (stored already, or trained now and stored
+/// under the claim), then its trials not finished yet, then done.
+CellEnd RunCell(db::Store& store, const ExperimentConfig& config, std::int64_t experiment_id,
+                db::CellClaim& claim, ProgressView& view, ExperimentOutcome& outcome,
+                const std::atomic<bool>* stop) {
+  const db::ExperimentCell& cell = claim.cell();
+  ExperimentProgress& p = view.p();
+  view.StartCell(cell);
+  const double train_units = TrainUnits(config, cell.demo_count);
+  std::optional<ModelRecord> model;
+  if (cell.model_id) {
+    model = store.GetModel(*cell.model_id);
+    view.Passed(train_units, 0.0);
+  } else {
+    TrainRequest req;
+    req.rep = cell.rep;
+    req.demos = cell.demo_count;
+    req.seed = cell.seed;
+    req.split_seed = config.pool_seed;
+    req.epochs = config.epochs;
+    req.min_steps = config.min_steps;
+    req.driver = "sim";
+    req.demo_ids = config.demo_ids;
+    req.experiment_id = experiment_id;
+    req.cell = &claim;
+    std::atomic<bool> cancel{false};
+    bool lost = false;
+    const double start = view.Elapsed();
+    try {
+      TrainedModel m = TrainAndStore(
+          store, req,
+          [&](const nn::TrainProgress& tp) {
+            view.Training(tp, view.Elapsed() - start, train_units);
+            if (Stopped(stop)) cancel = true;
+            if (!claim.Renew()) lost = cancel = true;
+          },
+          &cancel);
+      model = std::move(m.record);
+    } catch (const nn::TrainingCancelled&) {
+      return lost ? CellEnd::kLost : CellEnd::kStopped;
+    } catch (const db::StoreError&) {
+      if (!claim.Renew(true)) return CellEnd::kLost;  // taken over: its holder stores the model
+      throw;
+    }
+    ++outcome.models_trained;
+    view.Passed(train_units, view.Elapsed() - start);
+  }
+
+  const std::vector<TrialInfo> existing = store.ListTrials(experiment_id);
+  const auto plan = TrialPlan(config, cell.seed);
+  int successes = 0, demonstrated = 0;
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    if (Stopped(stop)) return CellEnd::kStopped;
+    if (!claim.Renew()) return CellEnd::kLost;
+    p.trial = static_cast<int>(k) + 1;
+    const auto done = std::find_if(existing.begin(), existing.end(), [&](const TrialInfo& t) {
+      return t.model_id == model->id && t.seed == plan[k].seed && t.offset == plan[k].offset &&
+             Finished(t);
+    });
+    TrialOutcome result;
+    if (done != existing.end()) {
+      result = done->outcome;
+      view.Passed(1.0, 0.0);
+    } else {
+      const double start = view.Elapsed();
+      SimTrialRequest req;
+      req.model_id = model->id;
+      req.offset = plan[k].offset;
+      req.seed = plan[k].seed;
+      req.experiment_id = experiment_id;
+      result = RunSimTrialAndStore(store, *model, req, stop).info.outcome;
+      ++outcome.trials_run;
+      view.Passed(1.0, view.Elapsed() - start);
+    }
+    if (std::abs(plan[k].offset) >= 1.0) {
+      ++demonstrated;
+      if (result == TrialOutcome::kSuccess) ++successes;
+    }
+    p.eta_seconds = view.Eta(0.0);
+    view.Report("trials");
+  }
+  if (Stopped(stop)) return CellEnd::kStopped;  // the last trial may have been aborted
+  if (!claim.Finish()) return CellEnd::kLost;
+  p.message = "count " + std::to_string(cell.demo_count) + " " + std::string(ToString(cell.rep)) +
+              " seed " + std::to_string(cell.seed) + ": model " + std::to_string(model->id) +
+              "  MSE x1e-3 train " + MilliMse(model->train_mse.overall) + " test " +
+              MilliMse(model->test_mse.overall) + "  success " + std::to_string(successes) + "/" +
+              std::to_string(demonstrated);
+  view.Report("trials");
+  return CellEnd::kDone;
+}
+
+}  // namespace
+
 ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config_in,
                                 std::optional<std::int64_t> resume_id,
                                 const ExperimentProgressFn& progress,
                                 const std::atomic<bool>* stop) {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
   ExperimentConfig config = config_in;
-  ExperimentRecord record;
-  if (resume_id) {
-    record = store.GetExperiment(*resume_id);
-    config = ExperimentConfig::FromJson(record.config_json);
-  } else {
-    config.Validate();
-  }
-
+  ProgressView view(progress, config);
+  ExperimentRecord record = OpenOrCreate(store, config, resume_id, view, stop);
   ExperimentOutcome outcome;
-  ExperimentProgress p;
-  auto report = [&](const std::string& phase) {
-    p.phase = phase;
-    p.elapsed_seconds = elapsed();
-    if (progress) progress(p);
-    p.message.clear();
-  };
-
-  if (!resume_id) {
-    p.phase = "pool";
-    report("pool");
-    config.demo_ids = BuildPool(store, config, stop);
-    if (static_cast<int>(config.demo_ids.size()) < config.pool) {
-      throw CliError("could not record a full demo pool (" +
-                     std::to_string(config.demo_ids.size()) + " of " + std::to_string(config.pool) +
-                     " complete demos)");
-    }
-    record.name = "sim sweep";
-    record.config_json = config.ToJson();
-    record.status = "running";
-    record.created_ms = UnixMsNow();
-    record.id = store.CreateExperiment(record);
-  }
   outcome.id = record.id;
-  p.experiment_id = record.id;
+  view.p().experiment_id = record.id;
 
-  std::vector<Cell> cells;
-  for (std::uint64_t seed : config.seeds) {
-    for (int count : config.counts) {
-      for (ActionRep rep : config.reps) cells.push_back({seed, count, rep});
-    }
-  }
-  double total_units = 0.0, done_units = 0.0;
-  for (const Cell& c : cells) total_units += TrainUnits(config, c.count) + TrialUnits(config);
-  p.cells = static_cast<int>(cells.size());
-  double work_seconds = 0.0;  // time spent on units done by this call
-  double work_units = 0.0;
-  auto eta = [&](double extra_done) {
-    const double units = work_units + extra_done;
-    if (units <= 0.0) return std::nan("");
-    const double rate = (work_seconds + 1e-9) / units;
-    return rate * std::max(0.0, total_units - done_units - extra_done);
-  };
-
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    if (stop != nullptr && stop->load()) break;
-    const Cell& cell = cells[i];
-    p.cell = static_cast<int>(i) + 1;
-    p.demo_count = cell.count;
-    p.rep = cell.rep;
-    p.seed = cell.seed;
-    p.trial = 0;
-    p.trials = static_cast<int>(TrialUnits(config));
-
-    // The cell's model: stored already, or trained now.
-    std::optional<ModelRecord> model;
-    for (ModelRecord& m : store.ListModels()) {
-      if (m.experiment_id == record.id && m.rep == cell.rep && m.hyper.seed == cell.seed &&
-          static_cast<int>(m.train_demo_ids.size()) == cell.count) {
-        model = store.GetModel(m.id);
-        break;
-      }
-    }
-    const double train_units = TrainUnits(config, cell.count);
-    if (!model) {
-      TrainRequest req;
-      req.rep = cell.rep;
-      req.demos = cell.count;
-      req.seed = cell.seed;
-      req.split_seed = config.pool_seed;
-      req.epochs = config.epochs;
-      req.min_steps = config.min_steps;
-      req.driver = "sim";
-      req.demo_ids = config.demo_ids;
-      req.experiment_id = record.id;
-      const double start = elapsed();
-      try {
-        TrainedModel m = TrainAndStore(
-            store, req,
-            [&](const nn::TrainProgress& tp) {
-              p.train = tp;
-              const double frac =
-                  (tp.epoch - 1 + static_cast<double>(tp.batch) / std::max(1, tp.batches)) /
-                  std::max(1, tp.epochs);
-              const double so_far = elapsed() - start;
-              // Until this call has finished a unit, extrapolate from this model alone.
-              if (work_units <= 0.0 && frac > 0.02) {
-                p.eta_seconds =
-                    so_far / (frac * train_units) * (total_units - done_units - frac * train_units);
-              } else {
-                p.eta_seconds = eta(frac * train_units);
-              }
-              report("train");
-            },
-            stop);
-        model = std::move(m.record);
-        ++outcome.models_trained;
-        work_seconds += elapsed() - start;
-        work_units += train_units;
-      } catch (const nn::TrainingCancelled&) {
-        break;
-      }
-    }
-    done_units += train_units;
-
-    // Its trials: run those not finished yet.
-    const std::vector<TrialInfo> existing = store.ListTrials(record.id);
-    const auto plan = TrialPlan(config, cell.seed);
-    int successes = 0, demonstrated = 0;
-    for (std::size_t k = 0; k < plan.size(); ++k) {
-      if (stop != nullptr && stop->load()) break;
-      p.trial = static_cast<int>(k) + 1;
-      const auto done = std::find_if(existing.begin(), existing.end(), [&](const TrialInfo& t) {
-        return t.model_id == model->id && t.seed == plan[k].seed && t.offset == plan[k].offset &&
-               Finished(t);
-      });
-      TrialOutcome result;
-      if (done != existing.end()) {
-        result = done->outcome;
-      } else {
-        const double start = elapsed();
-        SimTrialRequest req;
-        req.model_id = model->id;
-        req.offset = plan[k].offset;
-        req.seed = plan[k].seed;
-        req.experiment_id = record.id;
-        result = RunSimTrialAndStore(store, *model, req, stop).info.outcome;
-        ++outcome.trials_run;
-        work_seconds += elapsed() - start;
-        work_units += 1.0;
-      }
-      done_units += 1.0;
-      if (std::abs(plan[k].offset) >= 1.0) {
-        ++demonstrated;
-        if (result == TrialOutcome::kSuccess) ++successes;
-      }
-      p.eta_seconds = eta(0.0);
-      report("trials");
-    }
-    if (stop != nullptr && stop->load()) break;
-    p.message = "count " + std::to_string(cell.count) + " " + std::string(ToString(cell.rep)) +
-                " seed " + std::to_string(cell.seed) + ": model " + std::to_string(model->id) +
-                "  MSE x1e-3 train " + MilliMse(model->train_mse.overall) + " test " +
-                MilliMse(model->test_mse.overall) + "  success " + std::to_string(successes) + "/" +
-                std::to_string(demonstrated);
-    report("trials");
+  // Take the next cell nobody holds until none is left; another run of the
+  // same experiment does the same, so the two share the cells.
+  while (!Stopped(stop)) {
+    view.SetCells(store.ListExperimentCells(record.id));
+    const std::unique_ptr<db::CellClaim> claim = store.ClaimCell(record.id);
+    if (!claim) break;
+    if (RunCell(store, config, record.id, *claim, view, outcome, stop) == CellEnd::kStopped) break;
   }
 
-  outcome.complete = stop == nullptr || !stop->load();
+  const std::vector<db::ExperimentCell> cells = store.ListExperimentCells(record.id);
+  outcome.complete = std::all_of(cells.begin(), cells.end(), [](const db::ExperimentCell& c) {
+    return c.status == db::CellStatus::kDone;
+  });
+  outcome.stopped = Stopped(stop);
+  outcome.cells_held_elsewhere =
+      static_cast<int>(std::count_if(cells.begin(), cells.end(), [](const db::ExperimentCell& c) {
+        return c.status == db::CellStatus::kClaimed;
+      }));
   if (outcome.complete) {
     record = store.GetExperiment(record.id);
-    record.status = "complete";
-    record.finished_ms = UnixMsNow();
-    store.UpdateExperiment(record);
+    if (record.status != "complete") {
+      record.status = "complete";
+      record.finished_ms = UnixMsNow();
+      store.UpdateExperiment(record);
+    }
   }
-  outcome.seconds = elapsed();
-  p.eta_seconds = 0.0;
-  report("done");
+  outcome.seconds = view.Elapsed();
+  view.p().eta_seconds = 0.0;
+  view.Report("done");
   return outcome;
 }
 

@@ -3,7 +3,8 @@
 // demos split 80/10/10, one model per (seed, demo count, representation),
 // trials at the demonstrated placements and at offsets never demonstrated.
 // Everything lands in the store under one experiment id; a cell whose model
-// and trials are stored is never redone.
+// and trials are stored is never redone, and a cell claimed by one run is
+// not worked on by another.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -56,14 +57,22 @@ using ExperimentProgressFn = std::function<void(const ExperimentProgress&)>;
 
 struct ExperimentOutcome {
   std::int64_t id = 0;
-  bool complete = false;                   ///< false when stopped; resume with the same id
+  bool complete = false;  ///< every cell done (by this call or any other run)
+  bool stopped = false;   ///< ended by `stop`; resume with the same id
+  /// Cells other runs still held when this call found nothing left to take.
+  int cells_held_elsewhere = 0;
   int models_trained = 0, trials_run = 0;  ///< by this call (resume skips finished work)
   double seconds = 0.0;
 };
 
-/// Runs (resume_id empty) or resumes an experiment. `stop` (may be null) ends
-/// it early between steps, keeping what is finished; a half-trained model is
-/// not stored. Throws CliError for bad settings before storing anything.
+/// Runs (resume_id empty) or resumes an experiment. A new experiment's cells
+/// are stored with it; the call then claims one cell at a time (the next
+/// pending one, or one whose holder is gone; db/cell_claim.hpp), so several
+/// runs of one experiment, in threads or processes, share its cells and no
+/// cell gets two models. It ends when no cell is left to take. `stop` (may
+/// be null) ends it early between steps, keeping what is finished and
+/// releasing the cell; a half-trained model is not stored. Throws CliError
+/// for bad settings before storing anything.
 ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config,
                                 std::optional<std::int64_t> resume_id,
                                 const ExperimentProgressFn& progress,

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <tuple>
 
 #include "app/cli.hpp"
 #include "app/experiment.hpp"
@@ -72,6 +73,16 @@ std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const Placeme
     info.id = writer->id();
     RecordResult r =
         RecordDemo(world.arm(), world.camera(), expert, clock, info, *writer, {}, stop);
+    if (writer->store_fault()) {
+      // The writer has recorded the cause on this demo (or removed it when
+      // it kept no frame); the store takes nothing more, so stop here.
+      const db::StoreError fault = *writer->store_fault();
+      writer.reset();
+      throw db::StoreError(fault.what() + std::string("; stopped after ") +
+                               std::to_string(out.size()) + " of " + std::to_string(count) +
+                               " demos, which are kept",
+                           fault.problem());
+    }
     out.push_back(r.info);
     if (progress) progress({i + 1, count, r.info});
   }
@@ -152,7 +163,7 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
   m.created_ms = UnixMsNow();
   m.experiment_id = request.experiment_id;
   TrainedModel out;
-  out.id = store.InsertModel(m);
+  out.id = store.InsertModel(m, request.cell);
   m.id = out.id;
   out.record = std::move(m);
   return out;
@@ -202,6 +213,12 @@ TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
   options.store_frames = request.store_frames;
   TrialResult r =
       RunTrial(world.arm(), world.camera(), *policy, judge, clock, info, *writer, options, abort);
+  if (writer->store_fault()) {
+    // Recorded on the trial (aborted, not scored) or removed; stop the caller.
+    const db::StoreError fault = *writer->store_fault();
+    writer.reset();
+    throw fault;
+  }
   r.info.id = info.id;
   return r;
 }
@@ -238,6 +255,28 @@ TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& ar
   return r;
 }
 
+namespace {
+/// The models an experiment's report counts: each cell's model; for an
+/// experiment stored before cells (schema 1), the oldest model per
+/// (representation, seed, training-set size).
+std::set<std::int64_t> CountedModels(const db::Store& store, std::int64_t experiment_id) {
+  std::set<std::int64_t> out;
+  const std::vector<db::ExperimentCell> cells = store.ListExperimentCells(experiment_id);
+  for (const db::ExperimentCell& c : cells) {
+    if (c.model_id) out.insert(*c.model_id);
+  }
+  if (!cells.empty()) return out;
+  std::set<std::tuple<ActionRep, std::uint64_t, std::size_t>> seen;
+  for (const ModelRecord& m : store.ListModels()) {  // by id: the oldest first
+    if (m.experiment_id == experiment_id &&
+        seen.insert({m.rep, m.hyper.seed, m.train_demo_ids.size()}).second) {
+      out.insert(m.id);
+    }
+  }
+  return out;
+}
+}  // namespace
+
 reports::ReportData LoadReportData(const db::Store& store,
                                    std::optional<std::int64_t> experiment_id) {
   reports::ReportData data;
@@ -247,11 +286,19 @@ reports::ReportData LoadReportData(const db::Store& store,
   } else {
     data.title = "all models and trials in " + store.path();
   }
+  // An experiment counts one model per cell, and only that model's trials.
+  const std::set<std::int64_t> counted =
+      experiment_id ? CountedModels(store, *experiment_id) : std::set<std::int64_t>{};
   for (ModelRecord& m : store.ListModels()) {
-    if (!experiment_id || m.experiment_id == experiment_id) data.models.push_back(std::move(m));
+    if (!experiment_id || counted.count(m.id) != 0) data.models.push_back(std::move(m));
   }
-  data.trials = experiment_id ? CountedTrials(store.ListTrials(experiment_id))
-                              : store.ListTrials(experiment_id);
+  if (experiment_id) {
+    for (TrialInfo& t : CountedTrials(store.ListTrials(experiment_id))) {
+      if (counted.count(t.model_id) != 0) data.trials.push_back(std::move(t));
+    }
+  } else {
+    data.trials = store.ListTrials(experiment_id);
+  }
   for (const TrialInfo& t : data.trials) {
     const std::vector<TrialStep> steps = store.LoadTrialSteps(t.id);
     if (!steps.empty() && steps.back().truth) {

@@ -61,6 +61,9 @@ struct TrainRequest {
   std::vector<std::int64_t> demo_ids;
   std::optional<std::int64_t> experiment_id;
   bool iid_batches = false;  ///< the frame-sharing speed trick off (comparison)
+  /// The claimed experiment cell the model is trained for (stored as that
+  /// cell's one model; StoreError when the claim was taken over). May be null.
+  const db::CellClaim* cell = nullptr;
 };
 
 struct TrainedModel {

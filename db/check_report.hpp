@@ -4,15 +4,18 @@
 #include <string>
 #include <vector>
 
+#include "db/experiment_cell.hpp"
 #include "engine/records.hpp"
 
 namespace bc::db {
 
 /// Result of Store::Check(). `healthy` is false exactly when `problems` is
-/// non-empty: a failed integrity_check or foreign_key_check, or a model whose
-/// weights blob fails its size or checksum. Cut-short and interrupted
-/// records are listed but keep the store healthy: keeping them, marked, is
-/// the design (DESIGN.md "Nothing is deleted by a crash").
+/// non-empty: a failed integrity_check or foreign_key_check, a model whose
+/// weights blob fails its size or checksum, a frame (demo or trial step)
+/// whose checksum does not match, or a cell and its model that disagree.
+/// Cut-short and interrupted records, claimed and stale cells and frames
+/// without a checksum are listed but keep the store healthy: keeping them,
+/// marked, is the design (DESIGN.md "Nothing is deleted by a crash").
 struct CheckReport {
   bool healthy = true;
   std::vector<std::string> problems;
@@ -32,6 +35,16 @@ struct CheckReport {
   std::vector<TrialInfo> interrupted_trials;
   /// failure with reason fault or aborted.
   std::vector<TrialInfo> cut_short_trials;
+
+  /// Frames (demo and trial-step) stored under schema 1, without a checksum:
+  /// not verified.
+  int unverified_frames = 0;
+  int cells = 0;
+  std::map<std::string, int> cells_by_status;  ///< "pending" -> n ...
+  /// Claimed by a holder that still counts as alive.
+  std::vector<ExperimentCell> claimed_cells;
+  /// Claimed, but the holder is gone (ClaimStale): the next run takes it over.
+  std::vector<ExperimentCell> stale_claims;
 };
 
 }  // namespace bc::db

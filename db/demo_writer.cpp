@@ -1,5 +1,6 @@
 #include "db/demo_writer.hpp"
 
+#include "db/frame_checksum.hpp"
 #include "db/rows.hpp"
 
 namespace bc::db {
@@ -9,14 +10,23 @@ DemoWriter::DemoWriter(Connection& db, std::int64_t id, FlushPolicy policy)
       id_(id),
       insert_(db,
               "INSERT INTO frames (demo_id, idx, t_ms, j0, j1, j2, j3, j4, j5,"
-              " v0, v1, v2, v3, v4, v5, buttons, rgb)"
-              " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"),
-      commits_(db, policy) {}
+              " v0, v1, v2, v3, v4, v5, buttons, rgb, rgb_xxh64)"
+              " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"),
+      commits_(db, policy),
+      batched_(policy == FlushPolicy::kBatched) {}
 
 DemoWriter::~DemoWriter() {
   if (finished_) return;
   try {
     commits_.Flush();
+  } catch (const StoreError& e) {
+    commits_.Note(e);
+  }
+  if (commits_.store_fault()) {
+    EndAfterStoreFault();
+    return;
+  }
+  try {
     Statement st(db_,
                  "UPDATE demos SET status = 'cut_short', ended_ms = ?, fault = ?"
                  " WHERE id = ? AND status = 'recording'");
@@ -26,14 +36,50 @@ DemoWriter::~DemoWriter() {
   }
 }
 
+int DemoWriter::StoredFrames() {
+  Statement st(db_, "SELECT count(*) FROM frames WHERE demo_id = ?");
+  st.Add(id_);
+  return st.Step() ? static_cast<int>(st.Int(0)) : 0;
+}
+
+void DemoWriter::Remove() {
+  Statement st(db_, "DELETE FROM demos WHERE id = ? AND status = 'recording'");
+  st.Add(id_).Run();
+}
+
+void DemoWriter::EndAfterStoreFault() noexcept {
+  // Best effort on a store that just failed: the cause once, on this demo;
+  // a demo that lost every frame is removed. If even this fails the row
+  // stays `recording` and db check reports it once this process ends.
+  try {
+    if (StoredFrames() == 0) {
+      Remove();
+      return;
+    }
+    Statement st(db_,
+                 "UPDATE demos SET status = 'cut_short', ended_ms = ?, fault = ?"
+                 " WHERE id = ? AND status = 'recording'");
+    st.AddAll(NowMs(), "store write failed: " + commits_.store_fault()->detail(), id_).Run();
+  } catch (const StoreError&) {
+  }
+}
+
 Status DemoWriter::Append(const FrameRecord& frame) {
   if (finished_) return Status::Fault("demo " + std::to_string(id_) + " already finished");
-  return commits_.Row([&] {
+  // Batched rows are written later: refuse a repeated index now, as the
+  // table's key would when written at once.
+  if (batched_ && !batched_indices_.insert(frame.index).second) {
+    return Status::Fault(StatusCode::kStore, db_.path() + ": demo " + std::to_string(id_) +
+                                                 " already has frame " +
+                                                 std::to_string(frame.index));
+  }
+  return commits_.Row([this, frame] {
     insert_.Reset();
     insert_.AddAll(id_, frame.index, frame.t_ms);
     AddJoints(insert_, frame.joints);
     AddJoints(insert_, frame.command.velocity);
-    insert_.AddAll(static_cast<std::int64_t>(frame.command.buttons), FrameBytes(frame.frame));
+    const auto rgb = FrameBytes(frame.frame);
+    insert_.AddAll(static_cast<std::int64_t>(frame.command.buttons), rgb, FrameChecksum(rgb));
     insert_.Run();  // kEveryFrame: autocommit, one WAL commit per frame, no fsync
   });
 }
@@ -43,19 +89,27 @@ Status DemoWriter::Finish(const DemoInfo& final_info) {
   if (final_info.status == DemoStatus::kRecording) {
     return Status::Fault("demo " + std::to_string(id_) + " cannot finish as recording");
   }
-  try {
-    Statement st(db_,
-                 "UPDATE demos SET status = ?, ended_ms = ?, achieved_hz = ?, late_ticks = ?,"
-                 " fault = ?, notes = ? WHERE id = ?");
-    st.AddAll(ToString(final_info.status), final_info.ended_ms, final_info.achieved_hz,
-              final_info.late_ticks, final_info.fault, final_info.notes, id_)
-        .Run();
-    commits_.Flush();
-  } catch (const StoreError& e) {
-    return Status::Fault(e.what());
+  if (!commits_.store_fault()) {
+    try {
+      // Frames first: a demo is never marked finished over frames that
+      // then fail to commit.
+      commits_.Flush();
+      Statement st(db_,
+                   "UPDATE demos SET status = ?, ended_ms = ?, achieved_hz = ?, late_ticks = ?,"
+                   " fault = ?, notes = ? WHERE id = ?");
+      st.AddAll(ToString(final_info.status), final_info.ended_ms, final_info.achieved_hz,
+                final_info.late_ticks, final_info.fault, final_info.notes, id_)
+          .Run();
+      finished_ = true;
+      return Status::Ok();
+    } catch (const StoreError& e) {
+      commits_.Note(e);
+      if (!commits_.store_fault()) return Status::Fault(StatusCode::kStore, e.what());
+    }
   }
   finished_ = true;
-  return Status::Ok();
+  EndAfterStoreFault();
+  return Status::Fault(StatusCode::kStore, commits_.store_fault()->what());
 }
 
 }  // namespace bc::db

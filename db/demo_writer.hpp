@@ -1,6 +1,8 @@
 #pragma once
 // Incremental, crash-safe recording of one demo (made by Store::BeginDemo).
 #include <cstdint>
+#include <optional>
+#include <unordered_set>
 
 #include "db/group_commit.hpp"
 #include "db/sqlite.hpp"
@@ -20,6 +22,12 @@ namespace bc::db {
 /// Not thread-safe; must not outlive the Store that made it. Destroyed
 /// without Finish (e.g. unwound by an exception), the demo is marked
 /// cut_short with the fault "recording ended without Finish".
+///
+/// Store faults (disk full, damaged, read-only, locked: store_fault()) end
+/// the demo: every later Append is refused, and Finish (or the destructor)
+/// records the cause once, as cut_short with "store write failed: <why>",
+/// or removes the demo when none of its frames was committed. The caller
+/// stops recording (CollectSimDemos throws the fault).
 class DemoWriter : public bc::DemoSink {
  public:
   ~DemoWriter() override;
@@ -38,16 +46,23 @@ class DemoWriter : public bc::DemoSink {
   /// recording), ended_ms, achieved_hz, late_ticks, fault and notes from
   /// `final_info`. Frame count is what was appended. Once only.
   Status Finish(const DemoInfo& final_info) override;
+  /// The first store fault this writer met (see the class comment).
+  const std::optional<StoreError>& store_fault() const { return commits_.store_fault(); }
 
  private:
   friend class Store;
   DemoWriter(Connection& db, std::int64_t id, FlushPolicy policy);
+  int StoredFrames();                  ///< committed frames of this demo
+  void Remove();                       ///< deletes the demo row (still recording)
+  void EndAfterStoreFault() noexcept;  ///< records the store fault once, or removes
 
   Connection& db_;
   std::int64_t id_;
   Statement insert_;
   GroupCommit commits_;  // after insert_: pending rows commit before it finalises
   bool finished_ = false;
+  bool batched_ = false;
+  std::unordered_set<int> batched_indices_;  // kBatched: indices appended so far
 };
 
 }  // namespace bc::db

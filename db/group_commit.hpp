@@ -1,5 +1,9 @@
 #pragma once
 // When a recording writer commits: after every frame, or in groups.
+#include <functional>
+#include <optional>
+#include <vector>
+
 #include "db/sqlite.hpp"
 #include "engine/status.hpp"
 
@@ -10,11 +14,13 @@ enum class FlushPolicy {
   /// Commit each frame/step (the default, for recording at 10 Hz): a killed
   /// process keeps every frame appended before the kill.
   kEveryFrame,
-  /// Commit every kGroupCommitFrames frames, on Flush, Finish and when the
-  /// writer is destroyed (bulk import, simulated collection as fast as the
-  /// CPU allows). A killed process loses at most the frames since the last
-  /// commit. While frames are pending the Store's connection is inside the
-  /// writer's transaction: other writes through the same Store join it.
+  /// Keep rows in memory and write every kGroupCommitFrames of them in one
+  /// short transaction, and on Flush, Finish and when the writer is
+  /// destroyed (bulk import, simulated collection as fast as the CPU
+  /// allows). The write lock is held only while a group is written, never
+  /// while the loop computes the next frame, so concurrent writers (other
+  /// collects, imports, trials) get the lock between groups. A killed
+  /// process loses at most the frames since the last commit.
   kBatched,
 };
 
@@ -28,32 +34,43 @@ class GroupCommit {
   GroupCommit(const GroupCommit&) = delete;
   GroupCommit& operator=(const GroupCommit&) = delete;
 
-  /// Writes one row with `write()` under the policy. A StoreError becomes a
-  /// fault Status (the loops take values, not exceptions) and undoes only
-  /// this row; committed and pending rows stay.
+  /// Writes one row with `write()` under the policy: now (kEveryFrame), or
+  /// kept and run with its group (kBatched; `write` must then own copies of
+  /// what it binds, and keeping it allocates). A StoreError becomes a fault
+  /// Status with StatusCode::kStore (the loops take values, not exceptions)
+  /// and undoes only the refused row. After a store fault (store_fault())
+  /// every further row is refused without touching the store.
   template <typename Write>
   Status Row(Write&& write) {
+    if (fault_) return Status::Fault(StatusCode::kStore, fault_->what());
     try {
-      BeforeRow();
-      write();
-      AfterRow();
+      if (policy_ == FlushPolicy::kEveryFrame) {
+        write();
+      } else {
+        pending_.emplace_back(std::forward<Write>(write));
+        if (static_cast<int>(pending_.size()) >= kGroupCommitFrames) Flush();
+      }
     } catch (const StoreError& e) {
-      AbortRow();
-      return Status::Fault(e.what());
+      Note(e);
+      return Status::Fault(StatusCode::kStore, e.what());
     }
     return Status::Ok();
   }
-  /// Commits pending rows now. Throws StoreError.
+  /// Writes and commits pending rows now. A store fault rolls the whole
+  /// group back; a refused row (e.g. a constraint) is undone alone and
+  /// thrown after the rest commit. Throws StoreError.
   void Flush();
+  /// Records `e` as the writer's store fault when it is one (full, damaged,
+  /// read-only, locked, I/O): the first one wins.
+  void Note(const StoreError& e);
+  /// The first store fault met, if any: the writer must stop.
+  const std::optional<StoreError>& store_fault() const { return fault_; }
 
  private:
-  void BeforeRow();          ///< opens the group transaction and a row savepoint when batched
-  void AfterRow();           ///< releases the row; commits when the group is full
-  void AbortRow() noexcept;  ///< rolls back to before the row
   Connection& db_;
   FlushPolicy policy_;
-  int pending_ = 0;
-  bool open_ = false;
+  std::vector<std::function<void()>> pending_;
+  std::optional<StoreError> fault_;
 };
 
 }  // namespace bc::db

@@ -1,5 +1,7 @@
 #include "db/schema.hpp"
 
+#include <filesystem>
+#include <stdexcept>
 #include <string>
 
 namespace bc::db {
@@ -124,7 +126,51 @@ CREATE TABLE trial_closures (
   PRIMARY KEY (trial_id, seq)
 );
 )sql"},
+    // Frame checksums: XXH64 of the image bytes (db/frame_checksum.hpp),
+    // verified on load and by db check. Frames stored under schema 1 keep a
+    // NULL checksum, "not verified": db check counts them; rewriting every
+    // frame of an old store inside the migration would take minutes.
+    // Experiment cells: created with their experiment, claimed by one run at
+    // a time (holder pid + host + a token per claim, renewed heartbeat), and
+    // at most one model per cell: models.cell_id is unique, and a cell's
+    // model_id names that model.
+    {2, R"sql(
+ALTER TABLE frames ADD COLUMN rgb_xxh64 INTEGER;
+ALTER TABLE trial_steps ADD COLUMN frame_xxh64 INTEGER;
+CREATE TABLE experiment_cells (
+  id INTEGER PRIMARY KEY,
+  experiment_id INTEGER NOT NULL REFERENCES experiments(id) ON DELETE CASCADE,
+  cell INTEGER NOT NULL CHECK (cell >= 1),
+  demo_count INTEGER NOT NULL CHECK (demo_count >= 1),
+  rep TEXT NOT NULL CHECK (rep IN ('delta', 'position')),
+  seed INTEGER NOT NULL,
+  status TEXT NOT NULL CHECK (status IN ('pending', 'claimed', 'done')),
+  holder_pid INTEGER NOT NULL,
+  holder_host TEXT NOT NULL,
+  claim_token INTEGER NOT NULL,
+  claimed_ms INTEGER NOT NULL,
+  heartbeat_ms INTEGER NOT NULL,
+  model_id INTEGER REFERENCES models(id) ON DELETE RESTRICT,
+  CHECK (status != 'done' OR model_id IS NOT NULL),
+  UNIQUE (experiment_id, cell)
+);
+CREATE UNIQUE INDEX experiment_cells_by_model ON experiment_cells(model_id)
+  WHERE model_id IS NOT NULL;
+ALTER TABLE models ADD COLUMN cell_id INTEGER REFERENCES experiment_cells(id) ON DELETE SET NULL;
+CREATE UNIQUE INDEX models_one_per_cell ON models(cell_id) WHERE cell_id IS NOT NULL;
+)sql"},
 };
+
+static_assert(
+    [] {
+      int v = 0;
+      for (const Migration& m : kMigrations) {
+        if (m.version != v + 1) return false;
+        v = m.version;
+      }
+      return v == kSchemaVersion;
+    }(),
+    "kMigrations run in version order 1, 2, ... up to kSchemaVersion");
 
 int ReadPragmaInt(Connection& db, const char* pragma) {
   Statement st(db, pragma);
@@ -144,7 +190,14 @@ void Apply(Connection& db, const Migration& m) {
 
 }  // namespace
 
-void PrepareStore(Connection& db) {
+const char* MigrationSql(int version) {
+  for (const Migration& m : kMigrations) {
+    if (m.version == version) return m.sql;
+  }
+  throw std::out_of_range("no migration " + std::to_string(version));
+}
+
+void PrepareStore(Connection& db, StoreAccess access) {
   // Only reads until every refusal has been decided, so a refused file is
   // left byte-for-byte as it was.
   int app_id = 0;
@@ -152,18 +205,39 @@ void PrepareStore(Connection& db) {
   try {
     app_id = ReadPragmaInt(db, "PRAGMA application_id");
     version = ReadPragmaInt(db, "PRAGMA user_version");
-  } catch (const StoreError&) {
-    db.Fail("not a bcstation store (not an SQLite database)");
+  } catch (const StoreError& e) {
+    // Locked, unreadable or read-only files say so (their own code).
+    if (e.problem() != StoreProblem::kNotSqlite) throw;
+    db.Fail("not a bcstation store (not an SQLite database)", StoreProblem::kNotStore);
   }
   if (app_id != 0 && app_id != kApplicationId) {
-    db.Fail("not a bcstation store (SQLite file of another application)");
+    db.Fail("not a bcstation store (SQLite file of another application)", StoreProblem::kNotStore);
   }
   if (version > kSchemaVersion) {
     db.Fail("schema version " + std::to_string(version) + " is newer than this bcstation knows (" +
-            std::to_string(kSchemaVersion) + "); use a newer bcstation");
+                std::to_string(kSchemaVersion) + "); use a newer bcstation",
+            StoreProblem::kNewerSchema);
   }
   if (version == 0 && ReadPragmaInt(db, "SELECT count(*) FROM sqlite_master") > 0) {
-    db.Fail("not a bcstation store (SQLite file with tables but no schema version)");
+    db.Fail("not a bcstation store (SQLite file with tables but no schema version)",
+            StoreProblem::kNotStore);
+  }
+  if (access == StoreAccess::kRead) {
+    if (version == 0) {
+      std::error_code ec;
+      const bool empty = std::filesystem::file_size(db.path(), ec) == 0 && !ec;
+      db.Fail(empty ? "not a bcstation store (empty file)"
+                    : "not a bcstation store (empty SQLite database)",
+              StoreProblem::kNotStore);
+    }
+    if (version < kSchemaVersion) {
+      db.Fail("schema version " + std::to_string(version) + " is older than this bcstation's (" +
+                  std::to_string(kSchemaVersion) + "); upgrade it with bcstation db migrate --db " +
+                  db.path(),
+              StoreProblem::kOlderSchema);
+    }
+    db.Exec("PRAGMA foreign_keys = ON");  // a connection setting: writes nothing
+    return;
   }
   // 64 KiB pages hold five 12 KB frames each instead of chaining every
   // frame through overflow pages: several times faster bulk append and load.

@@ -18,13 +18,34 @@ struct sqlite3_stmt;
 
 namespace bc::db {
 
+/// How a Connection opens its file.
+enum class OpenMode {
+  kReadOnly,   ///< SQLITE_OPEN_READONLY: no statement can write
+  kImmutable,  ///< read-only, no locks, no -shm: a WAL store in a read-only folder
+  kReadWrite,  ///< a missing file is an error and is not created
+  kCreate,     ///< read-write, created when missing
+};
+
+/// Refuses paths whose writes would not reach a file of that name: "",
+/// ":memory:" and URIs ("file:..."). Throws StoreError kBadPath.
+void CheckStorePath(const std::string& path);
+
 /// One open database file. Non-copyable, non-movable: statements keep a
 /// reference to it, so owners hold it by unique_ptr.
+///
+/// Busy: a connection waits for another process's lock up to kBusyTimeoutMs,
+/// polling with a short, jittered backoff so that several waiting writers all
+/// get their turn; only then does a statement fail with StoreProblem::kLocked.
 class Connection {
  public:
-  /// Opens `path`. With `create` false a missing file is an error and is not
-  /// created. Does no I/O on the file beyond opening it.
-  Connection(const std::string& path, bool create);
+  static constexpr int kBusyTimeoutMs = 60000;
+
+  /// Opens `path` (CheckStorePath first). Does no I/O on the file beyond
+  /// opening it.
+  Connection(const std::string& path, OpenMode mode);
+  /// kCreate when `create`, else kReadWrite.
+  Connection(const std::string& path, bool create)
+      : Connection(path, create ? OpenMode::kCreate : OpenMode::kReadWrite) {}
   ~Connection();
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
@@ -40,14 +61,31 @@ class Connection {
   int Changes() const;
   /// True inside BEGIN ... COMMIT (e.g. a batched writer's open group).
   bool InTransaction() const;
+  /// True when SQLite opened the file read-only (mode, or a read-only file).
+  bool ReadOnly() const;
+  /// Throws StoreError kReadOnly naming what is read-only (file, folder or
+  /// file system) when ReadOnly().
+  void RequireWritable() const;
+  /// How long a statement waits for another process's lock (default
+  /// kBusyTimeoutMs) before failing with StoreProblem::kLocked.
+  void SetBusyTimeoutMs(int ms) { busy_timeout_ms_ = ms; }
   /// Throws StoreError "<file>: <problem>".
-  [[noreturn]] void Fail(std::string_view problem) const;
-  /// Throws StoreError with SQLite's message for the last failed call.
+  [[noreturn]] void Fail(std::string_view problem, StoreProblem code = StoreProblem::kOther) const;
+  /// Throws StoreError classified from the last failed call's extended
+  /// result code and errno, with a one-line message saying what is wrong.
   [[noreturn]] void FailWithSqliteMessage() const;
 
  private:
+  friend class Statement;
+  [[noreturn]] void FailWithCode(int extended_code, int sys_errno,
+                                 const std::string& sqlite_message) const;
+  static int OnBusy(void* self, int attempts);
+
   std::string path_;
   sqlite3* db_ = nullptr;
+  int busy_timeout_ms_ = kBusyTimeoutMs;
+  std::int64_t busy_since_ms_ = 0;  // steady clock, start of the current wait
+  std::uint32_t busy_jitter_ = 0;   // LCG state spreading the waiters' polls
 };
 
 /// A prepared statement. Values go in as bound parameters only; Bind* index

@@ -3,12 +3,15 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <random>
 
+#include "db/frame_checksum.hpp"
 #include "db/record_json.hpp"
 #include "db/rows.hpp"
 #include "db/schema.hpp"
@@ -189,6 +192,96 @@ int CountRows(Connection& db, const char* sql) {
   return st.Step() ? static_cast<int>(st.Int(0)) : 0;
 }
 
+constexpr const char* kCellColumns =
+    "id, experiment_id, cell, demo_count, rep, seed, status, holder_pid, holder_host,"
+    " claimed_ms, heartbeat_ms, model_id FROM experiment_cells";
+
+ExperimentCell ReadCell(const Connection& db, const Statement& st) {
+  ExperimentCell c;
+  c.id = st.Int(0);
+  c.experiment_id = st.Int(1);
+  c.number = static_cast<int>(st.Int(2));
+  c.demo_count = static_cast<int>(st.Int(3));
+  c.rep = ParseOrFail(db, ParseActionRep(st.Text(4)), "representation " + st.Text(4));
+  c.seed = st.Uint64(5);
+  c.status = ParseOrFail(db, ParseCellStatus(st.Text(6)), "cell status " + st.Text(6));
+  c.holder_pid = st.Int(7);
+  c.holder_host = st.Text(8);
+  c.claimed_ms = st.Int(9);
+  c.heartbeat_ms = st.Int(10);
+  c.model_id = st.OptionalInt(11);
+  return c;
+}
+
+/// Every stored frame against its checksum; the first few mismatches are
+/// listed one by one, the rest counted.
+void CheckFrames(Connection& db, CheckReport& r) {
+  constexpr int kListed = 20;
+  int bad = 0;
+  auto mismatch = [&](const std::string& what) {
+    if (++bad <= kListed) r.problems.push_back(what + ": checksum mismatch");
+  };
+  {
+    Statement st(db, "SELECT demo_id, idx, rgb, rgb_xxh64 FROM frames ORDER BY demo_id, idx");
+    while (st.Step()) {
+      if (st.IsNull(3)) {
+        ++r.unverified_frames;
+      } else if (FrameChecksum(st.Blob(2)) != st.Uint64(3)) {
+        mismatch("demo " + std::to_string(st.Int(0)) + " frame " + std::to_string(st.Int(1)));
+      }
+    }
+  }
+  {
+    Statement st(db,
+                 "SELECT trial_id, idx, frame, frame_xxh64 FROM trial_steps WHERE frame IS NOT NULL"
+                 " ORDER BY trial_id, idx");
+    while (st.Step()) {
+      if (st.IsNull(3)) {
+        ++r.unverified_frames;
+      } else if (FrameChecksum(st.Blob(2)) != st.Uint64(3)) {
+        mismatch("trial " + std::to_string(st.Int(0)) + " step " + std::to_string(st.Int(1)));
+      }
+    }
+  }
+  if (bad > kListed) {
+    r.problems.push_back(std::to_string(bad - kListed) + " more frames fail their checksum");
+  }
+}
+
+/// A cell's model must name the cell back (both are written together).
+void CheckCells(Connection& db, CheckReport& r) {
+  Statement st(db,
+               "SELECT c.experiment_id, c.cell, c.model_id FROM experiment_cells c"
+               " JOIN models m ON m.id = c.model_id WHERE m.cell_id IS NOT c.id");
+  while (st.Step()) {
+    r.problems.push_back("experiment " + std::to_string(st.Int(0)) + " cell " +
+                         std::to_string(st.Int(1)) + ": model " + std::to_string(st.Int(2)) +
+                         " does not name the cell");
+  }
+}
+
+/// Inserts the cells the experiment lacks (by number), as pending; a cell
+/// with a model_id adopts that model. Caller holds the transaction.
+void AddCells(Connection& db, std::int64_t experiment_id,
+              const std::vector<ExperimentCell>& cells) {
+  Statement add(db,
+                "INSERT INTO experiment_cells (experiment_id, cell, demo_count, rep, seed, status,"
+                " holder_pid, holder_host, claim_token, claimed_ms, heartbeat_ms, model_id)"
+                " VALUES (?, ?, ?, ?, ?, 'pending', 0, '', 0, 0, 0, ?)"
+                " ON CONFLICT (experiment_id, cell) DO NOTHING");
+  Statement adopt(db, "UPDATE models SET cell_id = ? WHERE id = ? AND cell_id IS NULL");
+  for (const ExperimentCell& c : cells) {
+    add.Reset();
+    add.AddAll(experiment_id, c.number, c.demo_count, ToString(c.rep), c.seed, c.model_id).Run();
+    if (db.Changes() == 0 || !c.model_id) continue;
+    adopt.Reset();
+    adopt.AddAll(db.LastInsertId(), *c.model_id).Run();
+    if (db.Changes() == 0) {
+      db.Fail("model " + std::to_string(*c.model_id) + " belongs to another cell already");
+    }
+  }
+}
+
 }  // namespace
 
 bool WriterAlive(std::int64_t pid) {
@@ -197,17 +290,81 @@ bool WriterAlive(std::int64_t pid) {
   return kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH;
 }
 
-Store::Store(const std::string& path) : Store(path, true) {}
+Store::Store(const std::string& path) : Store(path, OpenMode::kCreate, StoreAccess::kWrite) {}
 
-Store::Store(const std::string& path, bool create)
-    : path_(path), db_(std::make_unique<Connection>(path, create)) {
-  PrepareStore(*db_);
+Store::Store(const std::string& path, OpenMode mode, StoreAccess access)
+    : path_(path), db_(std::make_unique<Connection>(path, mode)) {
+  PrepareStore(*db_, access);
 }
 
-Store Store::OpenExisting(const std::string& path) {
+namespace {
+/// Refuses a path that names no file (kMissing) or a folder (kNotStore).
+void RequireStoreFile(const std::string& path) {
+  CheckStorePath(path);
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw StoreError(path + ": no such store");
-  return Store(path, false);
+  if (std::filesystem::is_directory(path, ec)) {
+    throw StoreError(path, "not a bcstation store (a folder)", StoreProblem::kNotStore);
+  }
+  if (!std::filesystem::exists(path, ec)) {
+    throw StoreError(path, "no such store", StoreProblem::kMissing);
+  }
+}
+}  // namespace
+
+Store Store::OpenExisting(const std::string& path) {
+  RequireStoreFile(path);
+  return Store(path, OpenMode::kReadWrite, StoreAccess::kWrite);
+}
+
+Store Store::OpenReadOnly(const std::string& path) {
+  RequireStoreFile(path);
+  try {
+    return Store(path, OpenMode::kReadOnly, StoreAccess::kRead);
+  } catch (const StoreError& e) {
+    // A WAL store needs its -shm, which this user cannot create in a
+    // read-only folder. With no -wal every commit is in the main file and
+    // nobody can be writing (a writer needs the folder too): read it as an
+    // immutable file, without locks or -shm.
+    std::error_code ec;
+    if (e.problem() != StoreProblem::kReadOnly || std::filesystem::exists(path + "-wal", ec)) {
+      throw;
+    }
+    return Store(path, OpenMode::kImmutable, StoreAccess::kRead);
+  }
+}
+
+Store Store::OpenForWriting(const std::string& path, IfMissing missing) {
+  std::error_code ec;
+  if (missing == IfMissing::kRefuse || std::filesystem::is_directory(path, ec)) {
+    RequireStoreFile(path);
+  }
+  Store store(path, OpenMode::kCreate, StoreAccess::kWrite);
+  store.CheckWritable();
+  return store;
+}
+
+void Store::CheckWritable() {
+  // Read-only file or folder, permission, a lock held past the busy
+  // timeout: each fails here with its own StoreProblem, before any work.
+  // (SQLite opens a file this user may not write read-only, and a WAL
+  // store's BEGIN IMMEDIATE only locks the -shm: ask it.)
+  db_->RequireWritable();
+  db_->Exec("BEGIN IMMEDIATE");
+  db_->Exec("ROLLBACK");
+  // A writer must not add to a damaged store: one full read, without the
+  // write lock (WAL readers do not block writers).
+  Statement st(*db_, "PRAGMA quick_check(1)");
+  if (st.Step() && st.Text(0) != "ok") {
+    // One line: SQLite's report is "*** in database main ***\nPage 29: ...".
+    std::string finding = st.Text(0);
+    const std::string banner = "*** in database main ***";
+    if (finding.rfind(banner, 0) == 0) finding.erase(0, banner.size());
+    std::replace(finding.begin(), finding.end(), '\n', ' ');
+    finding.erase(0, finding.find_first_not_of(' '));
+    db_->Fail(
+        "the store is damaged (quick_check: " + finding + "); run bcstation db check --db " + path_,
+        StoreProblem::kCorrupt);
+  }
 }
 
 std::unique_ptr<DemoWriter> Store::BeginDemo(const DemoInfo& info, FlushPolicy flush) {
@@ -241,8 +398,8 @@ DemoInfo Store::GetDemo(std::int64_t id) const {
 
 std::vector<FrameRecord> Store::LoadFrames(std::int64_t demo_id) const {
   Statement st(*db_,
-               "SELECT idx, t_ms, j0, j1, j2, j3, j4, j5, v0, v1, v2, v3, v4, v5, buttons, rgb"
-               " FROM frames WHERE demo_id = ? ORDER BY idx");
+               "SELECT idx, t_ms, j0, j1, j2, j3, j4, j5, v0, v1, v2, v3, v4, v5, buttons, rgb,"
+               " rgb_xxh64 FROM frames WHERE demo_id = ? ORDER BY idx");
   st.Add(demo_id);
   std::vector<FrameRecord> out;
   {
@@ -263,6 +420,10 @@ std::vector<FrameRecord> Store::LoadFrames(std::int64_t demo_id) const {
       db_->Fail("demo " + std::to_string(demo_id) + " frame " + std::to_string(f.index) +
                 ": image blob has the wrong size");
     }
+    if (!st.IsNull(c + 1) && FrameChecksum(st.Blob(c)) != st.Uint64(c + 1)) {
+      db_->Fail("demo " + std::to_string(demo_id) + " frame " + std::to_string(f.index) +
+                ": checksum mismatch");
+    }
   }
   return out;
 }
@@ -273,14 +434,18 @@ void Store::SetDemoStatus(std::int64_t id, DemoStatus s) {
   if (db_->Changes() == 0) db_->Fail("no demo " + std::to_string(id));
 }
 
-std::int64_t Store::InsertModel(const ModelRecord& m) {
+std::int64_t Store::InsertModel(const ModelRecord& m, const CellClaim* cell) {
   Transaction tx(*db_);
+  if (cell != nullptr && m.experiment_id != cell->cell().experiment_id) {
+    db_->Fail("a model of experiment cell " + std::to_string(cell->cell().number) +
+              " must belong to experiment " + std::to_string(cell->cell().experiment_id));
+  }
   Statement st(*db_,
                "INSERT INTO models (arch, rep, hyper_json, split_seed, norm_json, weight_count,"
                " weight_checksum, curve_json, best_epoch, train_mse, train_mse_joints, val_mse,"
                " val_mse_joints, test_mse, test_mse_joints, wall_seconds, code_version,"
-               " created_ms, experiment_id, notes, weights)"
-               " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+               " created_ms, experiment_id, notes, weights, cell_id)"
+               " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   const auto bytes = WeightBytes(m.weights);
   st.AddAll(m.arch, ToString(m.rep), HyperToJson(m.hyper), m.split_seed, NormToJson(m.norm),
             static_cast<std::int64_t>(m.weights.size()), Checksum(bytes), CurveToJson(m.curve),
@@ -289,8 +454,20 @@ std::int64_t Store::InsertModel(const ModelRecord& m) {
     st.AddAll(mse->overall, JointsToJson(mse->per_joint));
   }
   st.AddAll(m.wall_seconds, m.code_version, m.created_ms, m.experiment_id, m.notes, bytes);
+  st.Add(cell != nullptr ? std::optional<std::int64_t>(cell->cell().id) : std::nullopt);
   st.Run();
   const std::int64_t id = db_->LastInsertId();
+  if (cell != nullptr) {
+    Statement own(*db_,
+                  "UPDATE experiment_cells SET model_id = ? WHERE id = ? AND status = 'claimed'"
+                  " AND claim_token = ? AND model_id IS NULL");
+    own.AddAll(id, cell->cell().id, cell->token()).Run();
+    if (db_->Changes() == 0) {
+      db_->Fail("experiment " + std::to_string(cell->cell().experiment_id) + " cell " +
+                std::to_string(cell->cell().number) +
+                ": claim taken over or model stored already; model not stored");
+    }
+  }
   Statement split(*db_,
                   "INSERT INTO model_demos (model_id, part, pos, demo_id) VALUES (?, ?, ?, ?)");
   const std::vector<std::int64_t>* parts[3] = {&m.train_demo_ids, &m.val_demo_ids,
@@ -371,10 +548,11 @@ std::vector<TrialInfo> Store::ListTrials(std::optional<std::int64_t> experiment_
 }
 
 std::vector<TrialStep> Store::LoadTrialSteps(std::int64_t trial_id) const {
-  Statement st(*db_,
-               "SELECT idx, t_ms, j0, j1, j2, j3, j4, j5, c0, c1, c2, c3, c4, c5, has_truth,"
-               " centre_x, centre_y, visible, frame FROM trial_steps WHERE trial_id = ?"
-               " ORDER BY idx");
+  Statement st(
+      *db_,
+      "SELECT idx, t_ms, j0, j1, j2, j3, j4, j5, c0, c1, c2, c3, c4, c5, has_truth,"
+      " centre_x, centre_y, visible, frame, frame_xxh64 FROM trial_steps WHERE trial_id = ?"
+      " ORDER BY idx");
   st.Add(trial_id);
   std::vector<TrialStep> out;
   while (st.Step()) {
@@ -390,16 +568,77 @@ std::vector<TrialStep> Store::LoadTrialSteps(std::int64_t trial_id) const {
       db_->Fail("trial " + std::to_string(trial_id) + " step " + std::to_string(s.index) +
                 ": image blob has the wrong size");
     }
+    if (!st.IsNull(c) && !st.IsNull(c + 1) && FrameChecksum(st.Blob(c)) != st.Uint64(c + 1)) {
+      db_->Fail("trial " + std::to_string(trial_id) + " step " + std::to_string(s.index) +
+                ": checksum mismatch");
+    }
   }
   return out;
 }
 
-std::int64_t Store::CreateExperiment(const ExperimentRecord& e) {
+std::int64_t Store::CreateExperiment(const ExperimentRecord& e,
+                                     const std::vector<ExperimentCell>& cells) {
+  Transaction tx(*db_);
   Statement st(*db_,
                "INSERT INTO experiments (name, config_json, status, created_ms, finished_ms, notes)"
                " VALUES (?, ?, ?, ?, ?, ?)");
   st.AddAll(e.name, e.config_json, e.status, e.created_ms, e.finished_ms, e.notes).Run();
-  return db_->LastInsertId();
+  const std::int64_t id = db_->LastInsertId();
+  AddCells(*db_, id, cells);
+  tx.Commit();
+  return id;
+}
+
+void Store::AddExperimentCells(std::int64_t experiment_id,
+                               const std::vector<ExperimentCell>& cells) {
+  Transaction tx(*db_);
+  GetExperiment(experiment_id);  // "no experiment 12"
+  AddCells(*db_, experiment_id, cells);
+  tx.Commit();
+}
+
+std::vector<ExperimentCell> Store::ListExperimentCells(
+    std::optional<std::int64_t> experiment_id) const {
+  Statement st(*db_, Select(kCellColumns,
+                            "WHERE ?1 IS NULL OR experiment_id = ?1"
+                            " ORDER BY experiment_id, cell"));
+  st.Add(experiment_id);
+  std::vector<ExperimentCell> out;
+  while (st.Step()) out.push_back(ReadCell(*db_, st));
+  return out;
+}
+
+std::unique_ptr<CellClaim> Store::ClaimCell(std::int64_t experiment_id, std::optional<int> number) {
+  const std::string host = HostName();
+  // IMMEDIATE: the write lock is held from the read that picks the cell to
+  // the update that claims it, so no other connection can claim in between
+  // (whether a holder is alive is asked of the OS, which SQL cannot do).
+  Transaction tx(*db_);
+  const std::int64_t now = NowMs();
+  std::optional<ExperimentCell> pick;
+  for (ExperimentCell& c : ListExperimentCells(experiment_id)) {
+    if (number && c.number != *number) continue;
+    if (c.status == CellStatus::kPending ||
+        (c.status == CellStatus::kClaimed && ClaimStale(c, host, now))) {
+      pick = std::move(c);
+      break;
+    }
+  }
+  if (!pick) return nullptr;
+  // A token per claim: two claims by one process (threads) or a reused pid
+  // never pass for each other. Not a seed of anything stored.
+  std::random_device rd;
+  const std::uint64_t token = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
+  Statement st(*db_,
+               "UPDATE experiment_cells SET status = 'claimed', holder_pid = ?, holder_host = ?,"
+               " claim_token = ?, claimed_ms = ?, heartbeat_ms = ? WHERE id = ?");
+  pick->status = CellStatus::kClaimed;
+  pick->holder_pid = static_cast<std::int64_t>(getpid());
+  pick->holder_host = host;
+  pick->claimed_ms = pick->heartbeat_ms = now;
+  st.AddAll(pick->holder_pid, host, token, now, now, pick->id).Run();
+  tx.Commit();
+  return std::unique_ptr<CellClaim>(new CellClaim(*db_, std::move(*pick), token));
 }
 
 void Store::UpdateExperiment(const ExperimentRecord& e) {
@@ -451,6 +690,18 @@ CheckReport Store::Check() const {
         r.problems.push_back("model " + std::to_string(st.Int(0)) +
                              ": weights blob fails its size or checksum");
       }
+    }
+  }
+  CheckFrames(*db_, r);
+  CheckCells(*db_, r);
+  for (ExperimentCell& c : ListExperimentCells()) {
+    ++r.cells_by_status[std::string(ToString(c.status))];
+    ++r.cells;
+    if (c.status != CellStatus::kClaimed) continue;
+    if (ClaimStale(c, HostName(), NowMs())) {
+      r.stale_claims.push_back(std::move(c));
+    } else {
+      r.claimed_cells.push_back(std::move(c));
     }
   }
   r.demos = CountRows(*db_, "SELECT count(*) FROM demos");

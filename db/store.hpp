@@ -7,8 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "db/cell_claim.hpp"
 #include "db/check_report.hpp"
 #include "db/demo_writer.hpp"
+#include "db/schema.hpp"
 #include "db/sqlite.hpp"
 #include "db/store_error.hpp"
 #include "db/trial_writer.hpp"
@@ -22,13 +24,29 @@ namespace bc::db {
 /// "<file>: <problem>". Times are stored as given (Unix ms, t_ms).
 class Store {
  public:
-  /// Opens `path`, creating and migrating it as needed. Refuses (file left
-  /// unchanged) a non-SQLite file, another application's database and a
-  /// schema newer than kSchemaVersion.
+  /// Opens `path` read-write, creating and migrating it as needed. Refuses
+  /// (file left unchanged) "", ":memory:" and URIs, a non-SQLite file,
+  /// another application's database and a schema newer than kSchemaVersion.
   explicit Store(const std::string& path);
-  /// For read-mostly commands: a missing file is StoreError
-  /// "<file>: no such store" and is never created.
+  /// Read-write, never created: a missing file is StoreError
+  /// "<file>: no such store" (kMissing).
   static Store OpenExisting(const std::string& path);
+  /// For commands that only read. SQLITE_OPEN_READONLY: the file is never
+  /// created, initialised, migrated or written. Refuses a missing file
+  /// (kMissing) and one that is not already a bcstation store, e.g. zero
+  /// bytes (kNotStore). A WAL store in a folder this user cannot write (no
+  /// -shm can be made) is read immutable when it has no -wal file, i.e. when
+  /// every commit is in the main file.
+  static Store OpenReadOnly(const std::string& path);
+
+  enum class IfMissing { kCreate, kRefuse };
+  /// For commands that record. Before any work: creates and initialises the
+  /// file when missing (kCreate) or empty, migrates it, then proves it takes
+  /// a write (BEGIN IMMEDIATE, rolled back: read-only, permission, locked)
+  /// and that it is not damaged (PRAGMA quick_check, a full read: about
+  /// 0.1 s per 100 MB from the page cache). Every refusal is a StoreError
+  /// with its StoreProblem and leaves the file as it was.
+  static Store OpenForWriting(const std::string& path, IfMissing missing = IfMissing::kCreate);
 
   Store(Store&&) noexcept = default;
   Store& operator=(Store&&) noexcept = default;
@@ -43,12 +61,19 @@ class Store {
                                         FlushPolicy flush = FlushPolicy::kEveryFrame);
   std::vector<DemoInfo> ListDemos() const;                          ///< by id
   DemoInfo GetDemo(std::int64_t id) const;                          ///< "no demo 12"
-  std::vector<FrameRecord> LoadFrames(std::int64_t demo_id) const;  ///< by index
+  /// By index. A frame whose checksum does not match its image is
+  /// StoreError "demo 3 frame 17: checksum mismatch" (frames stored under
+  /// schema 1 have none and load unverified).
+  std::vector<FrameRecord> LoadFrames(std::int64_t demo_id) const;
   void SetDemoStatus(std::int64_t id, DemoStatus s);
 
   // Models. Weights are float32 in host (little-endian) order with their
   // element count and an FNV-1a checksum.
-  std::int64_t InsertModel(const ModelRecord& m);  ///< returns the new id
+  /// Returns the new id. With `cell`, the model is that claimed cell's one
+  /// model (m.experiment_id must be the cell's experiment), stored only while
+  /// the claim is held: StoreError when it was taken over or the cell has a
+  /// model already (models.cell_id is unique).
+  std::int64_t InsertModel(const ModelRecord& m, const CellClaim* cell = nullptr);
   /// With weights; a blob whose size or checksum is wrong is StoreError.
   ModelRecord GetModel(std::int64_t id) const;
   std::vector<ModelRecord> ListModels() const;  ///< by id, weights left empty
@@ -61,20 +86,41 @@ class Store {
   TrialInfo GetTrial(std::int64_t id) const;  ///< "no trial 12"
   /// By id; only those of `experiment_id` when given.
   std::vector<TrialInfo> ListTrials(std::optional<std::int64_t> experiment_id = {}) const;
-  std::vector<TrialStep> LoadTrialSteps(std::int64_t trial_id) const;  ///< by index
+  /// By index; a stored frame is verified as LoadFrames does.
+  std::vector<TrialStep> LoadTrialSteps(std::int64_t trial_id) const;
 
   // Experiments.
-  std::int64_t CreateExperiment(const ExperimentRecord& e);  ///< returns the new id
+  /// Returns the new id; `cells` (number, demo_count, rep, seed) are stored
+  /// with it as pending, in the same transaction.
+  std::int64_t CreateExperiment(const ExperimentRecord& e,
+                                const std::vector<ExperimentCell>& cells = {});
   void UpdateExperiment(const ExperimentRecord& e);          ///< all fields, by e.id
   ExperimentRecord GetExperiment(std::int64_t id) const;     ///< "no experiment 12"
   std::vector<ExperimentRecord> ListExperiments() const;     ///< by id
 
-  /// integrity_check, foreign_key_check, weight blobs, census, and the demos
-  /// and trials cut short (see CheckReport). Reads only.
+  // Experiment cells (db/experiment_cell.hpp, db/cell_claim.hpp).
+  /// Adds the cells an experiment lacks (by number), e.g. one stored before
+  /// cells existed; a cell given with model_id adopts that model (its
+  /// models.cell_id is set). One transaction.
+  void AddExperimentCells(std::int64_t experiment_id, const std::vector<ExperimentCell>& cells);
+  /// By experiment and number; every experiment's when none is given.
+  std::vector<ExperimentCell> ListExperimentCells(
+      std::optional<std::int64_t> experiment_id = {}) const;
+  /// Claims cell `number` of the experiment, or without it the first cell
+  /// that is pending or whose holder is gone (ClaimStale): holder this
+  /// process (pid, host name), a fresh token, claimed and heartbeat now.
+  /// Decided and written under the write lock (BEGIN IMMEDIATE), so two
+  /// runs never hold one cell. Null when no cell can be claimed.
+  std::unique_ptr<CellClaim> ClaimCell(std::int64_t experiment_id, std::optional<int> number = {});
+
+  /// integrity_check, foreign_key_check, weight blobs, frame checksums,
+  /// census, the demos and trials cut short, and the claimed and stale
+  /// experiment cells (see CheckReport). Reads only.
   CheckReport Check() const;
 
  private:
-  Store(const std::string& path, bool create);
+  Store(const std::string& path, OpenMode mode, StoreAccess access);
+  void CheckWritable();  ///< BEGIN IMMEDIATE + ROLLBACK, then quick_check
 
   std::string path_;
   std::unique_ptr<Connection> db_;

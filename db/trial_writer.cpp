@@ -1,5 +1,6 @@
 #include "db/trial_writer.hpp"
 
+#include "db/frame_checksum.hpp"
 #include "db/rows.hpp"
 
 namespace bc::db {
@@ -9,14 +10,24 @@ TrialWriter::TrialWriter(Connection& db, std::int64_t id, FlushPolicy policy)
       id_(id),
       insert_(db,
               "INSERT INTO trial_steps (trial_id, idx, t_ms, j0, j1, j2, j3, j4, j5,"
-              " c0, c1, c2, c3, c4, c5, has_truth, centre_x, centre_y, visible, frame)"
-              " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"),
-      commits_(db, policy) {}
+              " c0, c1, c2, c3, c4, c5, has_truth, centre_x, centre_y, visible, frame,"
+              " frame_xxh64)"
+              " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"),
+      commits_(db, policy),
+      batched_(policy == FlushPolicy::kBatched) {}
 
 TrialWriter::~TrialWriter() {
   if (finished_) return;
   try {
     commits_.Flush();
+  } catch (const StoreError& e) {
+    commits_.Note(e);
+  }
+  if (commits_.store_fault()) {
+    EndAfterStoreFault();
+    return;
+  }
+  try {
     Statement st(db_,
                  "UPDATE trials SET outcome = 'failure', reason = ?, ended_ms = ?, fault = ?"
                  " WHERE id = ? AND outcome = 'running'");
@@ -26,9 +37,38 @@ TrialWriter::~TrialWriter() {
   }
 }
 
+void TrialWriter::EndAfterStoreFault() noexcept {
+  // Best effort on a store that just failed. A trial cut by the store is no
+  // evidence about the model: aborted (not scored), or removed when none of
+  // its steps was committed. If even this fails the row stays `running`
+  // and db check reports it once this process ends.
+  try {
+    Statement count(db_, "SELECT count(*) FROM trial_steps WHERE trial_id = ?");
+    count.Add(id_);
+    if (count.Step() && count.Int(0) == 0) {
+      Statement del(db_, "DELETE FROM trials WHERE id = ? AND outcome = 'running'");
+      del.Add(id_).Run();
+      return;
+    }
+    Statement st(db_,
+                 "UPDATE trials SET outcome = 'failure', reason = ?, ended_ms = ?, fault = ?"
+                 " WHERE id = ? AND outcome = 'running'");
+    st.AddAll(ToString(FailureReason::kAborted), NowMs(),
+              "store write failed: " + commits_.store_fault()->detail(), id_)
+        .Run();
+  } catch (const StoreError&) {
+  }
+}
+
 Status TrialWriter::AppendStep(const TrialStep& step) {
   if (finished_) return Status::Fault("trial " + std::to_string(id_) + " already finished");
-  return commits_.Row([&] {
+  // Batched rows are written later: refuse a repeated index now, as the
+  // table's key would when written at once.
+  if (batched_ && !batched_indices_.insert(step.index).second) {
+    return Status::Fault(StatusCode::kStore, db_.path() + ": trial " + std::to_string(id_) +
+                                                 " already has step " + std::to_string(step.index));
+  }
+  return commits_.Row([this, step] {
     insert_.Reset();
     insert_.AddAll(id_, step.index, step.t_ms);
     AddJoints(insert_, step.joints);
@@ -40,9 +80,10 @@ Status TrialWriter::AppendStep(const TrialStep& step) {
       insert_.AddAll(std::nullopt, std::nullopt, std::nullopt);
     }
     if (step.frame) {
-      insert_.Add(FrameBytes(*step.frame));
+      const auto rgb = FrameBytes(*step.frame);
+      insert_.AddAll(rgb, FrameChecksum(rgb));
     } else {
-      insert_.Add(std::nullopt);
+      insert_.AddAll(std::nullopt, std::nullopt);
     }
     insert_.Run();  // kEveryFrame: autocommit, one WAL commit per step, no fsync
   });
@@ -53,24 +94,32 @@ Status TrialWriter::Finish(const TrialInfo& final_info) {
   if (final_info.outcome == TrialOutcome::kRunning) {
     return Status::Fault("trial " + std::to_string(id_) + " cannot finish as running");
   }
-  try {
-    Transaction tx(db_);
-    Statement st(db_,
-                 "UPDATE trials SET ended_ms = ?, outcome = ?, reason = ?, scorer = ?, fault = ?,"
-                 " notes = ? WHERE id = ?");
-    st.AddAll(final_info.ended_ms, ToString(final_info.outcome), ToString(final_info.reason),
-              final_info.scorer, final_info.fault, final_info.notes, id_)
-        .Run();
-    Statement clear(db_, "DELETE FROM trial_closures WHERE trial_id = ?");
-    clear.Add(id_).Run();
-    InsertClosures(db_, id_, final_info.closures);
-    tx.Commit();
-    commits_.Flush();
-  } catch (const StoreError& e) {
-    return Status::Fault(e.what());
+  if (!commits_.store_fault()) {
+    try {
+      // Steps first: a trial is never scored over steps that then fail to
+      // commit.
+      commits_.Flush();
+      Transaction tx(db_);
+      Statement st(db_,
+                   "UPDATE trials SET ended_ms = ?, outcome = ?, reason = ?, scorer = ?, fault = ?,"
+                   " notes = ? WHERE id = ?");
+      st.AddAll(final_info.ended_ms, ToString(final_info.outcome), ToString(final_info.reason),
+                final_info.scorer, final_info.fault, final_info.notes, id_)
+          .Run();
+      Statement clear(db_, "DELETE FROM trial_closures WHERE trial_id = ?");
+      clear.Add(id_).Run();
+      InsertClosures(db_, id_, final_info.closures);
+      tx.Commit();
+      finished_ = true;
+      return Status::Ok();
+    } catch (const StoreError& e) {
+      commits_.Note(e);
+      if (!commits_.store_fault()) return Status::Fault(StatusCode::kStore, e.what());
+    }
   }
   finished_ = true;
-  return Status::Ok();
+  EndAfterStoreFault();
+  return Status::Fault(StatusCode::kStore, commits_.store_fault()->what());
 }
 
 }  // namespace bc::db

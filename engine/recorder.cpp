@@ -19,6 +19,12 @@ double AchievedHz(int frames, std::int64_t first_ms, std::int64_t last_ms) {
 }
 }  // namespace
 
+Status WithFailedStop(const Status& first, const Status& stop) {
+  if (stop) return first;
+  if (first) return Status::Fault(StatusCode::kEstop, "emergency stop failed: " + stop.what());
+  return Status::Fault(first.code(), first.what() + "; emergency stop failed: " + stop.what());
+}
+
 RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, DemoInfo info,
                         DemoSink& sink, const RecordOptions& options,
                         const std::atomic<bool>* stop) {
@@ -35,7 +41,7 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
   for (; tick < options.max_ticks; ++tick) {
     if (!clock.WaitNextTick()) ++info.late_ticks;
     if (stop != nullptr && stop->load()) {
-      fault = Status::Fault("interrupted by the operator");
+      fault = Status::Fault(StatusCode::kInterrupted, "interrupted by the operator");
       break;
     }
     rec.index = tick;
@@ -43,12 +49,12 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
     if (fault = camera.Grab(rec.frame); !fault) break;
     if (fault = arm.Read(rec.joints); !fault) break;
     if (!AllFinite(rec.joints)) {
-      fault = Status::Fault("arm reported non-finite joint positions");
+      fault = Status::Fault(StatusCode::kNonFinite, "arm reported non-finite joint positions");
       break;
     }
     if (fault = teleop.Poll(rec.command); !fault) break;
     if (rec.command.Has(kButtonEStop)) {
-      fault = Status::Fault("emergency stop");
+      fault = Status::Fault(StatusCode::kEstop, "emergency stop");
       break;
     }
     if (rec.command.Has(kButtonDiscard)) {
@@ -72,20 +78,21 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
     }
   }
   if (tick == options.max_ticks)
-    fault = Status::Fault("demo reached the tick limit without a stop");
+    fault = Status::Fault(StatusCode::kTimeout, "demo reached the tick limit without a stop");
 
   if (end == DemoStatus::kCutShort || end == DemoStatus::kDiscarded) {
-    // Hold the pose; a failing e-stop is reported but never hides the first fault.
+    // Hold the pose. A failing e-stop is always reported: alone (code kEstop)
+    // or after the first fault, which keeps its code.
     const Status held = arm.EmergencyStop();
-    if (!held && fault) fault = Status::Fault("emergency stop failed: " + held.what());
+    if (!held) fault = WithFailedStop(fault, held);
   }
   info.status = end;
-  info.fault = end == DemoStatus::kCutShort ? fault.what() : std::string();
+  info.fault = fault.what();
   info.ended_ms = UnixMsNow();
   info.achieved_hz = AchievedHz(info.frame_count, first_ms, last_ms);
   const Status finished = sink.Finish(info);
   result.info = std::move(info);
-  result.status = end == DemoStatus::kCutShort ? fault : finished;
+  result.status = fault ? finished : fault;
   return result;
 }
 

@@ -29,14 +29,19 @@ struct RecordResult {
 /// Records one demo into `sink`. Never throws for driver faults: a fault in
 /// Grab/Read/Poll/Write/Append stops the arm (EmergencyStop holds the pose),
 /// keeps every frame already stored and finishes the demo as cut_short with
-/// the fault's text. `stop` (may be null) is polled each tick: when set, the
-/// demo ends cut short "interrupted" (Ctrl-C, console e-stop). The operator's
-/// kButtonStop ends it complete, kButtonDiscard discarded, kButtonEStop cut
-/// short after an emergency stop. Allocates nothing per tick beyond what the
-/// sink and callback do.
+/// the fault's text (a failing EmergencyStop is reported too, in
+/// `status` and `info.fault`, even after a discard). `stop` (may be null) is polled each tick: when
+/// set, the demo ends cut short "interrupted" (Ctrl-C, console e-stop). The operator's kButtonStop
+/// ends it complete, kButtonDiscard discarded, kButtonEStop cut short after an emergency stop.
+/// Allocates nothing per tick beyond what the sink and callback do.
 RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, DemoInfo info,
                         DemoSink& sink, const RecordOptions& options = {},
                         const std::atomic<bool>* stop = nullptr);
+
+/// `first` (the fault that ended a loop, or ok) with a failed emergency stop
+/// `stop` added: ok + failed stop is a kEstop fault; a fault keeps its code and
+/// gains "; emergency stop failed: ...". `stop` ok returns `first`.
+Status WithFailedStop(const Status& first, const Status& stop);
 
 /// Wall time helper for record timestamps (Unix epoch ms).
 std::int64_t UnixMsNow();

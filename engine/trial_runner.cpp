@@ -30,7 +30,7 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
     if (fault = camera.Grab(frame); !fault) break;
     if (fault = arm.Read(step.joints); !fault) break;
     if (!AllFinite(step.joints)) {
-      fault = Status::Fault("arm reported non-finite joint positions");
+      fault = Status::Fault(StatusCode::kNonFinite, "arm reported non-finite joint positions");
       break;
     }
     if (t == 0) {
@@ -40,7 +40,7 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
     Joints target{};
     if (fault = policy.Act(frame, step.joints, target); !fault) break;
     if (!AllFinite(target)) {
-      fault = Status::Fault("policy produced a non-finite joint target");
+      fault = Status::Fault(StatusCode::kNonFinite, "policy produced a non-finite joint target");
       break;
     }
     step.command = SafetyClamp(target, step.joints, limits);
@@ -52,12 +52,10 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
     result.steps.push_back(std::move(step));
     if (options.on_step) options.on_step(result.steps.back(), frame, closures);
   }
+  // The outcome is judged on the fault that ended the trial; a failing
+  // e-stop (after a fault or an abort) is reported in `fault` and `status`.
   const bool faulted = !fault.ok();
-  if (faulted || aborted) {
-    const Status held = arm.EmergencyStop();
-    if (!held && faulted)
-      fault = Status::Fault(fault.what() + "; emergency stop failed: " + held.what());
-  }
+  if (faulted || aborted) fault = WithFailedStop(fault, arm.EmergencyStop());
 
   const TrialScore score = judge.Score(result.steps, faulted, aborted);
   info.step_count = static_cast<int>(result.steps.size());
@@ -65,11 +63,11 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
   info.outcome = score.outcome;
   info.reason = score.reason;
   info.scorer = judge.Scorer();
-  info.fault = faulted ? fault.what() : std::string();
+  info.fault = fault.what();
   info.ended_ms = UnixMsNow();
   const Status finished = sink.Finish(info);
   result.info = std::move(info);
-  result.status = faulted ? fault : finished;
+  result.status = fault ? finished : fault;
   return result;
 }
 

@@ -32,7 +32,8 @@ struct TrialResult {
 /// error) stops the arm (EmergencyStop holds the pose), keeps the steps stored
 /// so far and scores the trial as a failure with reason `fault`. `abort`
 /// (may be null) is polled every step: the operator's abort ends the trial as
-/// `aborted`. Never throws for faults.
+/// `aborted`. A failing EmergencyStop (after a fault or an abort) is reported in
+/// `status` and `info.fault` without changing the outcome. Never throws for faults.
 TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& judge, Clock& clock,
                      TrialInfo info, TrialSink& sink, const TrialOptions& options = {},
                      const std::atomic<bool>* abort = nullptr);

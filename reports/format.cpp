@@ -1,9 +1,12 @@
 #include "reports/format.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 #include <unordered_map>
 #include <vector>
+
+#include "reports/escape.hpp"
 
 namespace bc::reports {
 namespace {
@@ -28,51 +31,50 @@ std::string KnWilson(const SuccessCount& s) {
 std::string Px(const std::optional<double>& v) { return v ? Fixed(*v, 1) : "-"; }
 
 /// A plain table: a header row and body rows, rendered in one of the formats.
+/// Cells hold the raw text (stored strings among them); the renderers escape
+/// every cell for their format.
 struct Grid {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
 };
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
 
 std::string RenderGrid(const Grid& g, Format f) {
   std::ostringstream out;
   const std::size_t n = g.header.size();
   switch (f) {
     case Format::kCsv: {
-      for (std::size_t i = 0; i < n; ++i) out << (i ? "," : "") << CsvField(g.header[i]);
+      for (std::size_t i = 0; i < n; ++i) out << (i ? "," : "") << CsvCell(g.header[i]);
       out << "\n";
       for (const auto& r : g.rows) {
-        for (std::size_t i = 0; i < n; ++i) out << (i ? "," : "") << CsvField(r[i]);
+        for (std::size_t i = 0; i < n; ++i) out << (i ? "," : "") << CsvCell(r[i]);
         out << "\n";
       }
       break;
     }
     case Format::kMarkdown: {
       out << "|";
-      for (const auto& h : g.header) out << " " << h << " |";
+      for (const auto& h : g.header) out << " " << MarkdownText(h) << " |";
       out << "\n|";
       for (std::size_t i = 0; i < n; ++i) out << (i == 0 ? ":---|" : "---:|");
       out << "\n";
       for (const auto& r : g.rows) {
         out << "|";
-        for (const auto& c : r) out << " " << c << " |";
+        for (const auto& c : r) out << " " << MarkdownText(c) << " |";
         out << "\n";
       }
       break;
     }
     default: {  // terminal table, right-aligned columns
-      std::vector<std::size_t> w(n);
-      for (std::size_t i = 0; i < n; ++i) w[i] = g.header[i].size();
+      Grid shown;
+      shown.header.resize(n);
+      std::transform(g.header.begin(), g.header.end(), shown.header.begin(), TerminalText);
       for (const auto& r : g.rows) {
+        shown.rows.emplace_back(r.size());
+        std::transform(r.begin(), r.end(), shown.rows.back().begin(), TerminalText);
+      }
+      std::vector<std::size_t> w(n);
+      for (std::size_t i = 0; i < n; ++i) w[i] = shown.header[i].size();
+      for (const auto& r : shown.rows) {
         for (std::size_t i = 0; i < n; ++i) w[i] = std::max(w[i], r[i].size());
       }
       auto line = [&](const std::vector<std::string>& cells) {
@@ -81,28 +83,15 @@ std::string RenderGrid(const Grid& g, Format f) {
         }
         out << "\n";
       };
-      line(g.header);
+      line(shown.header);
       std::size_t total = 0;
       for (std::size_t i = 0; i < n; ++i) total += w[i] + (i ? 2 : 0);
       out << std::string(total, '-') << "\n";
-      for (const auto& r : g.rows) line(r);
+      for (const auto& r : shown.rows) line(r);
       break;
     }
   }
   return out.str();
-}
-
-std::string LatexEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '|') {
-      out += "$|$";  // text-mode '|' is not a bar in the default font encoding
-      continue;
-    }
-    if (c == '%' || c == '&' || c == '_' || c == '#' || c == '$') out += '\\';
-    out += c;
-  }
-  return out;
 }
 
 std::string LatexTable1(const std::vector<Table1Row>& rows) {
@@ -163,17 +152,32 @@ std::string LatexGrid(const Grid& g, const std::string& caption, const std::stri
   o << "\\begin{table}[t]\n\\centering\n\\caption{" << caption << "}\n\\label{" << label
     << "}\n\\begin{tabular}{" << std::string(g.header.size(), 'c') << "}\n\\toprule\n";
   for (std::size_t i = 0; i < g.header.size(); ++i) {
-    o << (i ? " & " : "") << LatexEscape(g.header[i]);
+    o << (i ? " & " : "") << LatexText(g.header[i]);
   }
   o << " \\\\\n\\midrule\n";
   for (const auto& r : g.rows) {
-    for (std::size_t i = 0; i < r.size(); ++i) o << (i ? " & " : "") << LatexEscape(r[i]);
+    for (std::size_t i = 0; i < r.size(); ++i) o << (i ? " & " : "") << LatexText(r[i]);
     o << " \\\\\n";
   }
   o << "\\bottomrule\n\\end{tabular}\n\\end{table}\n";
   return o.str();
 }
 
+/// `text` as it may appear in format `f` outside a table (a heading).
+std::string Escaped(const std::string& text, Format f) {
+  switch (f) {
+    case Format::kMarkdown:
+      return MarkdownText(text);
+    case Format::kLatex:
+      return LatexText(text);
+    case Format::kCsv:
+      return CsvCell(text);
+    default:
+      return TerminalText(text);
+  }
+}
+
+/// `text` is already escaped for `f` (see Escaped).
 std::string Heading(const std::string& text, Format f) {
   switch (f) {
     case Format::kMarkdown:
@@ -254,7 +258,13 @@ std::string RenderTrials(const ReportData& data, Format f) {
                       std::to_string(t.closures.size()), times, std::string(ToString(t.outcome)),
                       std::string(ToString(t.reason)), t.scorer, std::to_string(t.seed)});
   }
-  return RenderGrid(g, f == Format::kLatex ? Format::kCsv : f);
+  if (f == Format::kLatex) {
+    return LatexGrid(g,
+                     "Every trial: model, representation, training demos, placement, gripper "
+                     "closures and their times (s), outcome, reason, scorer and scene seed.",
+                     "tab:trials");
+  }
+  return RenderGrid(g, f);
 }
 
 std::string RenderReport(const ReportData& data, Format f, Section s) {
@@ -273,7 +283,9 @@ std::string RenderReport(const ReportData& data, Format f, Section s) {
   }
   if (f == Format::kCsv) return RenderTable1(table1, f);
   std::string out;
-  if (!data.title.empty()) out += Heading(data.title, f) + (f == Format::kTable ? "\n" : "");
+  if (!data.title.empty()) {
+    out += Heading(Escaped(data.title, f), f) + (f == Format::kTable ? "\n" : "");
+  }
   out += Heading("Table I: delta vs position", f) + RenderTable1(table1, f) + "\n";
   out += Heading("Success with Wilson 95% intervals", f) + RenderWilson(table1, f) + "\n";
   const auto gen = BuildGeneralisation(data);

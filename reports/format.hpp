@@ -2,6 +2,9 @@
 // Renders the report tables as a terminal table, Markdown, CSV or a LaTeX
 // (booktabs) fragment in the paper's column layout. Pure functions of the
 // records: the same data always gives the same bytes (golden-file tested).
+// Stored text (the title, placements, scorers) is escaped for the format by
+// reports/escape.hpp, so no record can inject markup, formulas or terminal
+// control sequences.
 #include <optional>
 #include <string>
 #include <string_view>
@@ -25,7 +28,7 @@ std::string RenderWilson(const std::vector<Table1Row>& rows, Format f);
 /// Success at never-demonstrated placements, per demo count and offset.
 std::string RenderGeneralisation(const std::vector<GeneralisationRow>& rows, Format f);
 /// One line per trial: model, rep, demos, placement, closures, closure times,
-/// outcome, reason, scorer (CSV whatever `f`, except Markdown/table layout).
+/// outcome, reason, scorer, seed.
 std::string RenderTrials(const ReportData& data, Format f);
 
 /// The whole report (or one section) in one format. CSV with kAll gives

@@ -46,9 +46,9 @@ void RunConsole(const ConsoleArgs& a) {
       if (!a.calibration.empty()) so.calibration = ssc32::Calibration::Load(a.calibration);
       auto hw = std::make_unique<console::Hardware>();
       const std::string hash = so.calibration.Hash();
-      auto arm = std::make_unique<ssc32::Ssc32Arm>(std::move(so));
-      hw->reconnect = [raw = arm.get()] { return raw->Reconnect(); };
-      hw->arm = std::move(arm);
+      // The rig worker wraps it in an ArmComponent (lifecycle, e-stop latch,
+      // reconnect through Ssc32Arm::OnRecover).
+      hw->arm = std::make_unique<ssc32::Ssc32Arm>(std::move(so));
       camera::CameraOptions co;
       co.device = a.camera;
       hw->camera = std::make_unique<camera::OpenCvCamera>(co);
@@ -85,10 +85,12 @@ void AddConsoleCommand(CLI::App& app) {
   c->add_option("--baud", a->baud, "SSC-32U baud rate")
       ->check(CLI::IsMember({9600, 38400, 115200}));
   c->add_option("--calibration", a->calibration, "Servo calibration file (JSON)");
-  c->add_option("--camera", a->camera, "Wrist camera: V4L2 index, device or video file");
+  c->add_option("--camera", a->camera, "Wrist camera: V4L2 index, device or video file")
+      ->check(CameraDevice());
   c->add_option("--joystick", a->joystick, "Gamepad device (/dev/input/jsN)");
   c->add_option("--joystick-config", a->joystick_config, "Gamepad mapping (JSON)");
   c->add_option("--seed", a->seed, "Base seed of the simulated scenes")
+      ->check(Seed())
       ->each([a](const std::string&) { a->seed_given = true; });
   c->callback([a] { RunConsole(*a); });
 }

@@ -1,9 +1,9 @@
 #include "app/console/console_app.hpp"
 
 #include <filesystem>
-#include <fstream>
 #include <map>
 
+#include "app/output_file.hpp"
 #include "app/services.hpp"
 #include "reports/format.hpp"
 
@@ -22,6 +22,7 @@ ConsoleApp::ConsoleApp(ConsoleOptions options)
   snapshot_.camera = rig_.CameraDescription();
   snapshot_.teleop = rig_.keyboard().Describe() + (rig_.sim() ? " (+ sim expert)" : "");
   snapshot_.db_path = std::filesystem::absolute(db_path_).string();
+  snapshot_.export_name = std::filesystem::path(db_path_).stem().string();
   rig_.SetPlacement(collect_->offset());
   Refresh();
 }
@@ -33,18 +34,64 @@ void ConsoleApp::Shutdown() {
   rig_.Shutdown();
 }
 
+View ConsoleApp::Draw() const {
+  const Screen& screen = *screens_[static_cast<int>(screen_)];
+  if (!help_open_) return screen.Draw(snapshot_);
+  View v;
+  v.lines = HelpOverlay(screen_, [&](Action a) { return screen.Refusal(a, snapshot_); });
+  return v;
+}
+
+std::vector<Line> ConsoleApp::KeyLine(int width, int rows) const {
+  if (help_open_) return {Line("any key closes help")};
+  if (!snapshot_.confirm_quit.empty()) return {Line(snapshot_.confirm_quit, Style::kWarn)};
+  const Screen& screen = *screens_[static_cast<int>(screen_)];
+  return KeyLines(
+      screen_, width, rows, [&](Action a) { return screen.Refusal(a, snapshot_); },
+      snapshot_.estopped);
+}
+
 bool ConsoleApp::HandleKey(int key) {
   const std::optional<Action> a = MapKey(screen_, key);
+  if (help_open_) {  // any key closes help; the stop still stops
+    help_open_ = false;
+    if (a == Action::kEmergencyStop) return HandleAction(*a);
+    return true;
+  }
+  if (!snapshot_.confirm_quit.empty()) {
+    snapshot_.confirm_quit.clear();
+    if (ConfirmsYes(key)) return false;
+    if (a != Action::kEmergencyStop) {
+      Execute(cmd::Notice{"quit cancelled"});
+      return true;
+    }
+  }
+  if (snapshot_.confirm_release) {
+    // The answer to "release the E-STOP? y/n": only y releases; the stop key
+    // still stops; any other key keeps the stop and is not acted on.
+    snapshot_.confirm_release = false;
+    if (ConfirmsYes(key)) {
+      Execute(cmd::ReleaseStop{});
+      return true;
+    }
+    if (a != Action::kEmergencyStop) {
+      Execute(cmd::Notice{"release cancelled: E-STOP still latched"});
+      return true;
+    }
+  }
+  if (a == Action::kHelp) {
+    help_open_ = true;
+    return true;
+  }
   return a ? HandleAction(*a) : true;
 }
 
 bool ConsoleApp::HandleAction(Action action) {
   std::vector<Command> commands;
-  std::optional<KeyResult> r = HandleGlobal(action, screen_, commands);
-  if (!r) r = screens_[static_cast<int>(screen_)]->HandleKey(action, snapshot_, commands);
+  const KeyResult r = Dispatch(*screens_[static_cast<int>(screen_)], action, snapshot_, commands);
   for (const Command& c : commands) Execute(c);
-  if (r->kind == KeyResult::kClosed) return false;
-  if (r->kind == KeyResult::kSwitch) screen_ = r->target;
+  if (r.kind == KeyResult::kClosed) return false;
+  if (r.kind == KeyResult::kSwitch) screen_ = r.target;
   return true;
 }
 
@@ -55,10 +102,26 @@ void ConsoleApp::Execute(const Command& c) {
         using T = std::decay_t<decltype(x)>;
         if constexpr (std::is_same_v<T, cmd::EmergencyStop>) {
           rig_.EmergencyStop();
+          snapshot_.confirm_release = false;
+          CopyStop(rig_.Status());  // the next key already sees the latch
+        } else if constexpr (std::is_same_v<T, cmd::AskRelease>) {
+          snapshot_.confirm_release = true;
+          snapshot_.notice = "release E-STOP? y releases, else kept";
+        } else if constexpr (std::is_same_v<T, cmd::ReleaseStop>) {
+          const bc::Status s = rig_.ReleaseStop();
+          CopyStop(rig_.Status());
+          snapshot_.notice = s ? "E-STOP released; the arm has not moved" : s.what();
+        } else if constexpr (std::is_same_v<T, cmd::Notice>) {
+          snapshot_.notice = x.text;
+        } else if constexpr (std::is_same_v<T, cmd::AskQuit>) {
+          snapshot_.confirm_quit = x.question;
+          snapshot_.notice = x.question;
         } else if constexpr (std::is_same_v<T, cmd::SetPlacement>) {
           rig_.SetPlacement(x.offset);
         } else if constexpr (std::is_same_v<T, cmd::StartRecording>) {
-          if (!rig_.StartRecording(x.offset, x.expert)) snapshot_.notice = "the arm is busy";
+          if (const bc::Status s = rig_.StartRecording(x.offset, x.expert); !s) {
+            snapshot_.notice = s.what();
+          }
         } else if constexpr (std::is_same_v<T, cmd::StopRecording>) {
           rig_.StopRecording(x.keep, x.rerecord);
         } else if constexpr (std::is_same_v<T, cmd::Teleop>) {
@@ -66,13 +129,15 @@ void ConsoleApp::Execute(const Command& c) {
         } else if constexpr (std::is_same_v<T, cmd::Halt>) {
           rig_.keyboard().Halt();
         } else if constexpr (std::is_same_v<T, cmd::Home>) {
-          if (!rig_.Home()) snapshot_.notice = "the arm is busy";
+          if (const bc::Status s = rig_.Home(); !s) snapshot_.notice = s.what();
         } else if constexpr (std::is_same_v<T, cmd::StartTraining>) {
           if (!trainer_.Start(x.plan)) snapshot_.notice = "training is already running";
         } else if constexpr (std::is_same_v<T, cmd::CancelTraining>) {
           trainer_.Cancel();
         } else if constexpr (std::is_same_v<T, cmd::StartTrial>) {
-          if (!rig_.StartTrial(x.model_id, x.offset, x.paced)) snapshot_.notice = "the arm is busy";
+          if (const bc::Status s = rig_.StartTrial(x.model_id, x.offset, x.paced); !s) {
+            snapshot_.notice = s.what();
+          }
         } else if constexpr (std::is_same_v<T, cmd::AbortTrial>) {
           rig_.AbortTrial();
         } else if constexpr (std::is_same_v<T, cmd::Score>) {
@@ -80,11 +145,19 @@ void ConsoleApp::Execute(const Command& c) {
         } else if constexpr (std::is_same_v<T, cmd::Export>) {
           const std::string text = reports::RenderReport(LoadReportData(store_, std::nullopt),
                                                          x.format, reports::Section::kTable1);
-          std::ofstream out(x.path, std::ios::binary);
-          out << text;
-          out.close();
-          snapshot_.notice = out ? "wrote " + std::filesystem::absolute(x.path).string()
-                                 : "cannot write " + x.path;
+          try {
+            const std::filesystem::path folder = std::filesystem::path(x.path).parent_path();
+            std::error_code ec;
+            if (!folder.empty()) std::filesystem::create_directories(folder, ec);
+            if (ec) throw OutputError(OutputProblem::kIo, x.path + ": " + ec.message());
+            WriteOutputFile(x.path, text, {x.replace, db_path_});
+            snapshot_.notice = "wrote " + std::filesystem::absolute(x.path).string();
+          } catch (const OutputError& e) {
+            // Appeared since the screen looked: export again to be asked.
+            snapshot_.notice = e.problem == OutputProblem::kExists
+                                   ? x.path + " exists now; export again to replace it"
+                                   : e.what();
+          }
         }
       },
       c);
@@ -97,7 +170,7 @@ void ConsoleApp::Refresh() {
   snapshot_.closures = rs.closures;
   snapshot_.trial_steps = rs.trial_steps;
   snapshot_.awaiting_score = rs.awaiting_score;
-  snapshot_.estopped = rs.estopped;
+  CopyStop(rs);
   snapshot_.joints = rs.joints;
   snapshot_.joints_ok = rs.joints_ok;
   snapshot_.last_fault = rs.fault;
@@ -125,13 +198,32 @@ void ConsoleApp::Refresh() {
     reference_offset_ = 99.0;
   }
   if (collect_->offset() != reference_offset_) LoadReference();
+  snapshot_.recording_placement =
+      rs.job == RigJob::kRecording ? PlacementLabel(collect_->offset()) : std::string();
+  if (collect_->Observe(snapshot_)) rig_.SetPlacement(collect_->offset());
+  snapshot_.existing_exports.clear();
+  for (const std::string& p : ReportsScreen::ExportPaths(snapshot_.export_name)) {
+    if (OutputTargetExists(p)) snapshot_.existing_exports.push_back(p);
+  }
+}
+
+void ConsoleApp::CopyStop(const RigStatus& rs) {
+  snapshot_.estopped = rs.estopped;
+  snapshot_.held_ok = rs.held_ok;
+  snapshot_.stop_failed = rs.stop_failed;
+  snapshot_.held = rs.held;
+  snapshot_.estop_fault = rs.estop_fault;
+  if (!rs.estopped) snapshot_.confirm_release = false;
 }
 
 void ConsoleApp::LoadStore() {
   try {
     std::map<std::string, PlacementCounts> by;
     snapshot_.demo_total = 0;
+    snapshot_.pool.clear();
     for (const DemoInfo& d : store_.ListDemos()) {
+      if (d.status == DemoStatus::kComplete)
+        snapshot_.pool.push_back({d.id, d.offset, d.frame_count});
       PlacementCounts& c = by[d.placement];
       c.placement = d.placement;
       switch (d.status) {

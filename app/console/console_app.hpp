@@ -29,13 +29,21 @@ class ConsoleApp {
   ConsoleApp(const ConsoleApp&) = delete;
   ConsoleApp& operator=(const ConsoleApp&) = delete;
 
-  /// One key (keys.hpp codes). False when the console should close.
+  /// One key (keys.hpp codes). False when the console should close. While
+  /// "release the E-STOP? y/n" is asked, the key is the answer: y releases,
+  /// the stop key stops, anything else keeps the stop. Likewise a quit
+  /// question: y quits, the stop key stops, anything else stays. While help is
+  /// open, any key closes it (the stop key also stops).
   bool HandleKey(int key);
   /// One action on the current screen. False when the console should close.
   bool HandleAction(Action action);
   /// Copies the workers' state; re-reads the store only when it changed.
   void Refresh();
-  View Draw() const { return screens_[static_cast<int>(screen_)]->Draw(snapshot_); }
+  /// The current screen, or the help overlay while it is open.
+  View Draw() const;
+  /// The key line of the current screen in its current state (KeyLines).
+  std::vector<Line> KeyLine(int width, int rows) const;
+  bool help_open() const { return help_open_; }
   ScreenId screen() const { return screen_; }
   const StationSnapshot& snapshot() const { return snapshot_; }
   void set_colour_mode(std::string mode) { snapshot_.colour_mode = std::move(mode); }
@@ -44,6 +52,8 @@ class ConsoleApp {
 
  private:
   void Execute(const Command& c);
+  /// The stop's part of the rig status, into the snapshot.
+  void CopyStop(const RigStatus& rs);
   void LoadStore();
   void LoadReference();
 
@@ -57,6 +67,7 @@ class ConsoleApp {
   StationSnapshot snapshot_;
   std::uint64_t seen_rig_version_ = ~0ull, seen_train_version_ = ~0ull;
   double reference_offset_ = 99.0;
+  bool help_open_ = false;
 };
 
 }  // namespace bc::app::console

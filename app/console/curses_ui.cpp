@@ -23,8 +23,11 @@ void OnSignal(int sig) { g_stop_signal = sig; }
 
 enum class ColourMode { kMono, kXterm256, kDirect };
 
-constexpr int kPairGood = 1, kPairBad = 2, kPairWarn = 3, kPairHeading = 4;
+constexpr int kPairGood = 1, kPairBad = 2, kPairWarn = 3, kPairHeading = 4, kPairStop = 5;
 constexpr int kFirstImagePair = 16;
+
+constexpr int kKeyRows = 2;       // the key line wraps onto two rows
+constexpr int kMinTextCols = 46;  // the text column never narrows below this
 
 constexpr Key TranslateFailed = static_cast<Key>(0);
 
@@ -56,6 +59,8 @@ int Translate(int ch) {
       return kKeyBackTab;
     case 3:
       return kKeyCtrlC;
+    case KEY_F(1):
+      return kKeyF1;
     default:
       return ch >= 32 && ch < 127 ? ch : TranslateFailed;
   }
@@ -135,6 +140,7 @@ class Terminal {
       init_pair(kPairBad, COLOR_RED, -1);
       init_pair(kPairWarn, COLOR_YELLOW, -1);
       init_pair(kPairHeading, COLOR_CYAN, -1);
+      init_pair(kPairStop, COLOR_WHITE, COLOR_RED);
       if (COLORS >= (1 << 24)) {
         mode_ = ColourMode::kDirect;
       } else if (COLORS >= 256) {
@@ -169,20 +175,28 @@ class Terminal {
   }
 
   void Draw(const ConsoleApp& app, bool force) {
-    const View view = app.Draw();
     const int rows = LINES, cols = COLS;
-    const int body = rows - 2;
-    // Images beside the text: as many as fit at a useful size.
+    if (const std::string small = TooSmallMessage(cols, rows); !small.empty()) {
+      DrawTooSmall(small);
+      return;
+    }
+    const View view = app.Draw();
+    const int body = rows - 1 - kKeyRows;
+    // The text takes the columns its lines need (so hints are not cut), the
+    // images beside it as many as fit at a useful size in the rest.
+    int text_need = kMinTextCols;
+    for (const Line& l : view.lines) text_need = std::max(text_need, DisplayWidth(l.Text()));
     int count = static_cast<int>(view.images.size());
     int side = 0;
     while (count > 0) {
-      const int area = std::min(cols - 46, count * (kFrameSide + 1) - 1);
+      const int area = std::min(cols - text_need - 1, count * (kFrameSide + 1) - 1);
       side = PanelSide(area, body, count);
       if (side > 0) break;
       --count;
     }
-    if (force || rows != rows_ || cols != cols_ || count != count_ || side != side_ ||
+    if (force || too_small_ || rows != rows_ || cols != cols_ || count != count_ || side != side_ ||
         app.screen() != screen_) {
+      too_small_ = false;
       Layout(rows, cols, count, side);
       screen_ = app.screen();
       versions_.assign(count, ~0ull);
@@ -220,7 +234,7 @@ class Terminal {
     cols_ = cols;
     count_ = count;
     side_ = side;
-    const int body = std::max(1, rows - 2);
+    const int body = std::max(1, rows - 1 - kKeyRows);
     const int image_cols = count > 0 ? count * side + (count - 1) : 0;
     const int text_cols = std::max(1, cols - image_cols - (count > 0 ? 1 : 0));
     text_ = newwin(body, text_cols, 1, 0);
@@ -232,6 +246,16 @@ class Terminal {
   void DrawTabs(const ConsoleApp& app) {
     move(0, 0);
     clrtoeol();
+    if (app.snapshot().estopped) {  // the whole header, red: what the arm did
+      std::string banner = EstopBanner(app.snapshot(), COLS);
+      banner.resize(std::max(0, COLS), ' ');
+      const attr_t a = (mode_ != ColourMode::kMono ? COLOR_PAIR(kPairStop) : A_REVERSE) | A_BOLD;
+      attron(a);
+      addnstr(banner.c_str(), COLS);
+      attroff(a);
+      wnoutrefresh(stdscr);
+      return;
+    }
     for (int i = 0; i < kScreenCount; ++i) {
       const auto id = static_cast<ScreenId>(i);
       const std::string tab = " " + std::to_string(i + 1) + " " + std::string(ScreenName(id)) + " ";
@@ -246,10 +270,9 @@ class Terminal {
              : s.job == RigJob::kRecording ? " | RECORDING"
                                            : " | TRIAL";
     if (s.train.running) right += " | training";
-    if (s.estopped) right += " | E-STOP";
     const int x = COLS - static_cast<int>(right.size()) - 1;
     if (x > getcurx(stdscr)) {
-      const attr_t a = s.estopped ? StyleAttr(Style::kBad, mode_ != ColourMode::kMono) : A_BOLD;
+      const attr_t a = A_BOLD;
       attron(a);
       mvaddstr(0, x, right.c_str());
       attroff(a);
@@ -295,7 +318,8 @@ class Terminal {
       wnoutrefresh(win);
       return;
     }
-    const std::vector<HalfBlock> cells = SampleFrame(*panel.frame, side, rows);
+    std::vector<HalfBlock> cells = SampleFrame(*panel.frame, side, rows);
+    if (panel.crosshair) MarkCrosshair(cells, side, rows);
     static constexpr const char kShades[] = " .:-=+*#%@";
     for (int r = 0; r < rows; ++r) {
       wmove(win, 1 + r, 0);
@@ -319,14 +343,42 @@ class Terminal {
     wnoutrefresh(win);
   }
 
+  /// The key line: up to kKeyRows rows, wrapped whole items (keys.hpp KeyLines).
   void DrawHelp(const ConsoleApp& app) {
-    move(LINES - 1, 0);
-    clrtoeol();
-    attron(A_REVERSE);
-    const std::string help = HelpLine(app.screen(), COLS - 1);
-    addnstr(help.c_str(), COLS - 1);
-    attroff(A_REVERSE);
+    // The last cell of the screen is left alone: writing it would scroll.
+    const std::vector<Line> lines = app.KeyLine(COLS, kKeyRows);
+    for (int r = 0; r < kKeyRows; ++r) {
+      const int y = LINES - kKeyRows + r;
+      move(y, 0);
+      clrtoeol();
+      if (r >= static_cast<int>(lines.size())) continue;
+      int x = 0;
+      for (const Span& sp : lines[r].spans) {
+        const std::wstring t = Widen(sp.text);
+        const int n = std::min(static_cast<int>(t.size()), COLS - (r + 1 == kKeyRows) - x);
+        if (n <= 0) break;
+        const attr_t a = sp.style == Style::kDim ? A_DIM
+                         : sp.style == Style::kWarn
+                             ? StyleAttr(Style::kWarn, mode_ != ColourMode::kMono)
+                             : A_REVERSE;
+        attron(a);
+        mvaddnwstr(y, x, t.c_str(), n);
+        attroff(a);
+        x += n;
+      }
+    }
     wnoutrefresh(stdscr);
+  }
+
+  void DrawTooSmall(const std::string& message) {
+    if (!too_small_) DropWindows();
+    too_small_ = true;
+    erase();
+    const int y = std::max(0, LINES / 2);
+    const int x = std::max(0, (COLS - static_cast<int>(message.size())) / 2);
+    mvaddnstr(y, x, message.c_str(), std::max(0, COLS - x));
+    wnoutrefresh(stdscr);
+    doupdate();
   }
 
   ColourMode mode_ = ColourMode::kMono;
@@ -337,6 +389,7 @@ class Terminal {
   std::vector<std::uint64_t> versions_;
   int rows_ = -1, cols_ = -1, count_ = -1, side_ = -1;
   ScreenId screen_ = ScreenId::kStation;
+  bool too_small_ = false;
   SCREEN* term_screen_ = nullptr;  ///< owned when opened with newterm (direct colour)
 };
 

@@ -17,6 +17,24 @@ std::vector<HalfBlock> SampleFrame(const Frame& frame, int cols, int rows) {
   return out;
 }
 
+void MarkCrosshair(std::vector<HalfBlock>& cells, int cols, int rows) {
+  if (cols < 8 || rows < 4 || static_cast<int>(cells.size()) < cols * rows) return;
+  const Rgb red{255, 0, 0};
+  const auto set = [&](int x, int py) {  // py: pixel row, two per cell
+    if (x < 0 || x >= cols || py < 0 || py >= 2 * rows) return;
+    HalfBlock& c = cells[(py / 2) * cols + x];
+    (py % 2 == 0 ? c.upper : c.lower) = red;
+  };
+  const int cx = cols / 2, cy = rows;  // the centre pixel of cols x 2*rows
+  const int arm = std::max(2, cols / 10), gap = std::max(1, cols / 32);
+  for (int d = gap + 1; d <= gap + arm; ++d) {
+    set(cx - d, cy);
+    set(cx + d, cy);
+    set(cx, cy - d);
+    set(cx, cy + d);
+  }
+}
+
 int PanelSide(int cols, int rows, int count) {
   if (count <= 0) return 0;
   int side = std::min({kFrameSide, (cols - (count - 1)) / count, 2 * (rows - 1)});

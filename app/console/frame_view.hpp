@@ -18,6 +18,11 @@ struct HalfBlock {
 /// pixels. Allocates the result.
 std::vector<HalfBlock> SampleFrame(const Frame& frame, int cols, int rows);
 
+/// Marks the centre of `cells` (cols x rows, as SampleFrame gives) with a red
+/// cross, open in the middle so the pixels at the centre stay visible: where
+/// the plant must be for a trial to count (within 5 px of the centre).
+void MarkCrosshair(std::vector<HalfBlock>& cells, int cols, int rows);
+
 /// Side (columns; rows are half) of `count` square panels laid side by side
 /// with one blank column between them, at most 64, fitting `cols` x `rows`
 /// (one row of each panel is its caption). 0 when not even 8 fits.

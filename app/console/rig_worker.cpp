@@ -10,12 +10,48 @@
 
 namespace bc::app::console {
 
-/// A simulated episode on the wall clock (the operator drives it in real
-/// time). The clock is declared first: the world keeps a reference to it.
+namespace {
+/// VirtualClock's time, readable from any thread: the UI thread's stop reads
+/// the sim arm's pose (SimArm asks its clock) while the worker advances it.
+class SharedVirtualClock final : public Clock {
+ public:
+  std::int64_t NowMs() const override { return now_ms_.load(); }
+  bool WaitNextTick() override {
+    if (first_) {
+      first_ = false;
+      return true;
+    }
+    now_ms_ += kTickMs;
+    return true;
+  }
+  void Restart() override {
+    now_ms_ = 0;
+    first_ = true;
+  }
+  bool IsVirtual() const override { return true; }
+
+ private:
+  std::atomic<std::int64_t> now_ms_{0};
+  bool first_ = true;  // worker thread only
+};
+
+bc::Status Refused(StatusCode code, std::string why) {
+  return bc::Status::Fault(code, std::move(why));
+}
+}  // namespace
+
+/// A simulated episode: on the wall clock the operator drives it in real
+/// time; on a virtual one the expert and the trials run as fast as the CPU
+/// allows. The clock is declared first: the world keeps a reference to it,
+/// and the arm component borrows the world's arm.
 struct RigWorker::SimScene {
-  SimScene(double offset, std::uint64_t seed) : world(offset, seed, clock) {}
-  WallClock clock;
+  SimScene(double offset, std::uint64_t seed, std::unique_ptr<Clock> c)
+      : clock(std::move(c)), world(offset, seed, *clock), arm(world.arm()) {
+    arm.Configure();
+  }
+  std::unique_ptr<Clock> clock;
   sim::SimWorld world;
+  ArmComponent arm;
 };
 
 RigWorker::RigWorker(RigOptions options)
@@ -23,7 +59,11 @@ RigWorker::RigWorker(RigOptions options)
       store_(options.db_path),
       seed_(options.seed),
       keyboard_(std::move(options.gamepad)) {
-  if (hardware_) current_arm_ = hardware_->arm.get();
+  if (hardware_) {
+    hw_arm_ = std::make_unique<ArmComponent>(std::move(hardware_->arm));
+    if (bc::Status s = hw_arm_->Configure(); !s) status_.fault = s.what();
+    current_arm_ = hw_arm_.get();
+  }
   thread_ = std::thread([this] { Run(); });
 }
 
@@ -51,7 +91,7 @@ bool RigWorker::CopyFrame(Frame& out, std::uint64_t& version) const {
 }
 
 std::string RigWorker::ArmDescription() const {
-  return hardware_ ? hardware_->arm->Describe() : "sim AL5D, wall clock";
+  return hw_arm_ ? hw_arm_->Describe() : "sim AL5D, wall clock";
 }
 
 std::string RigWorker::CameraDescription() const {
@@ -64,20 +104,25 @@ void RigWorker::SetPlacement(double offset) {
   placement_changed_ = true;
 }
 
-bool RigWorker::Submit(const Job& job) {
+bc::Status RigWorker::Submit(const Job& job) {
   {
     std::lock_guard lock(mutex_);
-    if (job_ || status_.job != RigJob::kIdle || status_.awaiting_score) return false;
+    // Only ReleaseStop clears the latch; a job never does.
+    if (latched_) return Refused(StatusCode::kEstop, kEstopRefusal);
+    if (job_ || status_.job != RigJob::kIdle || status_.awaiting_score) {
+      return Refused(StatusCode::kBusy, "the arm is busy");
+    }
     job_ = job;
-    status_.estopped = false;
     status_.notice.clear();
   }
   wake_.notify_all();
-  return true;
+  return bc::Status::Ok();
 }
 
-bool RigWorker::StartRecording(double offset, bool expert) {
-  if (expert && hardware_) return false;
+bc::Status RigWorker::StartRecording(double offset, bool expert) {
+  if (expert && hardware_) {
+    return Refused(StatusCode::kInactive, "the scripted expert records in the simulator only");
+  }
   return Submit({expert ? Job::kExpert : Job::kRecord, offset, 0, true});
 }
 
@@ -90,7 +135,7 @@ void RigWorker::StopRecording(bool keep, bool rerecord) {
   keyboard_.Press(keep ? kButtonStop : kButtonDiscard);
 }
 
-bool RigWorker::StartTrial(std::int64_t model_id, double offset, bool paced) {
+bc::Status RigWorker::StartTrial(std::int64_t model_id, double offset, bool paced) {
   return Submit({Job::kTrial, offset, model_id, paced});
 }
 
@@ -107,27 +152,97 @@ void RigWorker::Score(bool success) {
   wake_.notify_all();
 }
 
-bool RigWorker::Home() { return Submit({Job::kHome, placement_, 0, true}); }
+bc::Status RigWorker::Home() {
+  double offset;
+  {
+    std::lock_guard lock(mutex_);
+    offset = placement_;
+  }
+  return Submit({Job::kHome, offset, 0, true});
+}
 
 void RigWorker::EmergencyStop() {
+  Joints held{};
+  bc::Status stopped = Refused(StatusCode::kEstop, "no arm connected");
+  bc::Status read = stopped;
   {
+    // Latch first: a job about to engage its arm finds the latch, and the
+    // component refuses every Write from here on.
     std::lock_guard arm_lock(arm_mutex_);
-    if (current_arm_ != nullptr) current_arm_->EmergencyStop();
+    latched_ = true;
+    if (current_arm_ != nullptr) {
+      stopped = current_arm_->Latch();
+      read = current_arm_->Read(held);
+    }
   }
-  // The loops then end: a demo through the teleop's e-stop button (cut short
-  // after an emergency stop), a trial through its abort flag.
-  keyboard_.Halt();
+  // Nothing queued reaches the arm: the keyboard's backlog is dropped, a demo
+  // ends through the teleop's e-stop button (cut short after an emergency
+  // stop), a trial or homing through the abort flag.
+  keyboard_.Reset();
   keyboard_.Press(kButtonEStop);
   abort_ = true;
   {
     std::lock_guard lock(mutex_);
     status_.estopped = true;
     rerecord_ = false;
+    status_.held_ok = stopped.ok() && read.ok();
+    status_.stop_failed = !stopped.ok();
+    status_.held = held;
+    status_.estop_fault = !stopped ? stopped.what() : !read ? read.what() : std::string();
+    if (read) {
+      status_.joints = held;
+      status_.joints_ok = true;
+    }
   }
   wake_.notify_all();
 }
 
-void RigWorker::SetArm(Arm* arm) {
+bc::Status RigWorker::ReleaseStop() {
+  {
+    std::lock_guard lock(mutex_);
+    if (!latched_) return bc::Status::Ok();
+    if (job_ || status_.job != RigJob::kIdle) {
+      return Refused(StatusCode::kBusy, "the stopped job is still ending; try again");
+    }
+    // A scene rebuild would move the sim arm back to the start pose: releasing
+    // never moves the arm, so a placement chosen under the stop waits for Home.
+    placement_changed_ = false;
+    status_.estopped = false;
+    status_.held_ok = false;
+    status_.stop_failed = false;
+    status_.estop_fault.clear();
+  }
+  keyboard_.Reset();  // the e-stop button and anything pressed under the stop
+  std::lock_guard arm_lock(arm_mutex_);
+  latched_ = false;
+  if (hw_arm_) hw_arm_->Release();
+  if (current_arm_ != nullptr) current_arm_->Release();
+  return bc::Status::Ok();
+}
+
+bc::Status RigWorker::Engage(ArmComponent& arm) {
+  bc::Status s;
+  {
+    std::lock_guard lock(arm_mutex_);
+    if (latched_) return Refused(StatusCode::kEstop, kEstopRefusal);
+    s = arm.Activate();
+    if (s) current_arm_ = &arm;
+  }
+  if (!s) {
+    std::lock_guard lock(mutex_);
+    status_.fault = s.what();
+  }
+  return s;
+}
+
+void RigWorker::EndSimJob(std::unique_ptr<SimScene> scene) {
+  scene->arm.Deactivate();
+  std::lock_guard lock(arm_mutex_);
+  if (latched_ || preview_ == nullptr) preview_ = std::move(scene);
+  current_arm_ = &preview_->arm;
+}
+
+void RigWorker::SetArm(ArmComponent* arm) {
   std::lock_guard lock(arm_mutex_);
   current_arm_ = arm;
 }
@@ -153,6 +268,7 @@ void RigWorker::Run() {
       std::unique_lock lock(mutex_);
       wake_.wait_until(lock, next, [&] { return quit_.load() || job_.has_value(); });
       if (quit_) break;
+      if (job_ && latched_) job_.reset();  // queued before the stop: it never starts
       job = job_;
     }
     if (job) {
@@ -178,13 +294,13 @@ void RigWorker::PreviewTick() {
   Frame frame;
   Joints joints{};
   if (hardware_) {
-    bc::Status read = hardware_->arm->Read(joints);
-    // A dropped arm is reconnected while idle, once a second: the next
-    // connect recovers without restarting the station.
+    bc::Status read = hw_arm_->Read(joints);
+    // A dropped arm is recovered while idle, once a second: the next connect
+    // brings it back without restarting the station (the latch, if any, stays).
     const auto now = std::chrono::steady_clock::now();
-    if (!read && hardware_->reconnect && now - last_reconnect_ >= std::chrono::seconds(1)) {
+    if (hw_arm_->state() == ArmState::kFailed && now - last_reconnect_ >= std::chrono::seconds(1)) {
       last_reconnect_ = now;
-      if (hardware_->reconnect()) read = hardware_->arm->Read(joints);
+      if (hw_arm_->Recover()) read = hw_arm_->Read(joints);
     }
     const bc::Status grab = hardware_->camera->Grab(frame);
     Publish(grab ? &frame : nullptr, read ? &joints : nullptr);
@@ -198,16 +314,20 @@ void RigWorker::PreviewTick() {
   double offset;
   {
     std::lock_guard lock(mutex_);
-    rebuild = placement_changed_ || preview_ == nullptr;
-    placement_changed_ = false;
+    // A fresh scene puts the sim arm back at the start pose: not under a stop.
+    rebuild = preview_ == nullptr || (placement_changed_ && !latched_);
+    if (rebuild) placement_changed_ = false;
     offset = placement_;
   }
   if (rebuild) {
     SetArm(nullptr);
-    preview_ = std::make_unique<SimScene>(offset, DeriveSeed(seed_, 0xfeedull));
-    SetArm(&preview_->world.arm());
+    preview_ = std::make_unique<SimScene>(offset, DeriveSeed(seed_, 0xfeedull),
+                                          std::make_unique<WallClock>());
+    std::lock_guard lock(arm_mutex_);
+    current_arm_ = &preview_->arm;
+    if (latched_) preview_->arm.Latch();
   }
-  preview_->world.arm().Read(joints);
+  preview_->arm.Read(joints);
   preview_->world.camera().Grab(frame);
   Publish(&frame, &joints);
 }
@@ -241,10 +361,11 @@ void RigWorker::RunJob(const Job& job) {
     std::lock_guard lock(mutex_);
     status_.fault = e.what();
   }
-  if (hardware_) {
-    SetArm(hardware_->arm.get());
+  if (hw_arm_) {
+    hw_arm_->Deactivate();
+    SetArm(hw_arm_.get());
   } else if (preview_) {
-    SetArm(&preview_->world.arm());
+    SetArm(&preview_->arm);
   }
 }
 
@@ -268,26 +389,25 @@ void RigWorker::Record(const Job& job) {
     status_.ticks = f.index + 1;
   };
   RecordResult r;
-  std::unique_ptr<SimScene> scene;
   if (hardware_) {
+    if (!Engage(*hw_arm_)) return;
     DemoInfo info = BaseDemo(job.offset, hardware_->driver);
     info.config = hardware_->config;
     info.notes = keyboard_.Describe();
     WallClock clock;
-    r = RecordDemoToStore(store_, *hardware_->arm, *hardware_->camera, keyboard_, clock, info,
-                          options, &stop_);
+    r = RecordDemoToStore(store_, *hw_arm_, *hardware_->camera, keyboard_, clock, info, options,
+                          &stop_);
   } else {
     const std::uint64_t seed = NextSeed();
-    SetArm(nullptr);
-    scene = std::make_unique<SimScene>(job.offset, seed);
-    SetArm(&scene->world.arm());
+    auto scene = std::make_unique<SimScene>(job.offset, seed, std::make_unique<WallClock>());
+    if (!Engage(scene->arm)) return;
     DemoInfo info = BaseDemo(job.offset, "sim");
     info.seed = seed;
     info.config = scene->world.ConfigJson();
     info.notes = keyboard_.Describe();
-    r = RecordDemoToStore(store_, scene->world.arm(), scene->world.camera(), keyboard_,
-                          scene->clock, info, options, &stop_);
-    SetArm(nullptr);
+    r = RecordDemoToStore(store_, scene->arm, scene->world.camera(), keyboard_, *scene->clock, info,
+                          options, &stop_);
+    EndSimJob(std::move(scene));
   }
   std::lock_guard lock(mutex_);
   status_.last_demo = r.info;
@@ -298,13 +418,13 @@ void RigWorker::Record(const Job& job) {
 
 void RigWorker::Expert(const Job& job) {
   const std::uint64_t seed = NextSeed();
-  VirtualClock clock;
-  sim::SimWorld world(job.offset, seed, clock);
-  sim::ExpertTeleop expert(world, seed);
+  auto scene = std::make_unique<SimScene>(job.offset, seed, std::make_unique<SharedVirtualClock>());
+  if (!Engage(scene->arm)) return;
+  sim::ExpertTeleop expert(scene->world, seed);
   DemoInfo info = BaseDemo(job.offset, "sim");
   info.operator_name = "expert-sim";
   info.seed = seed;
-  info.config = world.ConfigJson();
+  info.config = scene->world.ConfigJson();
   info.notes = expert.Describe();
   RecordOptions options;
   options.on_tick = [this](const FrameRecord& f) {
@@ -312,13 +432,13 @@ void RigWorker::Expert(const Job& job) {
     std::lock_guard lock(mutex_);
     status_.ticks = f.index + 1;
   };
-  SetArm(&world.arm());
-  const RecordResult r =
-      RecordDemoToStore(store_, world.arm(), world.camera(), expert, clock, info, options, &stop_);
-  SetArm(nullptr);
+  const RecordResult r = RecordDemoToStore(store_, scene->arm, scene->world.camera(), expert,
+                                           *scene->clock, info, options, &stop_);
+  EndSimJob(std::move(scene));
   std::lock_guard lock(mutex_);
   status_.last_demo = r.info;
   status_.last_demo_end = std::chrono::steady_clock::now();
+  if (!r.status) status_.fault = r.status.what();
   ++status_.store_version;
 }
 
@@ -344,7 +464,11 @@ void RigWorker::Trial(const Job& job) {
     }
   };
   TrialResult r;
+  TrialInfo info;
+  info.offset = job.offset;
+  info.placement = PlacementLabel(job.offset);
   if (hardware_) {
+    if (!Engage(*hw_arm_)) return;
     OperatorJudge judge([this] {
       std::unique_lock lock(mutex_);
       status_.awaiting_score = true;
@@ -353,21 +477,23 @@ void RigWorker::Trial(const Job& job) {
       status_.awaiting_score = false;
       return score_.value_or(false);
     });
-    TrialInfo info;
-    info.offset = job.offset;
-    info.placement = PlacementLabel(job.offset);
     info.driver = hardware_->driver;
     info.notes = hardware_->config;  // which calibration (hash) drove the arm
     WallClock clock;
-    r = RunTrialAndStore(store_, model, *hardware_->arm, *hardware_->camera, clock, judge, info,
-                         options, &abort_);
+    r = RunTrialAndStore(store_, model, *hw_arm_, *hardware_->camera, clock, judge, info, options,
+                         &abort_);
   } else {
-    SimTrialRequest req;
-    req.model_id = job.model_id;
-    req.offset = job.offset;
-    req.seed = NextSeed();
-    req.options = options;
-    r = RunSimTrialAndStore(store_, model, req, &abort_);
+    // The worker builds the sim trial's scene itself (as RunSimTrialAndStore
+    // does) so that the stop reaches its arm through a component.
+    info.seed = NextSeed();
+    info.driver = "sim";
+    auto scene =
+        std::make_unique<SimScene>(job.offset, info.seed, std::make_unique<SharedVirtualClock>());
+    if (!Engage(scene->arm)) return;
+    GroundTruthJudge judge([&world = scene->world] { return world.Truth(); });
+    r = RunTrialAndStore(store_, model, scene->arm, scene->world.camera(), *scene->clock, judge,
+                         info, options, &abort_);
+    EndSimJob(std::move(scene));
   }
   std::lock_guard lock(mutex_);
   status_.last_trial = r.info;
@@ -381,7 +507,8 @@ void RigWorker::HomeArm() {
     placement_changed_ = true;  // a fresh scene: the sim arm is back at its start pose
     return;
   }
-  Arm& arm = *hardware_->arm;
+  ArmComponent& arm = *hw_arm_;
+  if (!Engage(arm)) return;
   WallClock clock;
   for (int tick = 0; tick < 60 && !abort_; ++tick) {
     clock.WaitNextTick();
@@ -389,10 +516,11 @@ void RigWorker::HomeArm() {
     if (!arm.Read(now)) now = sim::kStartPose;  // never driven yet: the first move sets it
     const Joints next = SafetyClamp(sim::kStartPose, now, arm.Limits());
     const bc::Status w = arm.Write(next);
+    if (w.code() == StatusCode::kEstop) return;  // stopped: the latch already holds the arm
     if (!w) {
-      arm.EmergencyStop();
+      const bc::Status held = arm.EmergencyStop();
       std::lock_guard lock(mutex_);
-      status_.fault = w.what();
+      status_.fault = WithFailedStop(w, held).what();
       return;
     }
     Publish(nullptr, &next);

@@ -2,8 +2,14 @@
 // The thread that owns the arm and camera: a 10 Hz preview while idle, and
 // the recording and trial loops as jobs. It writes through its own db::Store.
 // The UI reads its state and the newest frame by copy (mutex-guarded slots),
-// so the loops never wait on drawing; the e-stop reaches the arm from the UI
-// thread at once (Arm::EmergencyStop is thread-safe by contract).
+// so the loops never wait on drawing.
+//
+// Every arm the worker drives is an ArmComponent (engine/arm_component.hpp):
+// active only while a job runs, inactive while idle. The emergency stop
+// reaches the arm from the UI thread at once and latches (ISO 13850): the arm
+// holds the pose it had, the keyboard's queued motion and any job not yet
+// started are dropped, no command is sent after it, and no job that moves the
+// arm starts until ReleaseStop(), which itself sends nothing to the arm.
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -19,19 +25,19 @@
 #include "app/console/snapshot.hpp"
 #include "db/store.hpp"
 #include "engine/arm.hpp"
+#include "engine/arm_component.hpp"
 #include "engine/camera.hpp"
 
 namespace bc::app::console {
 
-/// A real arm and camera (null: the simulator builds a scene per job).
+/// A real arm and camera (null: the simulator builds a scene per job). The
+/// worker wraps the arm in an ArmComponent, which reconnects a dropped port
+/// through the driver's OnRecover.
 struct Hardware {
   std::unique_ptr<Arm> arm;
   std::unique_ptr<Camera> camera;
   std::string driver = "ssc32";  ///< stored with demos and trials
   std::string config;            ///< calibration used, stored with demos
-  /// Reopens the arm's port after it dropped (USB unplugged, board reset);
-  /// sends no move. Called by the worker only; may be empty.
-  std::function<Status()> reconnect;
 };
 
 struct RigOptions {
@@ -48,7 +54,11 @@ struct RigStatus {
   int closures = 0;
   int trial_steps = 100;
   bool awaiting_score = false;
-  bool estopped = false;
+  bool estopped = false;     ///< latched: nothing moves until ReleaseStop
+  bool held_ok = false;      ///< the stop held and the pose was read back
+  bool stop_failed = false;  ///< the arm's EmergencyStop reported a fault
+  Joints held{};             ///< radians, the pose the stop holds (when held_ok)
+  std::string estop_fault;   ///< why the stop failed or the pose is unknown
   Joints joints{};
   bool joints_ok = false;
   std::string fault;
@@ -76,19 +86,25 @@ class RigWorker {
 
   /// The scene the idle preview shows (sim) and the next demo's placement.
   void SetPlacement(double offset);
-  /// False when busy. `expert`: the sim's scripted expert records it.
-  bool StartRecording(double offset, bool expert);
+  /// Refused (kEstop) under a latched stop, (kBusy) while busy, (kInactive)
+  /// for the expert on hardware. `expert`: the sim's scripted expert records it.
+  bc::Status StartRecording(double offset, bool expert);
   /// Ends the demo in progress: kept (complete) or discarded; `rerecord`
   /// starts the next one at the same placement right after.
   void StopRecording(bool keep, bool rerecord);
-  bool StartTrial(std::int64_t model_id, double offset, bool paced);
+  bc::Status StartTrial(std::int64_t model_id, double offset, bool paced);
   void AbortTrial();
   /// The operator's answer to "settled on the plant?" (hardware trials).
   void Score(bool success);
   /// Drives the arm back to the start pose (sim: a fresh scene).
-  bool Home();
-  /// Stops the arm at once and ends the demo (cut short) or trial (aborted).
+  bc::Status Home();
+  /// Latches the stop: holds the arm where it is, drops queued teleop motion
+  /// and jobs not yet started, ends the demo (cut short) or trial (aborted).
+  /// Training is not the rig's and goes on.
   void EmergencyStop();
+  /// Clears the latch. Sends nothing to the arm (it stays where it is, inactive
+  /// until the next job). Refused (kBusy) while the stopped job is still ending.
+  bc::Status ReleaseStop();
   KeyboardTeleop& keyboard() { return keyboard_; }
 
   bool sim() const { return hardware_ == nullptr; }
@@ -106,7 +122,13 @@ class RigWorker {
   };
   struct SimScene;
 
-  bool Submit(const Job& job);
+  bc::Status Submit(const Job& job);
+  /// Activates `arm` and makes it the one the stop reaches, unless the stop is
+  /// latched or activation fails: then nothing changes and the job must not run.
+  bc::Status Engage(ArmComponent& arm);
+  /// A sim job's scene after the job: under a stop it becomes the preview, so
+  /// the pose shown is the pose held.
+  void EndSimJob(std::unique_ptr<SimScene> scene);
   void Run();
   void PreviewTick();
   void RunJob(const Job& job);
@@ -115,11 +137,12 @@ class RigWorker {
   void Trial(const Job& job);
   void HomeArm();
   void Publish(const Frame* frame, const Joints* joints);
-  void SetArm(Arm* arm);
+  void SetArm(ArmComponent* arm);
   std::uint64_t NextSeed();
 
   std::unique_ptr<Hardware> hardware_;
-  db::Store store_;  // used by the worker thread only
+  std::unique_ptr<ArmComponent> hw_arm_;  // owns hardware_->arm's driver
+  db::Store store_;                       // used by the worker thread only
   std::uint64_t seed_;
   std::uint64_t seed_index_ = 0;
   KeyboardTeleop keyboard_;
@@ -135,8 +158,9 @@ class RigWorker {
   std::optional<bool> score_;
   bool rerecord_ = false;
 
-  std::mutex arm_mutex_;  // guards current_arm_ against the worker swapping scenes
-  Arm* current_arm_ = nullptr;
+  std::mutex arm_mutex_;  // guards current_arm_ and latched_'s changes against scene swaps
+  ArmComponent* current_arm_ = nullptr;
+  std::atomic<bool> latched_{false};  // set under arm_mutex_
 
   std::atomic<bool> stop_{false};   // ends a demo cut short
   std::atomic<bool> abort_{false};  // ends a trial aborted

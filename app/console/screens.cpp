@@ -34,8 +34,30 @@ void AddJoints(View& v, const StationSnapshot& s) {
   v.lines.emplace_back(b);
 }
 
+/// "base +0.20 shoulder -0.25 ..." of `q`, long or short joint names.
+std::string PoseText(const Joints& q, bool short_names) {
+  static constexpr const char* kLong[] = {"base", "shoulder", "elbow", "wrist", "rotate", "grip"};
+  static constexpr const char* kShort[] = {"base", "shld", "elbw", "wrst", "rot", "grip"};
+  std::string out;
+  for (int j = 0; j < kJointCount; ++j) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%s%s %+.2f", j == 0 ? "" : " ",
+                  short_names ? kShort[j] : kLong[j], q[j]);
+    out += buf;
+  }
+  return out;
+}
+
+/// What the stop did, for the body of a screen (the header has the pose).
+std::string EstopLine(const StationSnapshot& s) {
+  if (!s.estop_fault.empty() && !s.held_ok) {
+    return "EMERGENCY STOP latched; the stop reported: " + s.estop_fault;
+  }
+  return "EMERGENCY STOP: the arm holds its pose";
+}
+
 void AddFault(View& v, const StationSnapshot& s) {
-  if (s.estopped) v.lines.emplace_back("EMERGENCY STOP: arm holding its pose", Style::kBad);
+  if (s.estopped) v.lines.emplace_back(EstopLine(s), Style::kBad);
   if (!s.last_fault.empty()) v.lines.emplace_back("last fault: " + s.last_fault, Style::kBad);
   if (!s.notice.empty()) v.lines.emplace_back(s.notice, Style::kWarn);
 }
@@ -114,7 +136,6 @@ bool MoveField(Action a, int& field, int count) {
 }
 
 constexpr int kDemoChoices[] = {1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64};
-constexpr int kDemoChoiceCount = static_cast<int>(std::size(kDemoChoices));  // + the sweep
 constexpr int kEpochChoices[] = {1, 2, 5, 10, 20, 30, 50};
 constexpr int kMinStepChoices[] = {20, 100, 300, 1000};
 constexpr const char* kRepNames[] = {"delta", "position", "both"};
@@ -125,11 +146,28 @@ int CompleteDemos(const StationSnapshot& s) {
   return n;
 }
 
-/// Size of the train part of the 80/10/10 split of `n` demos (split.hpp).
-int TrainPart(int n) {
-  if (n < 3) return 0;
-  const int ten = std::max(1, static_cast<int>(std::lround(n / 10.0)));
-  return n - 2 * ten;
+/// The cut-short count of a placement row: a demo still being recorded there
+/// is not cut short (an earlier session's orphan is).
+int CutShort(const PlacementCounts& c, const StationSnapshot& s) {
+  const int live = s.job == RigJob::kRecording && c.placement == s.recording_placement ? 1 : 0;
+  return c.cut_short + std::max(0, c.recording - live);
+}
+
+bool Recording(const PlacementCounts& c, const StationSnapshot& s) {
+  return s.job == RigJob::kRecording && c.placement == s.recording_placement;
+}
+
+/// Why a key that moves the rig waits: the job in progress, or "" when idle.
+std::string Busy(const StationSnapshot& s) {
+  switch (s.job) {
+    case RigJob::kIdle:
+      return "";
+    case RigJob::kRecording:
+      return "recording: Enter keeps, d discards (screen 2)";
+    case RigJob::kTrial:
+      return "trial running: a aborts (screen 4)";
+  }
+  return "";
 }
 
 }  // namespace
@@ -159,13 +197,39 @@ std::string Sparkline(const std::deque<double>& values, int width) {
   return out;
 }
 
-std::optional<KeyResult> HandleGlobal(Action action, ScreenId current, std::vector<Command>& out) {
+std::optional<KeyResult> HandleGlobal(Action action, ScreenId current, const StationSnapshot& s,
+                                      std::vector<Command>& out) {
   const int i = static_cast<int>(current);
+  if (s.estopped && MovesArm(current, action)) {
+    out.push_back(cmd::Notice{kEstopRefusal});
+    return KeyResult::Changed();
+  }
   switch (action) {
     case Action::kQuit:
+      // Nothing is lost by a key: what quitting would end is asked first.
+      if (s.train.running) {
+        out.push_back(cmd::AskQuit{"training runs: quit and lose it? y/n"});
+        return KeyResult::Changed();
+      }
+      if (s.job == RigJob::kRecording) {
+        out.push_back(cmd::AskQuit{"recording: quit and keep " + std::to_string(s.ticks) +
+                                   " frames as cut short? y/n"});
+        return KeyResult::Changed();
+      }
+      if (s.job == RigJob::kTrial) {
+        out.push_back(cmd::AskQuit{"trial running: quit and store it as aborted? y/n"});
+        return KeyResult::Changed();
+      }
       return KeyResult::Closed();
     case Action::kEmergencyStop:
       out.push_back(cmd::EmergencyStop{});
+      return KeyResult::Changed();
+    case Action::kReleaseStop:
+      if (!s.estopped) {
+        out.push_back(cmd::Notice{"no emergency stop is latched"});
+      } else {
+        out.push_back(cmd::AskRelease{});
+      }
       return KeyResult::Changed();
     case Action::kNextScreen:
       return KeyResult::Switch(static_cast<ScreenId>((i + 1) % kScreenCount));
@@ -186,10 +250,46 @@ std::optional<KeyResult> HandleGlobal(Action action, ScreenId current, std::vect
   }
 }
 
+std::string Screen::Refusal(Action, const StationSnapshot&) const { return ""; }
+
+KeyResult Dispatch(Screen& screen, Action action, const StationSnapshot& s,
+                   std::vector<Command>& out) {
+  if (std::optional<KeyResult> r = HandleGlobal(action, screen.id(), s, out)) return *r;
+  if (const std::string why = screen.Refusal(action, s); !why.empty()) {
+    out.push_back(cmd::Notice{why});
+    return KeyResult::Changed();
+  }
+  return screen.HandleKey(action, s, out);
+}
+
+std::string EstopBanner(const StationSnapshot& s, int width) {
+  if (!s.estopped || width <= 0) return "";
+  const std::string tail = s.confirm_release ? " | release? y/n" : " | R releases";
+  std::vector<std::string> choices;  // best first
+  if (s.held_ok) {
+    const std::string full = "E-STOP: held at " + PoseText(s.held, false);
+    const std::string brief = "E-STOP: held at " + PoseText(s.held, true);
+    choices = {full + tail, brief + tail, brief};
+  } else if (s.stop_failed) {
+    choices = {"E-STOP: the stop FAILED (" + s.estop_fault + "); cut the arm's power" + tail,
+               "E-STOP: the stop FAILED (" + s.estop_fault + ")"};
+  } else {
+    choices = {"E-STOP: stopped, pose unknown (" + s.estop_fault + ")" + tail};
+  }
+  for (const std::string& c : choices) {
+    if (static_cast<int>(c.size()) <= width) return c;
+  }
+  return choices.back().substr(0, width);
+}
+
 // ---------------------------------------------------------------- Station
+std::string StationScreen::Refusal(Action action, const StationSnapshot& s) const {
+  return action == Action::kHome ? Busy(s) : "";
+}
+
 KeyResult StationScreen::HandleKey(Action action, const StationSnapshot& s,
                                    std::vector<Command>& out) {
-  if (action == Action::kHome && s.job == RigJob::kIdle) {
+  if (action == Action::kHome && Refusal(action, s).empty()) {
     out.push_back(cmd::Home{});
     return KeyResult::Changed();
   }
@@ -203,9 +303,14 @@ View StationScreen::Draw(const StationSnapshot& s) const {
   v.lines.push_back(Line("camera  ", Style::kDim).Add(s.camera));
   v.lines.push_back(Line("teleop  ", Style::kDim).Add(s.teleop));
   v.lines.push_back(Line("store   ", Style::kDim).Add(s.db_path));
-  v.lines.push_back(Line("status  ", Style::kDim)
-                        .Add(JobText(s), s.job == RigJob::kIdle ? Style::kGood : Style::kWarn)
-                        .Add(s.estopped ? "  E-STOP" : "", Style::kBad));
+  Line status("status  ", Style::kDim);
+  if (s.estopped) {
+    if (s.job != RigJob::kIdle) status.Add(JobText(s) + " ending  ", Style::kWarn);
+    status.Add(kEstopRefusal, Style::kBad);
+  } else {
+    status.Add(JobText(s), s.job == RigJob::kIdle ? Style::kGood : Style::kWarn);
+  }
+  v.lines.push_back(status);
   AddJoints(v, s);
   v.lines.emplace_back("");
   v.lines.emplace_back("demos by placement  complete discarded cut-short", Style::kHeading);
@@ -213,8 +318,8 @@ View StationScreen::Draw(const StationSnapshot& s) const {
     v.lines.emplace_back("  none yet: record some on the Collect screen (2)", Style::kDim);
   for (const PlacementCounts& c : s.demos) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, "  %-17s %8d %9d %9d", c.placement.c_str(), c.complete,
-                  c.discarded, c.cut_short + c.recording);
+    std::snprintf(buf, sizeof buf, "  %-17s %8d %9d %9d%s", c.placement.c_str(), c.complete,
+                  c.discarded, CutShort(c, s), Recording(c, s) ? "  +1 recording" : "");
     v.lines.emplace_back(buf);
   }
   v.lines.emplace_back(
@@ -250,45 +355,77 @@ constexpr JointKey kJointKeys[] = {
     {Action::kRotateLeft, 4, +1},       {Action::kRotateRight, 4, -1},
     {Action::kGripClose, kGripper, +1}, {Action::kGripOpen, kGripper, -1},
 };
+
+bool IsJointKey(Action a) {
+  for (const JointKey& k : kJointKeys) {
+    if (k.action == a) return true;
+  }
+  return false;
+}
+
+constexpr int kSides = 2;  // PlacementChoices: left, right, then the intermediate offsets
 }  // namespace
+
+std::string CollectScreen::Refusal(Action action, const StationSnapshot& s) const {
+  const bool recording = s.job == RigJob::kRecording;
+  switch (action) {
+    case Action::kRecord:
+    case Action::kExpertDemo:
+      if (!Busy(s).empty()) return Busy(s);
+      if (action == Action::kExpertDemo && !s.sim) return "e needs the simulator: r records here";
+      return "";
+    case Action::kStopKeep:
+    case Action::kDiscardRerecord:
+      return recording ? "" : "not recording: r starts a demo";
+    case Action::kNextPlacement:
+    case Action::kPickOffset:
+      return recording ? "recording: the placement changes after Enter or d" : "";
+    case Action::kHome:
+      return Busy(s);
+    default:
+      if (IsJointKey(action) && !recording) return "not recording: r starts a demo";
+      return "";
+  }
+}
+
+bool CollectScreen::Observe(const StationSnapshot& s) {
+  const std::optional<std::int64_t> id =
+      s.last_demo ? std::optional<std::int64_t>(s.last_demo->id) : std::nullopt;
+  const bool first = !seen_any_;
+  seen_any_ = true;
+  if (id == seen_demo_) return false;
+  seen_demo_ = id;
+  // After keep: next side. Only a demo kept in this session moves it.
+  if (first || !s.last_demo || s.last_demo->status != DemoStatus::kComplete) return false;
+  if (placement_ >= kSides || s.last_demo->placement != PlacementLabel(offset())) return false;
+  placement_ = 1 - placement_;
+  return true;
+}
 
 KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
                                    std::vector<Command>& out) {
-  const bool recording = s.job == RigJob::kRecording;
-  const auto nudge = [&](int joint, double dir) {
-    if (!recording) return KeyResult::Unchanged();
-    out.push_back(cmd::Teleop{joint, dir});
-    return KeyResult::Changed();
-  };
+  if (!Refusal(action, s).empty()) return KeyResult::Unchanged();
+  const int choices = static_cast<int>(PlacementChoices().size());
   switch (action) {
     case Action::kRecord:
-      if (s.job != RigJob::kIdle) return KeyResult::Unchanged();
-      out.push_back(cmd::StartRecording{offset(), false});
-      return KeyResult::Changed();
     case Action::kExpertDemo:
-      if (s.job != RigJob::kIdle || !s.sim) return KeyResult::Unchanged();
-      out.push_back(cmd::StartRecording{offset(), true});
+      out.push_back(cmd::StartRecording{offset(), action == Action::kExpertDemo});
       return KeyResult::Changed();
     case Action::kStopKeep:
-      if (!recording) return KeyResult::Unchanged();
       out.push_back(cmd::StopRecording{true, false});
-      // Balanced collection: the next demo goes to the other side.
-      if (placement_ < 2) {
-        placement_ = 1 - placement_;
-        out.push_back(cmd::SetPlacement{offset()});
-      }
-      return KeyResult::Changed();
+      return KeyResult::Changed();  // the side follows when the kept demo is seen (Observe)
     case Action::kDiscardRerecord:
-      if (!recording) return KeyResult::Unchanged();
       out.push_back(cmd::StopRecording{false, true});
       return KeyResult::Changed();
     case Action::kNextPlacement:
-      if (recording) return KeyResult::Unchanged();
-      placement_ = (placement_ + 1) % static_cast<int>(PlacementChoices().size());
+      placement_ = placement_ == 0 ? 1 : 0;
+      out.push_back(cmd::SetPlacement{offset()});
+      return KeyResult::Changed();
+    case Action::kPickOffset:
+      placement_ = placement_ < kSides || placement_ + 1 >= choices ? kSides : placement_ + 1;
       out.push_back(cmd::SetPlacement{offset()});
       return KeyResult::Changed();
     case Action::kHome:
-      if (s.job != RigJob::kIdle) return KeyResult::Unchanged();
       out.push_back(cmd::Home{});
       return KeyResult::Changed();
     case Action::kHalt:
@@ -296,7 +433,9 @@ KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
       return KeyResult::Changed();
     default:
       for (const JointKey& k : kJointKeys) {
-        if (k.action == action) return nudge(k.joint, k.sign);
+        if (k.action != action) continue;
+        out.push_back(cmd::Teleop{k.joint, static_cast<double>(k.sign)});
+        return KeyResult::Changed();
       }
       return KeyResult::Unchanged();
   }
@@ -307,8 +446,14 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
   const std::string label = PlacementLabel(offset());
   v.lines.push_back(
       Line("Collect", Style::kHeading).Add("   placement ").Add(label, Style::kSelected));
+  v.lines.push_back(
+      Line("        ", Style::kDim)
+          .Add(placement_ < kSides ? "after keep: next side" : "after keep: stays", Style::kDim)
+          .Add("  n side  p offset", Style::kDim));
   Line state("state   ", Style::kDim);
-  if (s.job == RigJob::kRecording) {
+  if (s.estopped) {
+    state.Add(kEstopRefusal, Style::kBad);  // never "ready" under a stop
+  } else if (s.job == RigJob::kRecording) {
     state.Add("RECORDING", Style::kBad)
         .Add("  tick " + std::to_string(s.ticks) + "  " + Seconds(s.ticks * kTickSeconds));
   } else if (s.job == RigJob::kIdle) {
@@ -329,33 +474,60 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
   v.lines.emplace_back("");
   v.lines.emplace_back("placement  complete discarded cut-short", Style::kHeading);
   for (const PlacementCounts& c : s.demos) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "%s %-9s %8d %9d %9d", c.placement == label ? ">" : " ",
-                  c.placement.c_str(), c.complete, c.discarded, c.cut_short + c.recording);
+    char buf[112];
+    std::snprintf(buf, sizeof buf, "%s %-9s %8d %9d %9d%s", c.placement == label ? ">" : " ",
+                  c.placement.c_str(), c.complete, c.discarded, CutShort(c, s),
+                  Recording(c, s) ? "  +1 now" : "");
     v.lines.emplace_back(buf, c.placement == label ? Style::kBold : Style::kNormal);
   }
-  if (s.job == RigJob::kIdle) {
-    v.lines.emplace_back(s.sim ? "r: record with the keyboard, e: the scripted expert records one"
+  if (s.estopped) {
+    v.lines.emplace_back("nothing moves until R, y release it", Style::kDim);
+  } else if (s.job == RigJob::kIdle) {
+    v.lines.emplace_back(s.sim ? "r: record by keys, e: the expert records one"
                                : "r: record; reset the scene like the reference first",
                          Style::kDim);
   } else if (s.job == RigJob::kRecording) {
-    v.lines.emplace_back("centre the plant, c closes once, Enter keeps the demo", Style::kDim);
+    v.lines.emplace_back("centre the plant on the +, c closes once, Enter keeps", Style::kDim);
   }
   AddFault(v, s);
-  v.images.push_back({"live", s.live, s.live_version});
+  ImagePanel live{"live", s.live, s.live_version};
+  live.crosshair = true;  // the task: the plant on the image centre
+  v.images.push_back(live);
   v.images.push_back({"reference " + label, s.reference, s.reference_version});
   return v;
 }
 
 // ---------------------------------------------------------------- Train
+std::vector<int> TrainScreen::DemoChoices(const StationSnapshot& s) {
+  const int most = MaxTrainDemos(s.pool);
+  std::vector<int> choices;
+  for (int n : kDemoChoices) {
+    if (n <= most) choices.push_back(n);
+  }
+  if (most > 0 && (choices.empty() || choices.back() != most)) choices.push_back(most);
+  choices.push_back(0);  // the sweep
+  return choices;
+}
+
+int TrainScreen::demos(const StationSnapshot& s) const {
+  const std::vector<int> choices = DemoChoices(s);
+  if (demos_ == 0) return 0;
+  int best = choices.front();  // the largest choice not above the wanted count
+  for (int n : choices) {
+    if (n != 0 && n <= demos_) best = n;
+  }
+  return best;
+}
+
 std::vector<TrainRequest> TrainScreen::Plan(const StationSnapshot& s) const {
+  const int most = MaxTrainDemos(s.pool);
   std::vector<int> counts;
-  if (demos_ == kDemoChoiceCount) {
-    const int most = TrainPart(CompleteDemos(s));
+  if (most == 0) return {};
+  if (demos(s) == 0) {
     for (int n = 2; n <= most; n *= 2) counts.push_back(n);
-    if (counts.empty() && most >= 1) counts.push_back(most);
+    if (counts.empty()) counts.push_back(most);
   } else {
-    counts.push_back(kDemoChoices[demos_]);
+    counts.push_back(demos(s));
   }
   std::vector<ActionRep> reps;
   if (rep_ != 1) reps.push_back(ActionRep::kDelta);
@@ -376,20 +548,41 @@ std::vector<TrainRequest> TrainScreen::Plan(const StationSnapshot& s) const {
   return plan;
 }
 
-KeyResult TrainScreen::HandleKey(Action action, const StationSnapshot& s,
-                                 std::vector<Command>& out) {
-  if (MoveField(action, field_, kFieldCount)) return KeyResult::Changed();
+std::string TrainScreen::Refusal(Action action, const StationSnapshot& s) const {
   switch (action) {
     case Action::kValueUp:
     case Action::kValueDown:
-      if (s.train.running) return KeyResult::Unchanged();
+    case Action::kStart:
+      if (s.train.running) return "training running: c cancels";
+      if (action == Action::kStart && Plan(s).empty()) {
+        return "not enough complete demos (need 3+): record on screen 2";
+      }
+      return "";
+    case Action::kCancel:
+      return s.train.running ? "" : "no training running: Enter starts one";
+    default:
+      return "";
+  }
+}
+
+KeyResult TrainScreen::HandleKey(Action action, const StationSnapshot& s,
+                                 std::vector<Command>& out) {
+  if (MoveField(action, field_, kFieldCount)) return KeyResult::Changed();
+  if (!Refusal(action, s).empty()) return KeyResult::Unchanged();
+  switch (action) {
+    case Action::kValueUp:
+    case Action::kValueDown:
       switch (field_) {
         case kRep:
           rep_ = Step(rep_, 3, action);
           break;
-        case kDemos:
-          demos_ = Step(demos_, kDemoChoiceCount + 1, action);
+        case kDemos: {
+          const std::vector<int> choices = DemoChoices(s);
+          const int at = static_cast<int>(std::find(choices.begin(), choices.end(), demos(s)) -
+                                          choices.begin());
+          demos_ = choices[Step(at, static_cast<int>(choices.size()), action)];
           break;
+        }
         case kEpochs:
           epochs_ = Step(epochs_, static_cast<int>(std::size(kEpochChoices)), action);
           break;
@@ -401,15 +594,10 @@ KeyResult TrainScreen::HandleKey(Action action, const StationSnapshot& s,
           break;
       }
       return KeyResult::Changed();
-    case Action::kStart: {
-      if (s.train.running) return KeyResult::Unchanged();
-      std::vector<TrainRequest> plan = Plan(s);
-      if (plan.empty()) return KeyResult::Unchanged();
-      out.push_back(cmd::StartTraining{std::move(plan)});
+    case Action::kStart:
+      out.push_back(cmd::StartTraining{Plan(s)});
       return KeyResult::Changed();
-    }
     case Action::kCancel:
-      if (!s.train.running) return KeyResult::Unchanged();
       out.push_back(cmd::CancelTraining{});
       return KeyResult::Changed();
     default:
@@ -420,23 +608,41 @@ KeyResult TrainScreen::HandleKey(Action action, const StationSnapshot& s,
 View TrainScreen::Draw(const StationSnapshot& s) const {
   View v;
   const int complete = CompleteDemos(s);
+  const int most = MaxTrainDemos(s.pool);
   v.lines.push_back(Line("Train", Style::kHeading)
-                        .Add("   " + std::to_string(complete) + " complete demos, train part " +
-                             std::to_string(TrainPart(complete))));
+                        .Add("   " + std::to_string(complete) + " complete demos: N up to " +
+                             std::to_string(most) + " (80/10/10 split)"));
   AddField(v, field_ == kRep, "representation", kRepNames[rep_]);
-  std::string demos;
-  if (demos_ == kDemoChoiceCount) {
-    demos = "sweep";
-    for (const TrainRequest& q : Plan(s)) {
+  std::string demos_text;
+  const std::vector<TrainRequest> plan = Plan(s);
+  if (most == 0) {
+    demos_text = "none (need 3+ complete demos)";
+  } else if (demos(s) == 0) {
+    demos_text = "sweep";
+    for (const TrainRequest& q : plan) {
       if (q.rep == (rep_ == 1 ? ActionRep::kPosition : ActionRep::kDelta)) {
-        demos += " " + std::to_string(q.demos);
+        demos_text += " " + std::to_string(q.demos);
       }
     }
   } else {
-    demos = std::to_string(kDemoChoices[demos_]);
+    demos_text = std::to_string(demos(s));
   }
-  AddField(v, field_ == kDemos, "demos N", demos);
-  AddField(v, field_ == kEpochs, "epochs", std::to_string(kEpochChoices[epochs_]));
+  AddField(v, field_ == kDemos, "demos N", demos_text);
+  std::string epochs_text = std::to_string(kEpochChoices[epochs_]);
+  if (!plan.empty()) {
+    // The most any model of the plan runs; the trainer runs at least min steps.
+    int runs = 0;
+    for (const TrainRequest& q : plan) {
+      runs = std::max(
+          runs, EpochsRun(q.epochs, q.min_steps, StepsPerEpoch(s.pool, q.demos, q.split_seed)));
+    }
+    if (runs > kEpochChoices[epochs_]) {
+      epochs_text += " (runs ~" + std::to_string(runs) + ": min " +
+                     std::to_string(kMinStepChoices[min_steps_]) + " steps)";
+    }
+  }
+  AddField(v, field_ == kEpochs, "epochs", epochs_text);
+
   AddField(v, field_ == kMinSteps, "min steps", std::to_string(kMinStepChoices[min_steps_]));
   AddField(v, field_ == kSeed, "seed", std::to_string(seed_));
   v.lines.emplace_back("");
@@ -477,15 +683,35 @@ View TrainScreen::Draw(const StationSnapshot& s) const {
 }
 
 // ---------------------------------------------------------------- Trials
+std::string TrialsScreen::Refusal(Action action, const StationSnapshot& s) const {
+  switch (action) {
+    case Action::kValueUp:
+    case Action::kValueDown:
+      return s.job == RigJob::kTrial ? "trial running: a aborts" : "";
+    case Action::kStart:
+      if (s.models.empty()) return "no model yet: train one on screen 3";
+      if (s.awaiting_score) return "score the last trial first: y or n";
+      return Busy(s);
+    case Action::kCancel:
+      return s.job == RigJob::kTrial ? "" : "no trial running: Enter starts one";
+    case Action::kScoreSuccess:
+    case Action::kScoreFailure:
+      if (s.awaiting_score) return "";
+      return s.sim ? "y/n scores hardware trials only" : "nothing to score: run a trial first";
+    default:
+      return "";
+  }
+}
+
 KeyResult TrialsScreen::HandleKey(Action action, const StationSnapshot& s,
                                   std::vector<Command>& out) {
   const int models = static_cast<int>(s.models.size());
   const int model = model_ < 0 || model_ >= models ? models - 1 : model_;
   if (MoveField(action, field_, kFieldCount)) return KeyResult::Changed();
+  if (!Refusal(action, s).empty()) return KeyResult::Unchanged();
   switch (action) {
     case Action::kValueUp:
     case Action::kValueDown:
-      if (s.job == RigJob::kTrial) return KeyResult::Unchanged();
       if (field_ == kModel && models > 0) model_ = Step(model, models, action);
       if (field_ == kPlacement) {
         placement_ = Step(placement_, static_cast<int>(PlacementChoices().size()), action);
@@ -546,6 +772,8 @@ View TrialsScreen::Draw(const StationSnapshot& s) const {
     v.lines.push_back(Line("last  ", Style::kDim)
                           .Add(TrialLine(*s.last_trial), OutcomeStyle(s.last_trial->outcome)));
     v.lines.push_back(Line("      scored by " + s.last_trial->scorer, Style::kDim));
+  } else if (s.estopped) {
+    v.lines.emplace_back(kEstopRefusal, Style::kBad);
   } else {
     v.lines.emplace_back("Enter starts a 10.0 s trial", Style::kDim);
   }
@@ -577,17 +805,45 @@ constexpr const char* kFormatNames[] = {"CSV", "LaTeX", "Markdown"};
 constexpr const char* kExtensions[] = {"csv", "tex", "md"};
 }  // namespace
 
-std::string ReportsScreen::path() const { return std::string("table1.") + kExtensions[format_]; }
+std::string ReportsScreen::path(const StationSnapshot& s) const {
+  return ExportPaths(s.export_name)[format_];
+}
 
-KeyResult ReportsScreen::HandleKey(Action action, const StationSnapshot&,
+std::vector<std::string> ReportsScreen::ExportPaths(const std::string& name) {
+  std::vector<std::string> paths;
+  const std::string stem = "exports/" + (name.empty() ? std::string() : name + "-") + "table1.";
+  for (const char* ext : kExtensions) paths.push_back(stem + ext);
+  return paths;
+}
+
+std::string ReportsScreen::Refusal(Action action, const StationSnapshot& s) const {
+  // Table I has a row per trained model: with none it is empty.
+  if (action == Action::kExport && !confirming_ && s.models.empty()) {
+    return "nothing to export: no models or trials yet";
+  }
+  return "";
+}
+
+KeyResult ReportsScreen::HandleKey(Action action, const StationSnapshot& s,
                                    std::vector<Command>& out) {
+  if (confirming_) {  // any answer but "y" keeps the file
+    confirming_ = false;
+    if (action == Action::kConfirm) out.push_back(cmd::Export{kFormats[format_], path(s), true});
+    return KeyResult::Changed();
+  }
+  if (!Refusal(action, s).empty()) return KeyResult::Unchanged();
   switch (action) {
     case Action::kValueUp:
     case Action::kValueDown:
       format_ = Step(format_, 3, action);
       return KeyResult::Changed();
     case Action::kExport:
-      out.push_back(cmd::Export{kFormats[format_], path()});
+      if (std::find(s.existing_exports.begin(), s.existing_exports.end(), path(s)) !=
+          s.existing_exports.end()) {
+        confirming_ = true;
+      } else {
+        out.push_back(cmd::Export{kFormats[format_], path(s)});
+      }
       return KeyResult::Changed();
     default:
       return KeyResult::Unchanged();
@@ -597,8 +853,15 @@ KeyResult ReportsScreen::HandleKey(Action action, const StationSnapshot&,
 View ReportsScreen::Draw(const StationSnapshot& s) const {
   View v;
   v.lines.emplace_back("Reports: Table I (MSE x1e-3, success k/n)", Style::kHeading);
-  AddField(v, true, "export as", std::string(kFormatNames[format_]) + " -> " + path());
-  v.lines.emplace_back("");
+  AddField(v, true, "export as", kFormatNames[format_]);
+  v.lines.push_back(Line("  to             ", Style::kDim).Add(path(s)));
+  if (confirming_) {
+    v.lines.emplace_back("replace " + path(s) + "? y/n", Style::kWarn);
+  } else if (s.models.empty()) {
+    v.lines.emplace_back("nothing to export: no models or trials yet", Style::kDim);
+  } else {
+    v.lines.emplace_back("Enter writes it (the folder is made if missing)", Style::kDim);
+  }
   std::size_t start = 0;
   while (start < s.table1_preview.size()) {
     std::size_t end = s.table1_preview.find('\n', start);

@@ -31,11 +31,31 @@ class Screen {
   virtual KeyResult HandleKey(Action action, const StationSnapshot& s,
                               std::vector<Command>& out) = 0;
   virtual View Draw(const StationSnapshot& s) const = 0;
+  /// Why `action` does nothing in state `s` ("training running: c cancels"),
+  /// or "" when HandleKey would act on it. HandleKey refuses exactly these,
+  /// and the key line and help overlay show them.
+  virtual std::string Refusal(Action action, const StationSnapshot& s) const;
+  /// Sees each new snapshot (the console calls it every tick); true when the
+  /// screen changed something the rig must hear of (the collect placement).
+  virtual bool Observe(const StationSnapshot&) { return false; }
 };
 
-/// Actions every screen shares (quit, e-stop, screen switching); nullopt when
-/// `action` is not one of them.
-std::optional<KeyResult> HandleGlobal(Action action, ScreenId current, std::vector<Command>& out);
+/// One action as the console runs it: HandleGlobal, then a refusal with its
+/// reason as a Notice, then the screen's HandleKey.
+KeyResult Dispatch(Screen& screen, Action action, const StationSnapshot& s,
+                   std::vector<Command>& out);
+
+/// Actions every screen shares (quit, e-stop and its release, screen
+/// switching), and the stop's gate: under a latched stop an action that moves
+/// the arm (MovesArm) is refused here with a Notice saying why, whatever the
+/// screen. nullopt when the screen should handle `action`.
+std::optional<KeyResult> HandleGlobal(Action action, ScreenId current, const StationSnapshot& s,
+                                      std::vector<Command>& out);
+
+/// The header under a latched stop, what the arm did, within `width` columns:
+/// "E-STOP: held at base +0.20 shoulder -0.25 ..." (shorter names when narrow),
+/// or that the stop failed. Empty when not stopped.
+std::string EstopBanner(const StationSnapshot& s, int width);
 
 /// Placements offered for collection and trials: left, right and three
 /// never-demonstrated offsets.
@@ -52,16 +72,23 @@ std::unique_ptr<Screen> MakeScreen(ScreenId id);
 std::string ProgressBar(double fraction, int width);
 std::string Sparkline(const std::deque<double>& values, int width);
 
-/// The collect screen's extra state the tests look at.
+/// Collect. The placement follows one rule, shown on the screen: n toggles
+/// left/right, p steps through the intermediate offsets, and after a demo is
+/// kept at left or right (keyboard or expert alike) the next goes to the other
+/// side; discarded or cut-short demos are redone at the same placement.
 class CollectScreen : public Screen {
  public:
   ScreenId id() const override { return ScreenId::kCollect; }
   KeyResult HandleKey(Action action, const StationSnapshot& s, std::vector<Command>& out) override;
   View Draw(const StationSnapshot& s) const override;
+  std::string Refusal(Action action, const StationSnapshot& s) const override;
+  bool Observe(const StationSnapshot& s) override;
   double offset() const { return PlacementChoices()[placement_]; }
 
  private:
   int placement_ = 0;
+  std::optional<std::int64_t> seen_demo_;  ///< last_demo id already followed
+  bool seen_any_ = false;
 };
 
 /// Train form: representation, demo count (or sweep), epochs, min steps, seed.
@@ -71,14 +98,20 @@ class TrainScreen : public Screen {
   ScreenId id() const override { return ScreenId::kTrain; }
   KeyResult HandleKey(Action action, const StationSnapshot& s, std::vector<Command>& out) override;
   View Draw(const StationSnapshot& s) const override;
+  std::string Refusal(Action action, const StationSnapshot& s) const override;
   /// The models Start would train, given the store's complete demos.
   std::vector<TrainRequest> Plan(const StationSnapshot& s) const;
+  /// The demo counts the form offers: those the split of the store's complete
+  /// demos can serve (1.. MaxTrainDemos), then 0 for the sweep.
+  static std::vector<int> DemoChoices(const StationSnapshot& s);
+  /// The demo count the form shows (0: the sweep), within DemoChoices.
+  int demos(const StationSnapshot& s) const;
 
  private:
   int field_ = 0;
   int rep_ = 0;  // delta, position, both
   // Defaults are the command line's: 8 demos, 30 epochs, at least 300 steps.
-  int demos_ = 5;      // index into kDemoChoices; the last is the sweep
+  int demos_ = 8;      // wanted count (0: the sweep); shown as the nearest choice
   int epochs_ = 5;     // index into kEpochChoices
   int min_steps_ = 2;  // index into kMinStepChoices
   int seed_ = 0;
@@ -91,6 +124,7 @@ class TrialsScreen : public Screen {
   ScreenId id() const override { return ScreenId::kTrials; }
   KeyResult HandleKey(Action action, const StationSnapshot& s, std::vector<Command>& out) override;
   View Draw(const StationSnapshot& s) const override;
+  std::string Refusal(Action action, const StationSnapshot& s) const override;
 
  private:
   int field_ = 0;
@@ -104,10 +138,17 @@ class ReportsScreen : public Screen {
   ScreenId id() const override { return ScreenId::kReports; }
   KeyResult HandleKey(Action action, const StationSnapshot& s, std::vector<Command>& out) override;
   View Draw(const StationSnapshot& s) const override;
-  std::string path() const;
+  std::string Refusal(Action action, const StationSnapshot& s) const override;
+  /// exports/<name>-table1.<ext>: the export of the current format, for the
+  /// snapshot's export_name (its folder is created on export).
+  std::string path(const StationSnapshot& s) const;
+  /// Every file the screen can export to (one per format) for `name`,
+  /// relative to the working folder.
+  static std::vector<std::string> ExportPaths(const std::string& name);
 
  private:
-  int format_ = 0;  // csv, latex, markdown
+  int format_ = 0;           // csv, latex, markdown
+  bool confirming_ = false;  // asking "replace <path>? y/n"
 };
 
 class StationScreen : public Screen {
@@ -115,6 +156,7 @@ class StationScreen : public Screen {
   ScreenId id() const override { return ScreenId::kStation; }
   KeyResult HandleKey(Action action, const StationSnapshot& s, std::vector<Command>& out) override;
   View Draw(const StationSnapshot& s) const override;
+  std::string Refusal(Action action, const StationSnapshot& s) const override;
 };
 
 }  // namespace bc::app::console

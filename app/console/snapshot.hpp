@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/services.hpp"
+#include "app/train_plan.hpp"
 #include "engine/records.hpp"
 #include "engine/types.hpp"
 #include "reports/format.hpp"
@@ -17,6 +18,9 @@
 namespace bc::app::console {
 
 enum class RigJob { kIdle, kRecording, kTrial };
+
+/// What every key that would move the arm says under a latched stop.
+inline constexpr const char* kEstopRefusal = "E-STOP latched: R releases";
 
 struct PlacementCounts {
   std::string placement;  ///< PlacementLabel
@@ -49,20 +53,28 @@ struct StationSnapshot {
   std::optional<Frame> live;
   std::uint64_t live_version = 0;
   std::string last_fault;
-  bool estopped = false;
-  std::string notice;  ///< last message for the operator
+  bool estopped = false;         ///< the stop is latched (rig worker)
+  bool held_ok = false;          ///< the stop held and the pose was read back
+  bool stop_failed = false;      ///< the arm's EmergencyStop reported a fault
+  Joints held{};                 ///< radians, the pose held (when held_ok)
+  std::string estop_fault;       ///< why the stop failed or the pose is unknown
+  bool confirm_release = false;  ///< "release the stop? y/n" is being asked
+  std::string confirm_quit;      ///< the quit question being asked ("training runs: quit ...")
+  std::string notice;            ///< last message for the operator
 
   // store
   std::vector<PlacementCounts> demos;
   int demo_total = 0;
+  std::vector<PoolDemo> pool;  ///< complete demos, for the Train form's bounds
   std::vector<ModelSummary> models;
   std::vector<TrialInfo> recent_trials;  ///< newest last
   int trial_total = 0;
 
   // the rig worker
   RigJob job = RigJob::kIdle;
-  int ticks = 0;     ///< of the demo or trial in progress
-  int closures = 0;  ///< trial in progress
+  int ticks = 0;                    ///< of the demo or trial in progress
+  std::string recording_placement;  ///< PlacementLabel of the demo being recorded (not cut short)
+  int closures = 0;                 ///< trial in progress
   int trial_steps = 100;
   bool awaiting_score = false;        ///< hardware trial ended: operator must score
   std::optional<DemoInfo> last_demo;  ///< as finished
@@ -78,6 +90,9 @@ struct StationSnapshot {
 
   // reports
   std::string table1_preview;
+  std::string export_name;  ///< what export files are named after ("bcstation": the store's name)
+  /// Export targets already on disk (of ReportsScreen::ExportPaths); replacing one is asked first.
+  std::vector<std::string> existing_exports;
 };
 
 namespace cmd {
@@ -114,13 +129,23 @@ struct Score {
 struct Export {
   reports::Format format;
   std::string path;
+  bool replace = false;  ///< the operator agreed to replace an existing file
 };
 struct EmergencyStop {};
+struct AskRelease {};   ///< ask "release the stop? y/n" (the answer goes to ReleaseStop)
+struct ReleaseStop {};  ///< the operator confirmed: clear the latch (nothing moves)
+struct Notice {
+  std::string text;
+};  ///< a line on the status line (a refused key says why)
+struct AskQuit {
+  std::string question;  ///< "training runs: quit and lose it? y/n"
+};                       ///< quitting would lose or cut something short: ask, y quits
 }  // namespace cmd
 
 using Command =
     std::variant<cmd::SetPlacement, cmd::StartRecording, cmd::StopRecording, cmd::Teleop, cmd::Halt,
                  cmd::Home, cmd::StartTraining, cmd::CancelTraining, cmd::StartTrial,
-                 cmd::AbortTrial, cmd::Score, cmd::Export, cmd::EmergencyStop>;
+                 cmd::AbortTrial, cmd::Score, cmd::Export, cmd::EmergencyStop, cmd::AskRelease,
+                 cmd::ReleaseStop, cmd::Notice, cmd::AskQuit>;
 
 }  // namespace bc::app::console

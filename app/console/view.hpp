@@ -37,6 +37,7 @@ struct ImagePanel {
   std::string caption;
   std::optional<Frame> frame;  ///< absent: "no frame" placeholder
   std::uint64_t version = 0;
+  bool crosshair = false;  ///< mark the image centre (where the plant should be)
 };
 
 struct View {

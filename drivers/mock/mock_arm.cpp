@@ -30,6 +30,10 @@ void MockArm::HangWriteAt(int n, std::chrono::milliseconds d) {
   hang_write_at_ = n;
   hang_write_ = d;
 }
+void MockArm::FailEmergencyStopAt(int n, StatusCode code, std::string why) {
+  estop_fault_ = {n, std::move(why)};
+  estop_code_ = code;
+}
 void MockArm::GarbageReadAt(int n, Garbage kind) {
   garbage_at_ = n;
   garbage_ = kind;
@@ -69,7 +73,8 @@ Status MockArm::Write(const Joints& target) {
 }
 
 Status MockArm::EmergencyStop() {
-  estops_.fetch_add(1);
+  const int n = estops_.fetch_add(1) + 1;
+  if (n == estop_fault_.at) return Status::Fault(estop_code_, estop_fault_.why);
   return Status::Ok();
 }
 

@@ -41,6 +41,9 @@ class MockArm final : public bc::Arm {
   void HangWriteAt(int n, std::chrono::milliseconds d);
   /// The Nth Read returns garbage (NaN in every joint, or 10 rad past the upper limit).
   void GarbageReadAt(int n, Garbage kind);
+  /// The Nth EmergencyStop fails with `code` (the pose is then not known to hold).
+  void FailEmergencyStopAt(int n, StatusCode code = StatusCode::kDisconnected,
+                           std::string why = "mock emergency stop fault");
 
   /// Every command written, in order (including failed writes, marked in write_failed()).
   const std::vector<Joints>& writes() const { return writes_; }
@@ -63,7 +66,8 @@ class MockArm final : public bc::Arm {
   std::vector<bool> write_failed_;
   int reads_ = 0;
   std::atomic<int> estops_{0};
-  Fault read_fault_, write_fault_;
+  Fault read_fault_, write_fault_, estop_fault_;
+  StatusCode estop_code_ = StatusCode::kDisconnected;
   int hang_read_at_ = 0, hang_write_at_ = 0;
   std::chrono::milliseconds hang_read_{0}, hang_write_{0};
   int garbage_at_ = 0;

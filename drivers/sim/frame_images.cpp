@@ -1,10 +1,12 @@
 #include "drivers/sim/frame_images.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace bc::sim {
 namespace {
@@ -29,14 +31,19 @@ void Write(const std::string& path, const cv::Mat& img) {
   if (!ok) throw std::runtime_error("cannot write " + path);
 }
 
-}  // namespace
-
-void WriteFramePng(const Frame& frame, const std::string& path, int scale) {
-  Write(path, ToBgr(frame, std::max(1, scale)));
+std::vector<std::uint8_t> Encode(const cv::Mat& img) {
+  std::vector<std::uint8_t> png;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", img, png);
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(std::string("cannot encode a PNG: ") + e.what());
+  }
+  if (!ok) throw std::runtime_error("cannot encode a PNG");
+  return png;
 }
 
-void WriteContactSheet(const std::vector<Frame>& frames, int every_k, const std::string& path) {
-  if (frames.empty()) throw std::runtime_error("no frames for contact sheet " + path);
+cv::Mat ContactSheet(const std::vector<Frame>& frames, int every_k) {
   const int k = std::max(1, every_k);
   constexpr int kScale = 3, kCols = 8, kGap = 4, kLabel = 14;
   const int tile = kFrameSide * kScale;
@@ -53,7 +60,27 @@ void WriteContactSheet(const std::vector<Frame>& frames, int every_k, const std:
     cv::putText(sheet, std::to_string(index), cv::Point(x + 2, y + kLabel - 3),
                 cv::FONT_HERSHEY_PLAIN, 0.9, cv::Scalar(230, 230, 230), 1, cv::LINE_AA);
   }
-  Write(path, sheet);
+  return sheet;
+}
+
+}  // namespace
+
+void WriteFramePng(const Frame& frame, const std::string& path, int scale) {
+  Write(path, ToBgr(frame, std::max(1, scale)));
+}
+
+void WriteContactSheet(const std::vector<Frame>& frames, int every_k, const std::string& path) {
+  if (frames.empty()) throw std::runtime_error("no frames for contact sheet " + path);
+  Write(path, ContactSheet(frames, every_k));
+}
+
+std::vector<std::uint8_t> EncodeFramePng(const Frame& frame, int scale) {
+  return Encode(ToBgr(frame, std::max(1, scale)));
+}
+
+std::vector<std::uint8_t> EncodeContactSheet(const std::vector<Frame>& frames, int every_k) {
+  if (frames.empty()) throw std::runtime_error("no frames for a contact sheet");
+  return Encode(ContactSheet(frames, every_k));
 }
 
 }  // namespace bc::sim

@@ -78,12 +78,14 @@ Status SerialPort::Wait(short events, Clock::time_point deadline, const char* wh
     const int n = ::poll(&p, 1, static_cast<int>(std::max<long long>(left, 0)));
     if (n < 0) {
       if (errno == EINTR) continue;
-      return Status::Fault(path_ + " vanished (poll: " + std::strerror(errno) + ")");
+      return Status::Fault(StatusCode::kDisconnected,
+                           path_ + " vanished (poll: " + std::strerror(errno) + ")");
     }
-    if (n == 0) return Status::Fault(std::string("no reply (") + what + " timed out)");
+    if (n == 0)
+      return Status::Fault(StatusCode::kTimeout, std::string("no reply (") + what + " timed out)");
     if (p.revents & events) return Status::Ok();  // data first: a reply may precede a hang-up
     if (p.revents & (POLLHUP | POLLERR | POLLNVAL)) {
-      return Status::Fault(path_ + " vanished (hang-up)");
+      return Status::Fault(StatusCode::kDisconnected, path_ + " vanished (hang-up)");
     }
   }
 }
@@ -99,7 +101,8 @@ Status SerialPort::Write(std::string_view bytes, std::chrono::milliseconds timeo
     if (n < 0 && errno == EINTR) continue;
     if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
       if (Vanished(errno)) {
-        return Status::Fault(path_ + " vanished (write: " + std::strerror(errno) + ")");
+        return Status::Fault(StatusCode::kDisconnected,
+                             path_ + " vanished (write: " + std::strerror(errno) + ")");
       }
       return Status::Fault(path_ + " write failed: " + std::strerror(errno));
     }
@@ -114,9 +117,9 @@ Status SerialPort::ReadExact(std::size_t n, std::string& out, std::chrono::milli
   char buf[64];
   while (out.size() < n) {
     if (Status s = Wait(POLLIN, deadline, "read"); !s) {
-      if (!out.empty() && s.what().rfind("no reply", 0) == 0) {
-        return Status::Fault("short reply (" + std::to_string(out.size()) + " of " +
-                             std::to_string(n) + " bytes)");
+      if (!out.empty() && s.code() == StatusCode::kTimeout) {
+        return Status::Fault(StatusCode::kTimeout, "short reply (" + std::to_string(out.size()) +
+                                                       " of " + std::to_string(n) + " bytes)");
       }
       return s;
     }
@@ -124,9 +127,10 @@ Status SerialPort::ReadExact(std::size_t n, std::string& out, std::chrono::milli
     if (got > 0) {
       out.append(buf, static_cast<std::size_t>(got));
     } else if (got == 0) {
-      return Status::Fault(path_ + " vanished (end of file)");
+      return Status::Fault(StatusCode::kDisconnected, path_ + " vanished (end of file)");
     } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-      return Status::Fault(path_ + " vanished (read: " + std::strerror(errno) + ")");
+      return Status::Fault(StatusCode::kDisconnected,
+                           path_ + " vanished (read: " + std::strerror(errno) + ")");
     }
   }
   return Status::Ok();
@@ -144,12 +148,14 @@ Status SerialPort::ReadUntil(char terminator, std::size_t max, std::string& out,
       out.push_back(c);
       if (c == terminator) return Status::Ok();
     } else if (got == 0) {
-      return Status::Fault(path_ + " vanished (end of file)");
+      return Status::Fault(StatusCode::kDisconnected, path_ + " vanished (end of file)");
     } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-      return Status::Fault(path_ + " vanished (read: " + std::strerror(errno) + ")");
+      return Status::Fault(StatusCode::kDisconnected,
+                           path_ + " vanished (read: " + std::strerror(errno) + ")");
     }
   }
-  return Status::Fault("garbled reply (no terminator in " + std::to_string(max) + " bytes)");
+  return Status::Fault(StatusCode::kGarbled,
+                       "garbled reply (no terminator in " + std::to_string(max) + " bytes)");
 }
 
 void SerialPort::DiscardInput() {

@@ -29,10 +29,11 @@ class SerialPort {
   SerialPort& operator=(const SerialPort&) = delete;
 
   /// Writes all of `bytes` before `timeout` passes. A hang-up or EIO/ENXIO
-  /// (the USB adapter unplugged) is a fault whose text says "vanished".
+  /// (the USB adapter unplugged) is a kDisconnected fault ("... vanished (...)");
+  /// no answer in time is kTimeout, an answer that makes no sense kGarbled.
   Status Write(std::string_view bytes, std::chrono::milliseconds timeout);
   /// Reads exactly `n` bytes into `out` (replacing it) before `timeout`.
-  /// Short of that: a fault "no reply" (nothing came) or "short reply".
+  /// Short of that: a kTimeout fault, "no reply" (nothing came) or "short reply".
   Status ReadExact(std::size_t n, std::string& out, std::chrono::milliseconds timeout);
   /// Reads until `terminator` (kept in `out`) or `max` bytes, before `timeout`.
   Status ReadUntil(char terminator, std::size_t max, std::string& out,

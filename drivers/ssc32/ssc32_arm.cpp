@@ -64,16 +64,25 @@ void Ssc32Arm::Connect() {
   }
 }
 
-Status Ssc32Arm::Fault(const std::string& what) {
-  if (what.find("vanished") != std::string::npos) {
-    vanished_ = what;
+Status Ssc32Arm::Fault(const Status& cause, const std::string& context) {
+  if (cause.code() == StatusCode::kDisconnected) {
+    vanished_ = cause.what();
     port_.reset();  // the fd is dead; only Reconnect brings it back
   }
-  return Status::Fault("ssc32 " + options_.port + ": " + what);
+  return Status::Fault(cause.code(), "ssc32 " + options_.port + ": " + cause.what() + context);
+}
+
+Status Ssc32Arm::Garbled(const std::string& what) {
+  return Status::Fault(StatusCode::kGarbled, "ssc32 " + options_.port + ": " + what);
+}
+
+Status Ssc32Arm::PortClosed(const std::string& what) const {
+  return Status::Fault(StatusCode::kDisconnected,
+                       "ssc32 " + options_.port + ": " + what + " (" + vanished_ + ")");
 }
 
 Status Ssc32Arm::QueryPulsesLocked(Pulses& out) {
-  if (!port_) return Status::Fault("ssc32 " + options_.port + ": port closed (" + vanished_ + ")");
+  if (!port_) return PortClosed("port closed");
   // All channels in one line: the board answers one byte per QP, in order.
   std::string query;
   for (int j = 0; j < kJointCount; ++j) {
@@ -83,20 +92,20 @@ Status Ssc32Arm::QueryPulsesLocked(Pulses& out) {
   }
   query += '\r';
   port_->DiscardInput();  // a late reply to an earlier query must not be taken for this one
-  if (Status s = port_->Write(query, options_.reply_timeout); !s) return Fault(s.what());
+  if (Status s = port_->Write(query, options_.reply_timeout); !s) return Fault(s);
   if (Status s = port_->ReadExact(kJointCount, reply_, options_.reply_timeout); !s) {
-    return Fault(s.what() + " to QP");
+    return Fault(s, " to QP");
   }
   for (int j = 0; j < kJointCount; ++j) {
     const auto b = static_cast<unsigned char>(reply_[j]);
     const int pulse = b * 10;
     if (b != 0 && (pulse < kBoardMinPulseUs || pulse > kBoardMaxPulseUs)) {
-      return Fault("garbled reply to QP (byte " + Hex(b) + " for " + std::string(kJointNames[j]) +
-                   " is no pulse)");
+      return Garbled("garbled reply to QP (byte " + Hex(b) + " for " + std::string(kJointNames[j]) +
+                     " is no pulse)");
     }
     out[j] = pulse;
   }
-  if (port_->InputPending()) return Fault("garbled reply to QP (more bytes than channels)");
+  if (port_->InputPending()) return Garbled("garbled reply to QP (more bytes than channels)");
   return Status::Ok();
 }
 
@@ -138,7 +147,7 @@ Status Ssc32Arm::Read(Joints& out) {
 }
 
 Status Ssc32Arm::SendMoveLocked(const Pulses& pulses, std::optional<int> time_ms) {
-  if (!port_) return Status::Fault("ssc32 " + options_.port + ": port closed (" + vanished_ + ")");
+  if (!port_) return PortClosed("port closed");
   std::string line;
   for (int j = 0; j < kJointCount; ++j) {
     if (pulses[j] == 0 && time_ms) continue;  // a timed move never releases a servo
@@ -152,7 +161,7 @@ Status Ssc32Arm::SendMoveLocked(const Pulses& pulses, std::optional<int> time_ms
     AppendInt(line, *time_ms);
   }
   line += '\r';
-  if (Status s = port_->Write(line, options_.reply_timeout); !s) return Fault(s.what());
+  if (Status s = port_->Write(line, options_.reply_timeout); !s) return Fault(s);
   last_command_ = line;
   return Status::Ok();
 }
@@ -175,10 +184,7 @@ Status Ssc32Arm::Write(const Joints& target) {
 
 Status Ssc32Arm::EmergencyStop() {
   std::lock_guard lock(mutex_);
-  if (!port_) {
-    return Status::Fault("ssc32 " + options_.port + ": cannot stop, port closed (" + vanished_ +
-                         "); the board keeps its last pulses");
-  }
+  if (!port_) return PortClosed("cannot stop, the board keeps its last pulses; port closed");
   // STOP halts a channel at the pulse it is sending now (SSC-32U manual,
   // "Miscellaneous Register Commands"); it stays powered, so the pose holds.
   std::string stops;
@@ -187,12 +193,12 @@ Status Ssc32Arm::EmergencyStop() {
     AppendInt(stops, options_.calibration.Channel(j));
     stops += '\r';
   }
-  if (Status s = port_->Write(stops, options_.reply_timeout); !s) return Fault(s.what());
+  if (Status s = port_->Write(stops, options_.reply_timeout); !s) return Fault(s);
   // Then command the read-back pulses without T, so an older timed move cannot
   // resume and a board that lacks STOP holds as well. Undriven channels stay off.
   Pulses here{};
   if (Status s = QueryPulsesLocked(here); !s) {
-    return Status::Fault(s.what() + " (STOP was sent)");
+    return Status::Fault(s.code(), s.what() + " (STOP was sent)");
   }
   for (int j = 0; j < kJointCount; ++j) here[j] = RefineLocked(j, here[j]);
   if (Status s = SendMoveLocked(here, std::nullopt); !s) return s;
@@ -216,7 +222,7 @@ Status Ssc32Arm::ReleaseServos() {
 
 Status Ssc32Arm::MoveChannel(int channel, int pulse_us, int time_ms) {
   std::lock_guard lock(mutex_);
-  if (!port_) return Status::Fault("ssc32 " + options_.port + ": port closed (" + vanished_ + ")");
+  if (!port_) return PortClosed("port closed");
   if (channel < 0 || channel >= kBoardChannels || pulse_us < kBoardMinPulseUs ||
       pulse_us > kBoardMaxPulseUs) {
     return Status::Fault("ssc32: channel " + std::to_string(channel) + " pulse " +
@@ -231,7 +237,7 @@ Status Ssc32Arm::MoveChannel(int channel, int pulse_us, int time_ms) {
     AppendInt(line, time_ms);
   }
   line += '\r';
-  if (Status s = port_->Write(line, options_.reply_timeout); !s) return Fault(s.what());
+  if (Status s = port_->Write(line, options_.reply_timeout); !s) return Fault(s);
   last_command_ = line;
   for (int j = 0; j < kJointCount; ++j) {
     if (options_.calibration.Channel(j) == channel) commanded_[j] = pulse_us;
@@ -241,14 +247,12 @@ Status Ssc32Arm::MoveChannel(int channel, int pulse_us, int time_ms) {
 
 Status Ssc32Arm::QueryMoving(bool& moving) {
   std::lock_guard lock(mutex_);
-  if (!port_) return Status::Fault("ssc32 " + options_.port + ": port closed (" + vanished_ + ")");
+  if (!port_) return PortClosed("port closed");
   port_->DiscardInput();
-  if (Status s = port_->Write("Q\r", options_.reply_timeout); !s) return Fault(s.what());
-  if (Status s = port_->ReadExact(1, reply_, options_.reply_timeout); !s) {
-    return Fault(s.what() + " to Q");
-  }
+  if (Status s = port_->Write("Q\r", options_.reply_timeout); !s) return Fault(s);
+  if (Status s = port_->ReadExact(1, reply_, options_.reply_timeout); !s) return Fault(s, " to Q");
   if (reply_[0] != '+' && reply_[0] != '.') {
-    return Fault("garbled reply to Q (byte " + Hex(static_cast<unsigned char>(reply_[0])) + ")");
+    return Garbled("garbled reply to Q (byte " + Hex(static_cast<unsigned char>(reply_[0])) + ")");
   }
   moving = reply_[0] == '+';
   return Status::Ok();
@@ -259,7 +263,7 @@ Status Ssc32Arm::Reconnect() {
   try {
     Connect();
   } catch (const Ssc32Error& e) {
-    return Status::Fault(e.what());
+    return Status::Fault(StatusCode::kDisconnected, e.what());
   }
   return Status::Ok();
 }

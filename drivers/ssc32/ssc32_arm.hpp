@@ -44,7 +44,9 @@ using Pulses = std::array<int, kJointCount>;
 
 /// Owns the serial port; not copyable. Read/Write/Reconnect are for one thread
 /// (the loop's); EmergencyStop may come from any thread (it takes the port lock,
-/// so it waits at most one reply deadline for a Read in progress).
+/// so it waits at most one reply deadline for a Read in progress). Fault codes:
+/// kDisconnected (the port is gone; only Reconnect helps), kTimeout (no or a
+/// short reply), kGarbled (a reply that is no answer), kFault (anything else).
 class Ssc32Arm final : public Arm {
  public:
   /// Opens the port, checks VER, reads every channel. Throws Ssc32Error.
@@ -69,8 +71,11 @@ class Ssc32Arm final : public Arm {
   /// with the shoulder released the arm falls under its own weight; support it
   /// first. Only ever on an explicit operator request.
   Status ReleaseServos();
-  /// Closes and reopens the port, repeats the handshake. Ok when the board answers.
+  /// Closes and reopens the port, repeats the handshake. Ok when the board
+  /// answers; else kDisconnected.
   Status Reconnect();
+  /// The lifecycle's recover step (ArmComponent): Reconnect.
+  Status OnRecover() override { return Reconnect(); }
   /// "Q": true while a timed move is in progress.
   Status QueryMoving(bool& moving);
   /// Raw QP read-back of every joint's channel, us (byte * 10; 0 = not driven).
@@ -87,7 +92,11 @@ class Ssc32Arm final : public Arm {
 
  private:
   void Connect();  // throws Ssc32Error
-  Status Fault(const std::string& what);
+  /// The port's fault `cause` (+ `context`) as this arm's, code kept; a
+  /// kDisconnected cause drops the port until Reconnect.
+  Status Fault(const Status& cause, const std::string& context = {});
+  Status Garbled(const std::string& what);
+  Status PortClosed(const std::string& what) const;
   Status QueryPulsesLocked(Pulses& out);
   /// Best estimate of the pulse being sent, from a QP read-back (us).
   int RefineLocked(int j, int qp_pulse) const;

@@ -12,6 +12,13 @@
 // t. Parameters, PyTorch order: W_ih [4h, in], W_hh [4h, h] (row-major),
 // b_ih [4h], b_hh [4h]. Backward is BPTT over the H steps; dW_hh is one GEMM
 // over all steps at the end.
+//
+// Sizes are checked once, when the shape is made: both >= 1 and the parameter
+// count within int, so the int counts below never overflow.
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "engine/nn/eigen_views.hpp"
@@ -19,7 +26,18 @@
 namespace bc::nn {
 
 struct LstmShape {
-  int in = 0, hidden = 0;
+  int in = 0, hidden = 0;  ///< 0 only when default-constructed (no layer)
+  LstmShape() = default;
+  /// Throws std::invalid_argument unless in, hidden >= 1 and 4h (in + h + 2)
+  /// fits int.
+  LstmShape(int in_size, int hidden_size) : in(in_size), hidden(hidden_size) {
+    constexpr std::int64_t kMax = std::numeric_limits<int>::max();
+    if (in < 1 || hidden < 1 || hidden > kMax / 4 ||
+        4 * std::int64_t{hidden} * (std::int64_t{in} + hidden + 2) > kMax) {
+      throw std::invalid_argument("LSTM " + std::to_string(in) + " -> " + std::to_string(hidden) +
+                                  " is empty or too big");
+    }
+  }
   int Gates() const { return 4 * hidden; }
   int ParamCount() const { return Gates() * in + Gates() * hidden + 2 * Gates(); }
   int WihOffset() const { return 0; }

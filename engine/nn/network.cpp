@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "engine/nn/eigen_views.hpp"
 #include "engine/nn/rng.hpp"
@@ -20,28 +23,55 @@ NetShape NetShape::From(const HyperParams& h) {
   return s;
 }
 
+namespace {
+
+void CheckWidth(const char* what, int n) {
+  if (n < 1 || n > kMaxLayerWidth) {
+    throw std::invalid_argument(std::string(what) + " " + std::to_string(n) + " is outside 1.." +
+                                std::to_string(kMaxLayerWidth));
+  }
+}
+
+}  // namespace
+
 ParamLayout::ParamLayout(const NetShape& s) {
-  if (s.side % 16 != 0 || s.side <= 0) throw std::invalid_argument("image side must be 16k");
+  if (s.side % 16 != 0 || s.side < 16 || s.side > kMaxSide) {
+    throw std::invalid_argument("image side " + std::to_string(s.side) +
+                                " is not a multiple of 16 in 16.." + std::to_string(kMaxSide));
+  }
+  CheckWidth("conv1 channels", s.c1);
+  CheckWidth("conv2 channels", s.c2);
+  CheckWidth("conv3 channels", s.c3);
+  CheckWidth("conv4 channels", s.c4);
+  CheckWidth("feature size", s.feature);
+  CheckWidth("hidden size", s.hidden);
+  CheckWidth("joint count", s.joints);
+  // Each layer's count fits int with these bounds (<= 4096^2 * 25 for a conv;
+  // LinearShape / LstmShape check theirs); the sum is checked here.
   const int ch[5] = {3, s.c1, s.c2, s.c3, s.c4};
   int side = s.side;
-  int off = 0;
+  std::int64_t off = 0;
+  auto place = [&off](int count) {
+    const int at = static_cast<int>(off);
+    off += count;
+    if (off > std::numeric_limits<int>::max()) {
+      throw std::invalid_argument("network has more than 2^31 parameters");
+    }
+    return at;
+  };
   for (int l = 0; l < 4; ++l) {
     conv[l] = l == 0 ? ConvShape{ch[0], ch[1], 5, 2, 2, side}
                      : ConvShape{ch[l], ch[l + 1], 3, 2, 1, side};
-    conv_offset[l] = off;
-    off += conv[l].ParamCount();
+    conv_offset[l] = place(conv[l].ParamCount());
     side = conv[l].OutSide();
   }
   enc = LinearShape{s.Flat(), s.feature};
-  enc_offset = off;
-  off += enc.ParamCount();
+  enc_offset = place(enc.ParamCount());
   lstm = LstmShape{s.feature, s.hidden};
-  lstm_offset = off;
-  off += lstm.ParamCount();
+  lstm_offset = place(lstm.ParamCount());
   head = LinearShape{s.hidden, s.joints};
-  head_offset = off;
-  off += head.ParamCount();
-  total = off;
+  head_offset = place(head.ParamCount());
+  total = static_cast<int>(off);
 }
 
 std::vector<TorchTensor> TorchTensors(const NetShape& s) {

@@ -30,6 +30,12 @@
 
 namespace bc::nn {
 
+/// Upper bound of every channel count, the feature and the hidden size (the
+/// station's default is 128 at most); with side <= kMaxSide it keeps every
+/// count of ParamLayout within int.
+inline constexpr int kMaxLayerWidth = 4096;
+inline constexpr int kMaxSide = 1024;
+
 struct NetShape {
   int side = 64;  ///< input image side, pixels (a Frame is 64); divisible by 16
   int c1 = 16, c2 = 32, c3 = 64, c4 = 64;
@@ -43,6 +49,9 @@ struct NetShape {
 /// Offsets of each layer's parameters in the flat vector, in PyTorch's
 /// state_dict order: conv1..4, encoder Linear, LSTM, head.
 struct ParamLayout {
+  /// Throws std::invalid_argument unless side is a multiple of 16 in
+  /// 16..kMaxSide, every width is in 1..kMaxLayerWidth, joints >= 1 and the
+  /// total fits int: the boundary where network sizes are checked.
   explicit ParamLayout(const NetShape& s);
   ConvShape conv[4];
   LinearShape enc, head;

@@ -47,6 +47,35 @@ TEST_F(StoreTest, MigratesEmptyFileAndReopens) {
   EXPECT_EQ(app.Int(0), kApplicationId);
 }
 
+TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
+  static_assert(kSchemaVersion == 2, "a new migration needs its own test here");
+  const std::string path = PathIn("v1.db");
+  {
+    Connection raw(path, true);
+    raw.Exec("PRAGMA journal_mode = WAL");
+    raw.Exec(MigrationSql(1));
+    raw.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
+    raw.Exec("PRAGMA user_version = 1");
+    raw.Exec(
+        "INSERT INTO experiments VALUES (1, 'sweep', '{}', 'running', 5, 0, '');"
+        "INSERT INTO models (id, arch, rep, hyper_json, split_seed, norm_json, weight_count,"
+        " weight_checksum, curve_json, best_epoch, train_mse_joints, val_mse_joints,"
+        " test_mse_joints, code_version, created_ms, experiment_id, notes, weights)"
+        " VALUES (1, 'cnn4-lstm', 'delta', '{}', 0, '{}', 0, 0, '[]', 0, '[]', '[]', '[]', '',"
+        " 0, 1, '', x'')");
+  }
+  Store store(path);
+  EXPECT_EQ(UserVersion(path), 2);
+  EXPECT_EQ(store.GetExperiment(1).name, "sweep");
+  EXPECT_TRUE(store.ListExperimentCells(1).empty());  // made when the experiment resumes
+  Connection raw(path, false);
+  for (const char* sql :
+       {"SELECT rgb_xxh64 FROM frames", "SELECT frame_xxh64 FROM trial_steps",
+        "SELECT cell_id FROM models", "SELECT holder_pid, claim_token FROM experiment_cells"}) {
+    EXPECT_NO_THROW(Statement(raw, sql)) << sql;
+  }
+}
+
 TEST_F(StoreTest, RefusesNewerSchemaAndLeavesFileUnchanged) {
   const std::string path = PathIn("newer.db");
   { Store store(path); }

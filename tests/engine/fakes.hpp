@@ -19,6 +19,7 @@ class FakeArm : public Arm {
   std::vector<Joints> written;
   int fail_read_at = -1;  ///< 0-based read index that fails
   int fail_write_at = -1;
+  bool fail_estop = false;  ///< every EmergencyStop fails (the port is gone)
   int estops = 0;
   int reads = 0;
 
@@ -38,6 +39,7 @@ class FakeArm : public Arm {
   }
   Status EmergencyStop() override {
     ++estops;
+    if (fail_estop) return Status::Fault(StatusCode::kDisconnected, "fake arm: stop failed");
     return {};
   }
   const JointLimits& Limits() const override { return kAl5dLimits; }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+
 #include "tests/engine/fakes.hpp"
 
 namespace bc {
@@ -140,6 +142,75 @@ TEST(RecordDemo, TickLimitCutsShort) {
   const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink, opt);
   EXPECT_EQ(r.info.status, DemoStatus::kCutShort);
   EXPECT_EQ(sink.frames.size(), 12u);
+}
+
+// A failed EmergencyStop is always reported, even when nothing else went
+// wrong (the operator's e-stop button or a discard ends the demo).
+TEST(RecordDemo, FailedEmergencyStopAfterTheEstopButtonIsReported) {
+  FakeArm arm;
+  arm.fail_estop = true;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int t) {
+    TeleopCommand c;
+    if (t == 3) c.buttons = kButtonEStop;
+    return c;
+  });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink);
+  EXPECT_EQ(arm.estops, 1);
+  EXPECT_EQ(r.info.status, DemoStatus::kCutShort);
+  EXPECT_EQ(r.status.code(), StatusCode::kEstop);
+  EXPECT_EQ(r.status.what(), "emergency stop; emergency stop failed: fake arm: stop failed");
+  EXPECT_EQ(sink.finished.fault, r.status.what());
+}
+
+TEST(RecordDemo, FailedEmergencyStopAfterADiscardIsReported) {
+  FakeArm arm;
+  arm.fail_estop = true;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int t) {
+    TeleopCommand c;
+    if (t == 2) c.buttons = kButtonDiscard;
+    return c;
+  });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink);
+  EXPECT_EQ(r.info.status, DemoStatus::kDiscarded);
+  ASSERT_FALSE(r.status.ok());
+  EXPECT_EQ(r.status.code(), StatusCode::kEstop);
+  EXPECT_EQ(r.status.what(), "emergency stop failed: fake arm: stop failed");
+  EXPECT_EQ(sink.finished.fault, r.status.what());
+}
+
+TEST(RecordDemo, FailedEmergencyStopAfterAFaultKeepsTheFirstFault) {
+  FakeArm arm;
+  arm.fail_read_at = 4;
+  arm.fail_estop = true;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int) { return TeleopCommand{}; });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink);
+  EXPECT_EQ(r.status.code(), StatusCode::kFault);  // the read's, not the stop's
+  EXPECT_EQ(r.status.what(), "fake arm: read failed; emergency stop failed: fake arm: stop failed");
+  EXPECT_EQ(sink.finished.fault, r.status.what());
+}
+
+TEST(RecordDemo, FaultsCarryTheirCode) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  std::atomic<bool> stop{true};
+  ScriptedTeleop teleop([](int) { return TeleopCommand{}; });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  EXPECT_EQ(RecordDemo(arm, camera, teleop, clock, {}, sink, {}, &stop).status.code(),
+            StatusCode::kInterrupted);
+  RecordOptions opt;
+  opt.max_ticks = 3;
+  EXPECT_EQ(RecordDemo(arm, camera, teleop, clock, {}, sink, opt).status.code(),
+            StatusCode::kTimeout);
 }
 
 }  // namespace

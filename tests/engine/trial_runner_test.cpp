@@ -110,6 +110,45 @@ TEST(RunTrial, OperatorAbortIsAborted) {
   EXPECT_EQ(arm.estops, 1);
 }
 
+// The outcome stays what ended the trial; the failed stop is reported.
+TEST(RunTrial, FailedEmergencyStopAfterAnAbortIsReported) {
+  FakeArm arm;
+  arm.fail_estop = true;
+  FakeCamera camera(arm);
+  ScriptedPolicy policy;
+  std::atomic<bool> abort{false};
+  GroundTruthJudge judge([&] {
+    if (arm.written.size() == 5) abort = true;
+    return TruthFor(arm);
+  });
+  VirtualClock clock;
+  MemoryTrialSink sink;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink, {}, &abort);
+  EXPECT_EQ(arm.estops, 1);
+  EXPECT_EQ(r.info.reason, FailureReason::kAborted);
+  ASSERT_FALSE(r.status.ok());
+  EXPECT_EQ(r.status.code(), StatusCode::kEstop);
+  EXPECT_EQ(r.status.what(), "emergency stop failed: fake arm: stop failed");
+  EXPECT_EQ(sink.finished.fault, r.status.what());
+}
+
+TEST(RunTrial, FailedEmergencyStopAfterAFaultKeepsTheFirstFault) {
+  FakeArm arm;
+  arm.fail_write_at = 7;
+  arm.fail_estop = true;
+  FakeCamera camera(arm);
+  ScriptedPolicy policy;
+  GroundTruthJudge judge([&] { return TruthFor(arm); });
+  VirtualClock clock;
+  MemoryTrialSink sink;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink);
+  EXPECT_EQ(r.info.reason, FailureReason::kFault);
+  EXPECT_EQ(r.status.code(), StatusCode::kFault);
+  EXPECT_EQ(r.status.what(),
+            "fake arm: write failed; emergency stop failed: fake arm: stop failed");
+  EXPECT_EQ(sink.finished.fault, r.status.what());
+}
+
 TEST(RunTrial, OperatorJudgeAsksOnlyWhenOneClosure) {
   FakeArm arm;
   FakeCamera camera(arm);

@@ -16,6 +16,10 @@ inline ReportData ReportFixture() {
     m.id = next_model++;
     m.rep = rep;
     for (int i = 0; i < demos; ++i) m.train_demo_ids.push_back(100 + i);
+    // Two models of one cell differ in their seed (0, 1, ...), as a sweep stores them.
+    for (const ModelRecord& o : d.models) {
+      if (o.rep == rep && o.train_demo_ids.size() == m.train_demo_ids.size()) ++m.hyper.seed;
+    }
     m.train_mse.overall = train;
     m.test_mse.overall = test;
     d.models.push_back(m);

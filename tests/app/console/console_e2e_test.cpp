@@ -92,10 +92,12 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   ASSERT_TRUE(tmux.WaitFor("demo 3 left complete")) << tmux.last();
 
   // Train one quick model: delta, N=1, 1 epoch, at least 20 steps (the
-  // form starts at N=8, 30 epochs, 300 steps).
+  // form starts at N=8 within what the split serves, 30 epochs, 300 steps).
   tmux.Keys("3");
   ASSERT_TRUE(tmux.WaitFor("3 complete demos")) << tmux.last();
-  tmux.Keys("Down Left Left Left Left Left Down Left Left Left Left Left Down Left Left");
+  // N is bounded by the split: 3 demos serve 1 (1 train, 1 val, 1 test).
+  ASSERT_TRUE(tmux.WaitFor("< 1 >")) << tmux.last();
+  tmux.Keys("Down Down Left Left Left Left Left Down Left Left");
   ASSERT_TRUE(tmux.WaitFor("< 20 >")) << tmux.last();
   tmux.Keys("Enter");
   ASSERT_TRUE(tmux.WaitFor("model 1 stored", 60)) << tmux.last();
@@ -113,6 +115,7 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   ASSERT_TRUE(tmux.WaitFor("export as")) << tmux.last();
   tmux.Keys("Enter");
   ASSERT_TRUE(tmux.WaitFor("wrote ")) << tmux.last();
+  ASSERT_TRUE(tmux.WaitFor("exports/station-table1.csv")) << tmux.last();
 
   tmux.Keys("q");
   for (int i = 0; i < 100 && tmux.Alive(); ++i) {
@@ -150,11 +153,146 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   EXPECT_EQ(trials[0].scorer, "auto");
   EXPECT_EQ(trials[0].step_count, 100);
 
-  std::ifstream csv(dir / "table1.csv");
+  std::ifstream csv(dir / "exports" / "station-table1.csv");
   ASSERT_TRUE(csv.good());
   std::stringstream text;
   text << csv.rdbuf();
   EXPECT_NE(text.str().find("1,"), std::string::npos) << text.str();  // the N=1 row
+  std::filesystem::remove_all(dir);
+}
+
+/// The last `n` lines of a captured screen.
+std::string Tail(const std::string& screen, int n) {
+  std::size_t at = screen.size();
+  if (at > 0 && screen[at - 1] == '\n') --at;
+  for (int i = 0; i < n && at != std::string::npos && at > 0; ++i) at = screen.rfind('\n', at - 1);
+  return at == std::string::npos ? screen : screen.substr(at + 1);
+}
+
+// A new operator at 80x24, the smallest terminal the console supports:
+// `bcstation --db F` opens the console, `?` lists the screen's keys, every
+// key of Collect is on the two-row key line, q while recording asks first;
+// and at 50x12 the console says the terminal is too small.
+TEST(ConsoleEndToEnd, HelpOverlayKeyLineAndSmallTerminal) {
+  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("bc-console-help-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string db = (dir / "station.db").string();
+  Tmux tmux;
+  Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
+        " 'TERM=xterm-256color " + BC_BINARY + " --seed 5 --db " + db + "'");
+  ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
+  tmux.Keys("2");
+  ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
+  ASSERT_TRUE(tmux.WaitFor("after keep: next side")) << tmux.last();
+  const std::string keys = Tail(tmux.last(), 2);
+  for (const char* item :
+       {"SPC:STOP", "r:record", "Enter:keep", "d:redo", "e:expert", "n:side", "p:offset",
+        "\u2190\u2192:base", "\u2191\u2193:wrist", "PgUp/Dn:shoulder", "Home/End:elbow",
+        ",.:rotate", "c/o:grip", "x:halt", "h:home", "?:help", "q:quit"}) {
+    EXPECT_NE(keys.find(item), std::string::npos) << item << " not in the key line:\n" << keys;
+  }
+  tmux.Keys("'?'");
+  ASSERT_TRUE(tmux.WaitFor("Keys of Collect")) << tmux.last();
+  EXPECT_NE(tmux.last().find("Left/Right: base"), std::string::npos) << tmux.last();
+  EXPECT_NE(tmux.last().find("Up/Down: wrist"), std::string::npos) << tmux.last();
+  tmux.Keys("x");  // any key closes it
+  ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
+  tmux.Keys("Left");  // refused while idle, with the reason
+  ASSERT_TRUE(tmux.WaitFor("not recording: r starts a demo")) << tmux.last();
+  tmux.Keys("r");
+  ASSERT_TRUE(tmux.WaitFor("RECORDING")) << tmux.last();
+  tmux.Keys("q");
+  ASSERT_TRUE(tmux.WaitFor("as cut short? y/n")) << tmux.last();
+  tmux.Keys("n");
+  ASSERT_TRUE(tmux.WaitFor("quit cancelled")) << tmux.last();
+  EXPECT_TRUE(tmux.Alive());
+  tmux.Keys("Enter");
+  ASSERT_TRUE(tmux.WaitFor("demo 1 left complete")) << tmux.last();
+
+  Shell(tmux.Cmd() + " resize-window -t bc -x 50 -y 12");
+  ASSERT_TRUE(tmux.WaitFor("terminal too small (need 80x24, have 50x12)")) << tmux.last();
+  Shell(tmux.Cmd() + " resize-window -t bc -x 80 -y 24");
+  ASSERT_TRUE(tmux.WaitFor("placement right")) << tmux.last();
+  tmux.Keys("q");
+  for (int i = 0; i < 100 && tmux.Alive(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_FALSE(tmux.Alive());
+  std::filesystem::remove_all(dir);
+}
+
+/// The header (first line) of a captured screen.
+std::string Header(const std::string& screen) { return screen.substr(0, screen.find('\n')); }
+
+// The tester's keys: queued teleop and Space, then Enter on Trials; the stop
+// holds the pose, every move is refused with the reason, and only R then y
+// releases it, moving nothing.
+TEST(ConsoleEndToEnd, EmergencyStopLatchesHoldsAndReleasesOnlyWhenConfirmed) {
+  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("bc-estop-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string db = (dir / "station.db").string();
+  Tmux tmux;
+  Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
+        " 'TERM=xterm-256color " + BC_BINARY + " console --seed 5 --db " + db + "'");
+  ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
+  tmux.Keys("2");
+  ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
+  tmux.Keys("r");
+  ASSERT_TRUE(tmux.WaitFor("RECORDING")) << tmux.last();
+  tmux.Keys("Left Left");
+  ASSERT_TRUE(tmux.WaitFor("tick 12")) << tmux.last();
+  tmux.Keys("Left Left Left Space");
+  ASSERT_TRUE(tmux.WaitFor("E-STOP: held at base +0.")) << tmux.last();
+  ASSERT_TRUE(tmux.WaitFor("demo 1 left cut_short")) << tmux.last();
+  const std::string held = Header(tmux.last());
+  EXPECT_NE(held.find("E-STOP: held at base +0.20"), std::string::npos) << held;
+  EXPECT_NE(tmux.last().find("state   E-STOP latched: R releases"), std::string::npos)
+      << tmux.last();
+  EXPECT_EQ(tmux.last().find("ready"), std::string::npos) << tmux.last();
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  EXPECT_EQ(Header(tmux.Screen()), held);  // nothing queued moved it
+
+  // Space then Enter on Trials starts nothing; r on Collect neither.
+  tmux.Keys("4");
+  ASSERT_TRUE(tmux.WaitFor("Trials")) << tmux.last();
+  tmux.Keys("Enter");
+  ASSERT_TRUE(tmux.WaitFor("E-STOP latched: R releases")) << tmux.last();
+  EXPECT_EQ(tmux.last().find("RUNNING"), std::string::npos) << tmux.last();
+  tmux.Keys("2 r");
+  ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(tmux.Screen().find("RECORDING"), std::string::npos) << tmux.last();
+
+  // The release needs its key and the confirmation.
+  tmux.Keys("R");
+  ASSERT_TRUE(tmux.WaitFor("y releases")) << tmux.last();
+  tmux.Keys("n");
+  ASSERT_TRUE(tmux.WaitFor("release cancelled")) << tmux.last();
+  EXPECT_EQ(Header(tmux.last()), held);
+  tmux.Keys("R");
+  ASSERT_TRUE(tmux.WaitFor("y releases")) << tmux.last();
+  tmux.Keys("y");
+  ASSERT_TRUE(tmux.WaitFor("E-STOP released")) << tmux.last();
+  EXPECT_EQ(Header(tmux.last()).find("E-STOP"), std::string::npos) << tmux.last();
+  EXPECT_NE(tmux.last().find("base +0.20"), std::string::npos) << tmux.last();  // not moved
+
+  tmux.Keys("q");
+  for (int i = 0; i < 100 && tmux.Alive(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_FALSE(tmux.Alive());
+  db::Store store = db::Store::OpenExisting(db);
+  const auto demos = store.ListDemos();
+  ASSERT_EQ(demos.size(), 1u);
+  EXPECT_EQ(demos[0].status, DemoStatus::kCutShort);
+  EXPECT_EQ(demos[0].fault.rfind("emergency stop", 0), 0u) << demos[0].fault;
+  EXPECT_TRUE(store.ListTrials().empty());
   std::filesystem::remove_all(dir);
 }
 

@@ -14,21 +14,27 @@
 namespace bc::app::console {
 namespace {
 
-// An arm whose port is gone until reconnected.
+// An arm whose port is gone until reconnected: the first reconnect finds the
+// board still unplugged, the second succeeds.
 class DroppedArm final : public Arm {
  public:
   std::atomic<bool> dropped{true};
+  std::atomic<int> attempts{0};
   Status Read(Joints& out) override {
-    if (dropped) return Status::Fault("port closed (vanished)");
+    if (dropped) return Status::Fault(StatusCode::kDisconnected, "port closed (vanished)");
     out = Joints{0.1, 0, 0, 0, 0, 0};
     return {};
   }
   Status Write(const Joints&) override {
-    return dropped ? Status::Fault("port closed (vanished)") : Status{};
+    return dropped ? Status::Fault(StatusCode::kDisconnected, "port closed (vanished)") : Status{};
   }
   Status EmergencyStop() override { return {}; }
   const JointLimits& Limits() const override { return kAl5dLimits; }
   std::string Describe() const override { return "dropped arm"; }
+  Status OnRecover() override {
+    if (++attempts >= 2) dropped = false;
+    return dropped ? Status::Fault(StatusCode::kDisconnected, "no answer to VER") : Status{};
+  }
 };
 
 TEST(RigWorker, IdlePreviewReconnectsADroppedArm) {
@@ -38,15 +44,9 @@ TEST(RigWorker, IdlePreviewReconnectsADroppedArm) {
   std::filesystem::remove(db);
   auto arm = std::make_unique<DroppedArm>();
   DroppedArm* raw = arm.get();
-  std::atomic<int> attempts{0};
   auto hw = std::make_unique<Hardware>();
   hw->arm = std::move(arm);
   hw->camera = std::make_unique<mock::MockCamera>();
-  hw->reconnect = [&] {
-    // The first attempt finds the board still unplugged; the second succeeds.
-    if (++attempts >= 2) raw->dropped = false;
-    return raw->dropped ? Status::Fault("no answer to VER") : Status{};
-  };
   RigOptions options;
   options.db_path = db;
   options.hardware = std::move(hw);
@@ -59,7 +59,7 @@ TEST(RigWorker, IdlePreviewReconnectsADroppedArm) {
       back = s.joints_ok && s.joints[0] == 0.1;
     }
     EXPECT_TRUE(back);
-    EXPECT_EQ(attempts.load(), 2);  // one a second, not one a tick
+    EXPECT_EQ(raw->attempts.load(), 2);  // one a second, not one a tick
     EXPECT_NE(rig.Status().fault.find("vanished"), std::string::npos);  // what happened stays shown
   }
   for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(db + ext);

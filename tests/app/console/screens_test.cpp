@@ -27,8 +27,8 @@ TEST(Keys, EmergencyStopAndQuitOnEveryScreen) {
     EXPECT_EQ(MapKey(id, ' '), Action::kEmergencyStop);
     EXPECT_EQ(MapKey(id, 'q'), Action::kQuit);
     const std::string help = HelpLine(id, 80);
-    EXPECT_EQ(help.rfind("SPC E-STOP", 0), 0u) << help;
-    EXPECT_LE(help.size(), 80u);
+    EXPECT_EQ(help.rfind("SPC:STOP", 0), 0u) << help;
+    EXPECT_LE(DisplayWidth(help), 80);
   }
 }
 
@@ -43,13 +43,16 @@ TEST(Keys, ScreenBindingsWinOverGlobalOnes) {
 
 TEST(Global, SwitchesScreensAndStopsTheArm) {
   std::vector<Command> out;
-  EXPECT_EQ(HandleGlobal(Action::kGoTrials, ScreenId::kStation, out)->target, ScreenId::kTrials);
-  EXPECT_EQ(HandleGlobal(Action::kPrevScreen, ScreenId::kStation, out)->target, ScreenId::kReports);
-  EXPECT_EQ(HandleGlobal(Action::kQuit, ScreenId::kTrain, out)->kind, KeyResult::kClosed);
+  const StationSnapshot s = Idle();
+  EXPECT_EQ(HandleGlobal(Action::kGoTrials, ScreenId::kStation, s, out)->target, ScreenId::kTrials);
+  EXPECT_EQ(HandleGlobal(Action::kPrevScreen, ScreenId::kStation, s, out)->target,
+            ScreenId::kReports);
+  EXPECT_EQ(HandleGlobal(Action::kQuit, ScreenId::kTrain, s, out)->kind, KeyResult::kClosed);
   EXPECT_TRUE(out.empty());
-  EXPECT_EQ(HandleGlobal(Action::kEmergencyStop, ScreenId::kTrain, out)->kind, KeyResult::kChanged);
+  EXPECT_EQ(HandleGlobal(Action::kEmergencyStop, ScreenId::kTrain, s, out)->kind,
+            KeyResult::kChanged);
   EXPECT_NE(Find<cmd::EmergencyStop>(out), nullptr);
-  EXPECT_FALSE(HandleGlobal(Action::kRecord, ScreenId::kCollect, out).has_value());
+  EXPECT_FALSE(HandleGlobal(Action::kRecord, ScreenId::kCollect, s, out).has_value());
 }
 
 TEST(Collect, RecordStopKeepAlternatesPlacement) {
@@ -73,9 +76,41 @@ TEST(Collect, RecordStopKeepAlternatesPlacement) {
   c.HandleKey(Action::kStopKeep, s, out);
   ASSERT_NE(Find<cmd::StopRecording>(out), nullptr);
   EXPECT_TRUE(Find<cmd::StopRecording>(out)->keep);
+  // The side follows once the kept demo is seen, as for an expert demo.
+  EXPECT_EQ(c.offset(), -1.0);
+  EXPECT_FALSE(c.Observe(s));
+  s.job = RigJob::kIdle;
+  s.last_demo = DemoInfo{};
+  s.last_demo->id = 11;
+  s.last_demo->placement = "left";
+  s.last_demo->status = DemoStatus::kComplete;
+  EXPECT_TRUE(c.Observe(s));
   EXPECT_EQ(c.offset(), 1.0);
-  ASSERT_NE(Find<cmd::SetPlacement>(out), nullptr);
-  EXPECT_EQ(Find<cmd::SetPlacement>(out)->offset, 1.0);
+  EXPECT_FALSE(c.Observe(s));  // the same demo moves it once
+  EXPECT_EQ(c.offset(), 1.0);
+}
+
+TEST(Collect, AfterKeepNextSideAppliesToExpertDemosAndNotToCutShortOnes) {
+  CollectScreen c;
+  StationSnapshot s = Idle();
+  c.Observe(s);
+  s.last_demo = DemoInfo{};
+  s.last_demo->id = 3;
+  s.last_demo->placement = "left";
+  s.last_demo->status = DemoStatus::kCutShort;  // redo at the same place
+  EXPECT_FALSE(c.Observe(s));
+  EXPECT_EQ(c.offset(), -1.0);
+  s.last_demo->id = 4;  // an expert demo kept: next side, the same rule
+  s.last_demo->status = DemoStatus::kComplete;
+  EXPECT_TRUE(c.Observe(s));
+  EXPECT_EQ(c.offset(), 1.0);
+  EXPECT_NE(c.Draw(s).Text().find("after keep: next side"), std::string::npos);
+  std::vector<Command> out;
+  c.HandleKey(Action::kPickOffset, s, out);  // an intermediate offset stays after keep
+  s.last_demo->id = 5;
+  s.last_demo->placement = PlacementLabel(c.offset());
+  EXPECT_FALSE(c.Observe(s));
+  EXPECT_NE(c.Draw(s).Text().find("after keep: stays"), std::string::npos);
 }
 
 TEST(Collect, DiscardRerecordKeepsPlacementAndExpertIsSimOnly) {
@@ -119,23 +154,72 @@ TEST(Collect, ViewShowsCountsTimerAndBothPanels) {
   EXPECT_EQ(v.images[1].caption, "reference left");
 }
 
-TEST(Collect, NextCyclesThroughNeverDemonstratedOffsets) {
+TEST(Collect, NTogglesTheSideAndPPicksAnIntermediateOffset) {
   CollectScreen c;
   StationSnapshot s = Idle();
   std::vector<Command> out;
-  for (int i = 0; i < 3; ++i) c.HandleKey(Action::kNextPlacement, s, out);
-  EXPECT_EQ(c.offset(), 0.0);
+  c.HandleKey(Action::kNextPlacement, s, out);
+  EXPECT_EQ(c.offset(), 1.0);
+  c.HandleKey(Action::kNextPlacement, s, out);
+  EXPECT_EQ(c.offset(), -1.0);
+  c.HandleKey(Action::kNextPlacement, s, out);
+  EXPECT_EQ(c.offset(), 1.0);
+  c.HandleKey(Action::kPickOffset, s, out);
+  EXPECT_EQ(c.offset(), -0.5);
+  c.HandleKey(Action::kPickOffset, s, out);
   EXPECT_EQ(PlacementLabel(c.offset()), "+0.00");
+  c.HandleKey(Action::kPickOffset, s, out);
+  c.HandleKey(Action::kPickOffset, s, out);  // wraps among the intermediate ones
+  EXPECT_EQ(c.offset(), -0.5);
+  c.HandleKey(Action::kNextPlacement, s, out);  // n: back to a side
+  EXPECT_EQ(c.offset(), -1.0);
+  ASSERT_NE(Find<cmd::SetPlacement>(out), nullptr);
+  EXPECT_EQ(MapKey(ScreenId::kCollect, 'p'), Action::kPickOffset);
+}
+
+TEST(Collect, ARecordingInProgressIsNotCountedAsCutShort) {
+  CollectScreen c;
+  StationSnapshot s = Idle();
+  s.demos = {{"left", 5, 0, 1, 1}, {"right", 5, 0, 0, 0}};  // one cut short, one being recorded
+  s.job = RigJob::kRecording;
+  s.recording_placement = "left";
+  const std::string text = c.Draw(s).Text();
+  EXPECT_NE(text.find("> left             5         0         1  +1 now"), std::string::npos)
+      << text;
+  s.job = RigJob::kIdle;  // an orphan of an earlier session is cut short
+  EXPECT_NE(c.Draw(s).Text().find("> left             5         0         2"), std::string::npos);
+}
+
+TEST(Collect, LiveViewHasACentreCrosshairAndKeysNameTheirJoints) {
+  CollectScreen c;
+  const View v = c.Draw(Idle());
+  ASSERT_EQ(v.images.size(), 2u);
+  EXPECT_TRUE(v.images[0].crosshair);
+  EXPECT_FALSE(v.images[1].crosshair);
+  std::string help;
+  for (const Line& l : HelpOverlay(ScreenId::kCollect, nullptr)) help += l.Text() + "\n";
+  EXPECT_NE(help.find("Left/Right: base"), std::string::npos) << help;
+  EXPECT_NE(help.find("Up/Down: wrist"), std::string::npos) << help;
+  EXPECT_NE(help.find("PgUp/PgDn: shoulder"), std::string::npos) << help;
+  EXPECT_NE(help.find("Home/End: elbow"), std::string::npos) << help;
+}
+
+/// `n` complete demos of `frames` frames, alternating left and right.
+std::vector<PoolDemo> Pool(int n, int frames = 41) {
+  std::vector<PoolDemo> pool;
+  for (int i = 0; i < n; ++i) pool.push_back({i + 1, i % 2 == 0 ? -1.0 : 1.0, frames});
+  return pool;
 }
 
 TEST(Train, FormBuildsThePlan) {
   TrainScreen t;
   StationSnapshot s = Idle();  // 10 complete demos: train part 8
+  s.pool = Pool(10);
   std::vector<Command> out;
-  // representation -> both; demos -> sweep (one step left of 1 wraps to the sweep)
+  // representation -> both; demos -> sweep (the sweep follows the largest count, 8)
   t.HandleKey(Action::kValueDown, s, out);  // rep: delta -> both
   t.HandleKey(Action::kFieldDown, s, out);
-  for (int i = 0; i < 7; ++i) t.HandleKey(Action::kValueUp, s, out);  // demos: 8 -> sweep
+  t.HandleKey(Action::kValueUp, s, out);  // demos: 8 -> sweep
   t.HandleKey(Action::kFieldDown, s, out);
   for (int i = 0; i < 4; ++i) t.HandleKey(Action::kValueDown, s, out);  // epochs 30 -> 2
   const auto plan = t.Plan(s);
@@ -150,6 +234,53 @@ TEST(Train, FormBuildsThePlan) {
   ASSERT_NE(Find<cmd::StartTraining>(out), nullptr);
   EXPECT_EQ(Find<cmd::StartTraining>(out)->plan.size(), 6u);
   EXPECT_NE(t.Draw(s).Text().find("sweep 2 4 8"), std::string::npos) << t.Draw(s).Text();
+}
+
+TEST(Train, DemoCountOnlyTakesValuesTheSplitCanServe) {
+  TrainScreen t;
+  StationSnapshot s = Idle();
+  s.pool = Pool(10);  // 80/10/10: 8 train, 1 val, 1 test
+  EXPECT_EQ(MaxTrainDemos(s.pool), 8);
+  EXPECT_EQ(TrainScreen::DemoChoices(s), (std::vector<int>{1, 2, 3, 4, 6, 8, 0}));
+  std::vector<Command> out;
+  t.HandleKey(Action::kFieldDown, s, out);  // demos
+  for (int i = 0; i < 20; ++i) {
+    t.HandleKey(Action::kValueUp, s, out);
+    const int n = t.demos(s);
+    EXPECT_TRUE(n == 0 || (n >= 1 && n <= 8)) << n;
+  }
+  s.pool = Pool(7);  // 80/10/10 of 7: 5 train; the 8 wanted shows as 5, the most
+  TrainScreen fresh;
+  EXPECT_EQ(fresh.demos(s), 5);
+  EXPECT_EQ(fresh.Plan(s).front().demos, 5);
+  EXPECT_NE(fresh.Draw(s).Text().find("< 5 >"), std::string::npos) << fresh.Draw(s).Text();
+  s.pool = Pool(2);  // cannot be split
+  EXPECT_TRUE(fresh.Plan(s).empty());
+  std::vector<Command> start;
+  Dispatch(fresh, Action::kStart, s, start);
+  EXPECT_EQ(Find<cmd::StartTraining>(start), nullptr);
+  ASSERT_NE(Find<cmd::Notice>(start), nullptr);
+  EXPECT_NE(Find<cmd::Notice>(start)->text.find("need 3+"), std::string::npos);
+}
+
+TEST(Train, ShowsTheEpochsThatWillRun) {
+  // 8 demos of 41 frames: 40 windows in runs of 16 from a random phase, 3 runs
+  // (9 phases of 16) or 4: 3.44 on average, 27.5 runs, 14 steps an epoch; 300
+  // steps need 22 epochs.
+  const std::vector<PoolDemo> pool = Pool(10);
+  EXPECT_EQ(StepsPerEpoch(pool, 8), 14);
+  EXPECT_EQ(EpochsRun(30, 300, 14), 30);
+  EXPECT_EQ(EpochsRun(10, 300, 14), 22);
+  TrainScreen t;
+  StationSnapshot s = Idle();
+  s.pool = pool;
+  std::vector<Command> out;
+  t.HandleKey(Action::kFieldDown, s, out);
+  t.HandleKey(Action::kFieldDown, s, out);  // epochs
+  t.HandleKey(Action::kValueDown, s, out);  // 30 -> 20
+  t.HandleKey(Action::kValueDown, s, out);  // 20 -> 10
+  EXPECT_NE(t.Draw(s).Text().find("< 10 (runs ~22: min 300 steps) >"), std::string::npos)
+      << t.Draw(s).Text();
 }
 
 TEST(Train, CancelOnlyWhileRunningAndProgressIsDrawn) {
@@ -219,14 +350,16 @@ TEST(Reports, ExportNamesTheFileAfterTheFormat) {
   ReportsScreen r;
   StationSnapshot s;
   std::vector<Command> out;
+  s.models = Idle().models;
+  s.export_name = "bcstation";
   r.HandleKey(Action::kExport, s, out);
   ASSERT_NE(Find<cmd::Export>(out), nullptr);
   EXPECT_EQ(Find<cmd::Export>(out)->format, reports::Format::kCsv);
-  EXPECT_EQ(Find<cmd::Export>(out)->path, "table1.csv");
+  EXPECT_EQ(Find<cmd::Export>(out)->path, "exports/bcstation-table1.csv");
   r.HandleKey(Action::kValueUp, s, out);
-  EXPECT_EQ(r.path(), "table1.tex");
+  EXPECT_EQ(r.path(s), "exports/bcstation-table1.tex");
   r.HandleKey(Action::kValueUp, s, out);
-  EXPECT_EQ(r.path(), "table1.md");
+  EXPECT_EQ(r.path(s), "exports/bcstation-table1.md");
   s.table1_preview = "Demo Count | Delta\n2 | 1/2\n";
   EXPECT_NE(r.Draw(s).Text().find("2 | 1/2"), std::string::npos);
 }
@@ -240,6 +373,123 @@ TEST(Station, ShowsEmergencyStopAndFault) {
   EXPECT_NE(text.find("EMERGENCY STOP"), std::string::npos);
   EXPECT_NE(text.find("last fault: ssc32: no reply"), std::string::npos);
   EXPECT_NE(text.find("right                    5         1         0"), std::string::npos) << text;
+}
+
+// ---------------------------------------------------------------- E-stop
+// Dispatch (screens.hpp) is what ConsoleApp runs: the shared actions and the
+// stop's gate first.
+
+StationSnapshot Stopped() {
+  StationSnapshot s = Idle();
+  s.estopped = true;
+  s.held_ok = true;
+  s.held = {0.2, -0.25, -0.25, 1.0, 0.0, 0.0};
+  s.joints = s.held;
+  s.joints_ok = true;
+  return s;
+}
+
+std::string NoticeOf(const std::vector<Command>& out) {
+  const cmd::Notice* n = Find<cmd::Notice>(out);
+  return n ? n->text : "";
+}
+
+TEST(EStop, SpaceThenEnterOnTrialsStartsNothing) {
+  TrialsScreen t;
+  StationSnapshot s = Idle();
+  std::vector<Command> out;
+  Dispatch(t, Action::kEmergencyStop, s, out);
+  ASSERT_NE(Find<cmd::EmergencyStop>(out), nullptr);
+  s = Stopped();
+  out.clear();
+  Dispatch(t, Action::kStart, s, out);
+  EXPECT_EQ(Find<cmd::StartTrial>(out), nullptr);
+  EXPECT_EQ(NoticeOf(out), kEstopRefusal);
+  EXPECT_NE(t.Draw(s).Text().find(kEstopRefusal), std::string::npos) << t.Draw(s).Text();
+}
+
+TEST(EStop, SpaceThenRecordExpertOrTeleopStartsNothing) {
+  CollectScreen c;
+  StationSnapshot s = Stopped();
+  for (Action a : {Action::kRecord, Action::kExpertDemo, Action::kDiscardRerecord, Action::kHome,
+                   Action::kBaseLeft, Action::kGripClose}) {
+    std::vector<Command> out;
+    Dispatch(c, a, s, out);
+    EXPECT_EQ(Find<cmd::StartRecording>(out), nullptr);
+    EXPECT_EQ(Find<cmd::StopRecording>(out), nullptr);
+    EXPECT_EQ(Find<cmd::Teleop>(out), nullptr);
+    EXPECT_EQ(Find<cmd::Home>(out), nullptr);
+    EXPECT_EQ(NoticeOf(out), kEstopRefusal) << static_cast<int>(a);
+  }
+  // Even with a demo still ending (the snapshot says recording), teleop is refused.
+  s.job = RigJob::kRecording;
+  std::vector<Command> out;
+  Dispatch(c, Action::kBaseLeft, s, out);
+  EXPECT_EQ(Find<cmd::Teleop>(out), nullptr);
+}
+
+TEST(EStop, HomeOnTheStationScreenIsRefused) {
+  StationScreen st;
+  std::vector<Command> out;
+  Dispatch(st, Action::kHome, Stopped(), out);
+  EXPECT_EQ(Find<cmd::Home>(out), nullptr);
+  EXPECT_EQ(NoticeOf(out), kEstopRefusal);
+}
+
+TEST(EStop, TrainingContinuesUnderTheStop) {
+  TrainScreen t;
+  std::vector<Command> out;
+  StationSnapshot s = Stopped();
+  for (int i = 0; i < 10; ++i) s.pool.push_back({i + 1, i % 2 == 0 ? -1.0 : 1.0, 41});
+  Dispatch(t, Action::kStart, s, out);
+  EXPECT_NE(Find<cmd::StartTraining>(out), nullptr);
+  EXPECT_EQ(Find<cmd::Notice>(out), nullptr);
+}
+
+TEST(EStop, ReleaseKeyAsksOnlyUnderAStop) {
+  StationScreen st;
+  std::vector<Command> out;
+  Dispatch(st, Action::kReleaseStop, Idle(), out);
+  EXPECT_EQ(Find<cmd::AskRelease>(out), nullptr);
+  EXPECT_EQ(NoticeOf(out), "no emergency stop is latched");
+  out.clear();
+  Dispatch(st, Action::kReleaseStop, Stopped(), out);
+  EXPECT_NE(Find<cmd::AskRelease>(out), nullptr);
+  EXPECT_EQ(Find<cmd::ReleaseStop>(out), nullptr);  // releasing needs the y as well
+  for (int i = 0; i < kScreenCount; ++i) {
+    EXPECT_EQ(MapKey(static_cast<ScreenId>(i), 'R'), Action::kReleaseStop);
+  }
+}
+
+TEST(EStop, StateLinesNeverSayReadyUnderAStop) {
+  const StationSnapshot s = Stopped();
+  const std::string collect = CollectScreen().Draw(s).Text();
+  EXPECT_EQ(collect.find("ready"), std::string::npos) << collect;
+  EXPECT_NE(collect.find("state   E-STOP latched: R releases"), std::string::npos) << collect;
+  const std::string station = StationScreen().Draw(s).Text();
+  EXPECT_NE(station.find("status  E-STOP latched: R releases"), std::string::npos) << station;
+  EXPECT_EQ(station.find("idle"), std::string::npos) << station;
+}
+
+TEST(EStop, BannerSaysWhatTheArmDidWithinTheWidth) {
+  StationSnapshot s = Stopped();
+  EXPECT_EQ(EstopBanner(Idle(), 120), "");
+  EXPECT_EQ(EstopBanner(s, 120),
+            "E-STOP: held at base +0.20 shoulder -0.25 elbow -0.25 wrist +1.00 rotate +0.00 "
+            "grip +0.00 | R releases");
+  const std::string narrow = EstopBanner(s, 80);
+  EXPECT_EQ(narrow,
+            "E-STOP: held at base +0.20 shld -0.25 elbw -0.25 wrst +1.00 rot +0.00 grip +0.00");
+  EXPECT_LE(narrow.size(), 80u);
+  s.confirm_release = true;
+  EXPECT_NE(EstopBanner(s, 120).find("release? y/n"), std::string::npos);
+  s.held_ok = false;
+  s.stop_failed = true;
+  s.estop_fault = "ssc32 /dev/ttyUSB0: port closed";
+  EXPECT_EQ(
+      EstopBanner(s, 200).rfind("E-STOP: the stop FAILED (ssc32 /dev/ttyUSB0: port closed)", 0),
+      0u);
+  EXPECT_LE(EstopBanner(s, 40).size(), 40u);
 }
 
 }  // namespace

@@ -121,3 +121,26 @@ TEST(KeyboardTeleop, GripperRunsFullyAndButtonsComeOnce) {
 
 }  // namespace
 }  // namespace bc::app::console
+
+namespace bc::app::console {
+namespace {
+
+TEST(FrameView, CrosshairMarksTheCentreAndLeavesItVisible) {
+  const int cols = 32, rows = 16;
+  std::vector<HalfBlock> cells(cols * rows, HalfBlock{{9, 9, 9}, {9, 9, 9}});
+  MarkCrosshair(cells, cols, rows);
+  const Rgb red{255, 0, 0};
+  const auto pixel = [&](int x, int py) {
+    const HalfBlock& c = cells[(py / 2) * cols + x];
+    return py % 2 == 0 ? c.upper : c.lower;
+  };
+  EXPECT_EQ(pixel(16, 16), (Rgb{9, 9, 9}));  // the centre itself stays visible
+  EXPECT_EQ(pixel(16 + 3, 16), red);         // arms left, right, up and down
+  EXPECT_EQ(pixel(16 - 3, 16), red);
+  EXPECT_EQ(pixel(16, 16 - 3), red);
+  EXPECT_EQ(pixel(16, 16 + 3), red);
+  EXPECT_EQ(pixel(2, 2), (Rgb{9, 9, 9}));  // the rest is the frame
+}
+
+}  // namespace
+}  // namespace bc::app::console

@@ -134,5 +134,16 @@ TEST(MockTeleop, PlaysTheScriptThenPressesStop) {
   EXPECT_FALSE(teleop.Poll(c));
 }
 
+TEST(MockArm, FailsTheNthEmergencyStop) {
+  MockArm arm;
+  arm.FailEmergencyStopAt(2, StatusCode::kTimeout, "no reply to STOP");
+  EXPECT_TRUE(arm.EmergencyStop());
+  const Status s = arm.EmergencyStop();
+  EXPECT_EQ(s.code(), StatusCode::kTimeout);
+  EXPECT_EQ(s.what(), "no reply to STOP");
+  EXPECT_TRUE(arm.EmergencyStop());
+  EXPECT_EQ(arm.estop_count(), 3);
+}
+
 }  // namespace
 }  // namespace bc::mock
