@@ -673,6 +673,19 @@ CheckReport Store::Check() const {
       if (line != "ok") r.problems.push_back("integrity: " + line);
     }
   }
+  // On a damaged file the census below can hit the damage itself: report
+  // what integrity_check found and where reading stopped, never just fail.
+  try {
+    CheckRecords(r);
+  } catch (const StoreError& e) {
+    if (e.problem() != StoreProblem::kCorrupt && r.problems.empty()) throw;
+    r.problems.push_back(std::string("reading stopped at the damage: ") + e.what());
+  }
+  r.healthy = r.problems.empty();
+  return r;
+}
+
+void Store::CheckRecords(CheckReport& r) const {
   {
     Statement st(*db_, "PRAGMA foreign_key_check");
     while (st.Step()) {
@@ -727,8 +740,6 @@ CheckReport Store::Check() const {
       r.cut_short_trials.push_back(std::move(t));
     }
   }
-  r.healthy = r.problems.empty();
-  return r;
 }
 
 }  // namespace bc::db

@@ -119,6 +119,8 @@ class Store {
   CheckReport Check() const;
 
  private:
+  /// Check's census after integrity_check: may throw at a damaged page.
+  void CheckRecords(CheckReport& r) const;
   Store(const std::string& path, OpenMode mode, StoreAccess access);
   void CheckWritable();  ///< BEGIN IMMEDIATE + ROLLBACK, then quick_check
 
