@@ -170,8 +170,10 @@ TEST_F(ModelImportCli, RefusingAFileCostsLittleMemoryWhateverItClaims) {
   ASSERT_GT(baseline, 0);
   EXPECT_GT(lstm_kib, 0);
   EXPECT_GT(header_kib, 0);
-  EXPECT_LT(lstm_kib, 200 * 1024);
-  EXPECT_LT(header_kib, 200 * 1024);
+  // The bound: 64 MB above what the binary costs anyway (its floor
+  // includes a sanitizer's shadow memory in that build).
+  EXPECT_LT(lstm_kib - baseline, 64 * 1024);
+  EXPECT_LT(header_kib - baseline, 64 * 1024);
 }
 
 }  // namespace
