@@ -72,8 +72,11 @@ void PrintCheck(const std::string& path, const db::CheckReport& r) {
               << t.writer_pid << " gone), " << t.step_count << " steps kept\n";
   }
   for (const TrialInfo& t : r.cut_short_trials) {
-    std::cout << "cut short: trial " << t.id << " " << ToString(t.reason) << " ("
-              << reports::TerminalText(t.fault) << "), " << t.step_count << " steps kept\n";
+    const bool counted = IsScored(t.outcome);
+    std::cout << "cut short: trial " << t.id << " "
+              << (counted ? ToString(t.reason) : ToString(t.outcome)) << " ("
+              << reports::TerminalText(StopDescription(t)) << "), " << t.step_count << " steps kept"
+              << (counted ? "" : ", not counted in k/n") << "\n";
   }
   for (const std::string& p : r.problems) {
     std::cout << "problem: " << reports::TerminalText(p) << "\n";  // may quote stored text

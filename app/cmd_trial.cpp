@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "app/cli.hpp"
+#include "app/interrupt.hpp"
 #include "app/output_file.hpp"
 #include "app/services.hpp"
 #include "reports/escape.hpp"
@@ -41,16 +42,17 @@ void RunTrials(const TrialArgs& a) {
   const PlacementPlan plan(a.placement);
   db::Store store = db::Store::OpenForWriting(a.db, db::Store::IfMissing::kRefuse);
   const ModelRecord model = store.GetModel(a.model);
-  int successes = 0;
-  for (int i = 0; i < a.count; ++i) {
+  reports::SuccessCount tally;
+  const std::atomic<bool>& interrupted = InstallInterruptFlag();
+  for (int i = 0; i < a.count && !interrupted; ++i) {
     SimTrialRequest req;
     req.model_id = a.model;
     req.offset = plan.OffsetFor(i);
     req.seed = DeriveSeed(a.seed ^ 0x7472696131ull, static_cast<std::uint64_t>(i));
     req.store_frames = a.frames;
-    const TrialResult r = RunSimTrialAndStore(store, model, req);
+    const TrialResult r = RunSimTrialAndStore(store, model, req, &interrupted);
     const TrialInfo& t = r.info;
-    if (t.outcome == TrialOutcome::kSuccess) ++successes;
+    tally.Add(t.outcome);
     const GroundTruth last =
         r.steps.empty() || !r.steps.back().truth ? GroundTruth{} : *r.steps.back().truth;
     std::printf(
@@ -63,7 +65,9 @@ void RunTrials(const TrialArgs& a) {
         last.centre_x - kImageCentrePx, 100.0 * last.visible);
     if (!t.fault.empty()) std::printf("  fault: %s\n", t.fault.c_str());
   }
-  std::printf("success %d/%d\n", successes, a.count);
+  const std::string excluded = tally.Excluded();
+  std::printf("success %d/%d%s\n", tally.successes, tally.trials,
+              excluded.empty() ? "" : ("  (" + excluded + ", not counted)").c_str());
 }
 
 struct ReportArgs {
@@ -81,7 +85,7 @@ void RunReport(const ReportArgs& a) {
   const auto section = reports::ParseSection(a.section);
   if (!section) {
     throw CliError("--table '" + a.section +
-                   "': use all, table1, wilson, generalisation or trials");
+                   "': use all, table1, wilson, generalisation, behaviour, paper or trials");
   }
   const OutputPolicy policy{a.force, a.db};
   if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
@@ -120,7 +124,9 @@ void AddTrialCommands(CLI::App& app) {
   report->add_option("--experiment", r->experiment, "Experiment id (default: the whole store)")
       ->check(RecordId());
   report->add_option("--format", r->format, "table, markdown, csv or latex")->default_val("table");
-  report->add_option("--table", r->section, "all, table1, wilson, generalisation, trials")
+  report
+      ->add_option("--table", r->section,
+                   "all, table1, wilson, generalisation, behaviour, paper, trials")
       ->default_val("all");
   report->add_option("-o,--output", r->output, "Write to FILE instead of standard output");
   report->add_flag("--force", r->force, "With -o: replace the file if it exists");

@@ -21,9 +21,8 @@ constexpr std::uint64_t kTrialSalt = 0x5452494131ull;  // scene seeds of the tri
 constexpr std::uint64_t kPoolSalt = 0x504f4f4cull;     // seeds of new pool demos
 constexpr int kApproxWindowsPerDemo = 45;              // for the ETA only
 
-bool Finished(const TrialInfo& t) {
-  return t.outcome != TrialOutcome::kRunning && t.reason != FailureReason::kAborted;
-}
+/// A trial that needs no rerun: scored (an aborted or e-stopped one is run again).
+bool Finished(const TrialInfo& t) { return IsScored(t.outcome); }
 
 /// Work units for the ETA: Adam steps of training plus trials (a trial of 100
 /// policy steps costs about what one training step does).
@@ -213,16 +212,18 @@ void ExperimentConfig::Validate() const {
 }
 
 std::vector<TrialInfo> CountedTrials(const std::vector<TrialInfo>& trials) {
+  // Per scene: the newest scored trial, else the newest stopped one (kept so
+  // the report lists it as not counted), never a running one.
+  const auto rank = [](const TrialInfo& t) { return std::make_pair(IsScored(t.outcome), t.id); };
   std::map<std::tuple<std::int64_t, std::uint64_t, double>, const TrialInfo*> newest;
   for (const TrialInfo& t : trials) {
+    if (t.outcome == TrialOutcome::kRunning) continue;
     const auto key = std::make_tuple(t.model_id, t.seed, t.offset);
     auto& slot = newest[key];
-    if (slot == nullptr || t.id > slot->id) slot = &t;
+    if (slot == nullptr || rank(t) > rank(*slot)) slot = &t;
   }
   std::vector<TrialInfo> out;
-  for (const auto& [key, t] : newest) {
-    if (t->outcome != TrialOutcome::kRunning) out.push_back(*t);
-  }
+  for (const auto& [key, t] : newest) out.push_back(*t);
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
   return out;
 }
@@ -386,7 +387,7 @@ CellEnd RunCell(db::Store& store, const ExperimentConfig& config, std::int64_t e
 
   const std::vector<TrialInfo> existing = store.ListTrials(experiment_id);
   const auto plan = TrialPlan(config, cell.seed);
-  int successes = 0, demonstrated = 0;
+  reports::SuccessCount success;
   for (std::size_t k = 0; k < plan.size(); ++k) {
     if (Stopped(stop)) return CellEnd::kStopped;
     if (!claim.Renew()) return CellEnd::kLost;
@@ -410,10 +411,7 @@ CellEnd RunCell(db::Store& store, const ExperimentConfig& config, std::int64_t e
       ++outcome.trials_run;
       view.Passed(1.0, view.Elapsed() - start);
     }
-    if (std::abs(plan[k].offset) >= 1.0) {
-      ++demonstrated;
-      if (result == TrialOutcome::kSuccess) ++successes;
-    }
+    if (std::abs(plan[k].offset) >= 1.0) success.Add(result);
     p.eta_seconds = view.Eta(0.0);
     view.Report("trials");
   }
@@ -422,8 +420,8 @@ CellEnd RunCell(db::Store& store, const ExperimentConfig& config, std::int64_t e
   p.message = "count " + std::to_string(cell.demo_count) + " " + std::string(ToString(cell.rep)) +
               " seed " + std::to_string(cell.seed) + ": model " + std::to_string(model->id) +
               "  MSE x1e-3 train " + MilliMse(model->train_mse.overall) + " test " +
-              MilliMse(model->test_mse.overall) + "  success " + std::to_string(successes) + "/" +
-              std::to_string(demonstrated);
+              MilliMse(model->test_mse.overall) + "  success " + std::to_string(success.successes) +
+              "/" + std::to_string(success.trials);
   view.Report("trials");
   return CellEnd::kDone;
 }

@@ -78,9 +78,10 @@ ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config
                                 const ExperimentProgressFn& progress,
                                 const std::atomic<bool>* stop = nullptr);
 
-/// Trials of one experiment that count: the newest finished one per (model,
-/// seed, placement); trials left running or aborted by an interrupted run and
-/// then redone are superseded.
+/// Trials of one experiment to report: per (model, seed, placement) the
+/// newest scored one; a trial left aborted or e-stopped by an interrupted run
+/// and then redone is superseded, one never redone is kept (and reported as
+/// not counted); running ones are left out.
 std::vector<TrialInfo> CountedTrials(const std::vector<TrialInfo>& trials);
 
 }  // namespace bc::app

@@ -305,6 +305,14 @@ reports::ReportData LoadReportData(const db::Store& store,
       data.final_centre_dx[t.id] = steps.back().truth->centre_x - kImageCentrePx;
     }
   }
+  for (const ModelRecord& m : data.models) {
+    for (const std::int64_t id : m.train_demo_ids) {
+      if (data.demo_ends.count(id) != 0) continue;
+      if (const auto last = store.LastJoints(id)) {
+        data.demo_ends[id] = {store.GetDemo(id).offset, (*last)[kBase]};
+      }
+    }
+  }
   return data;
 }
 

@@ -33,7 +33,7 @@ struct CheckReport {
   std::vector<DemoInfo> cut_short_demos;
   /// outcome running, but the writer process is gone.
   std::vector<TrialInfo> interrupted_trials;
-  /// failure with reason fault or aborted.
+  /// aborted, e-stopped, or a failure with reason fault.
   std::vector<TrialInfo> cut_short_trials;
 
   /// Frames (demo and trial-step) stored under schema 1, without a checksum:

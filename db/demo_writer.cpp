@@ -51,7 +51,7 @@ void DemoWriter::EndAfterStoreFault() noexcept {
   // Best effort on a store that just failed: the cause once, on this demo;
   // a demo that lost every frame is removed. If even this fails the row
   // stays `recording` and db check reports it once this process ends.
-  try {
+  commits_.LastWord([&] {
     if (StoredFrames() == 0) {
       Remove();
       return;
@@ -60,8 +60,7 @@ void DemoWriter::EndAfterStoreFault() noexcept {
                  "UPDATE demos SET status = 'cut_short', ended_ms = ?, fault = ?"
                  " WHERE id = ? AND status = 'recording'");
     st.AddAll(NowMs(), "store write failed: " + commits_.store_fault()->detail(), id_).Run();
-  } catch (const StoreError&) {
-  }
+  });
 }
 
 Status DemoWriter::Append(const FrameRecord& frame) {

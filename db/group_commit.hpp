@@ -65,6 +65,25 @@ class GroupCommit {
   void Note(const StoreError& e);
   /// The first store fault met, if any: the writer must stop.
   const std::optional<StoreError>& store_fault() const { return fault_; }
+  /// The writer's last word after a store fault (marking its record cut
+  /// short, or removing an empty one): runs `write`, and when the store
+  /// refuses it, checkpoints and tries once more. A full WAL is the usual
+  /// cause: once a checkpoint has copied all of it into the database, the
+  /// next write starts the WAL again from its beginning instead of growing
+  /// the file. PASSIVE never waits on readers. Never throws; false when
+  /// both attempts failed.
+  template <typename Write>
+  bool LastWord(Write&& write) noexcept {
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      try {
+        if (attempt > 0) db_.Exec("PRAGMA wal_checkpoint(PASSIVE)");
+        write();
+        return true;
+      } catch (const StoreError&) {
+      }
+    }
+    return false;
+  }
 
  private:
   Connection& db_;

@@ -10,6 +10,9 @@ namespace {
 struct Migration {
   int version;
   const char* sql;
+  /// Rebuilds a table that others reference (SQLite's 12-step ALTER): runs
+  /// with foreign keys off and checks them before committing.
+  bool rebuilds = false;
 };
 
 // Times are Unix epoch ms except t_ms (ms since the episode started). Joint
@@ -159,6 +162,50 @@ CREATE UNIQUE INDEX experiment_cells_by_model ON experiment_cells(model_id)
 ALTER TABLE models ADD COLUMN cell_id INTEGER REFERENCES experiment_cells(id) ON DELETE SET NULL;
 CREATE UNIQUE INDEX models_one_per_cell ON models(cell_id) WHERE cell_id IS NOT NULL;
 )sql"},
+    // Aborted and e-stopped trials are their own outcomes, not failures: no
+    // evidence about the model, so not counted in k/n. Trials carry their
+    // behaviour metrics (engine/behaviour.hpp), NULL for trials stored
+    // before (not measured) and while running. SQLite cannot alter a
+    // CHECK, so the table is rebuilt (its children keep their rows: foreign
+    // keys are off during the rebuild). Trials that schema 2 stored as
+    // failure/aborted become aborted; schema 2 did not tell an e-stop from
+    // an abort, so none become e-stopped.
+    {3, R"sql(
+CREATE TABLE trials_v3 (
+  id INTEGER PRIMARY KEY,
+  model_id INTEGER NOT NULL REFERENCES models(id) ON DELETE RESTRICT,
+  experiment_id INTEGER REFERENCES experiments(id) ON DELETE SET NULL,
+  placement TEXT NOT NULL,
+  offset REAL,
+  driver TEXT NOT NULL,
+  started_ms INTEGER NOT NULL,
+  ended_ms INTEGER NOT NULL,
+  outcome TEXT NOT NULL
+    CHECK (outcome IN ('running', 'success', 'failure', 'aborted', 'estopped')),
+  reason TEXT NOT NULL,
+  scorer TEXT NOT NULL,
+  seed INTEGER NOT NULL,
+  fault TEXT NOT NULL,
+  notes TEXT NOT NULL,
+  writer_pid INTEGER NOT NULL,
+  time_to_centre_s REAL,
+  base_path REAL,
+  max_base_step REAL,
+  base_overshoots INTEGER,
+  final_base REAL,
+  CHECK ((base_path IS NULL) = (final_base IS NULL))
+);
+INSERT INTO trials_v3 (id, model_id, experiment_id, placement, offset, driver, started_ms,
+  ended_ms, outcome, reason, scorer, seed, fault, notes, writer_pid)
+SELECT id, model_id, experiment_id, placement, offset, driver, started_ms,
+  ended_ms, CASE WHEN outcome = 'failure' AND reason = 'aborted' THEN 'aborted' ELSE outcome END,
+  reason, scorer, seed, fault, notes, writer_pid FROM trials;
+DROP TABLE trials;
+ALTER TABLE trials_v3 RENAME TO trials;
+CREATE INDEX trials_by_model ON trials(model_id);
+CREATE INDEX trials_by_experiment ON trials(experiment_id);
+)sql",
+     true},
 };
 
 static_assert(
@@ -178,10 +225,31 @@ int ReadPragmaInt(Connection& db, const char* pragma) {
 }
 
 void Apply(Connection& db, const Migration& m) {
+  // PRAGMA foreign_keys is a no-op inside a transaction: set it before.
+  if (m.rebuilds) db.Exec("PRAGMA foreign_keys = OFF");
+  struct KeysBackOn {
+    Connection& db;
+    bool on;
+    ~KeysBackOn() {
+      if (!on) return;
+      try {
+        db.Exec("PRAGMA foreign_keys = ON");
+      } catch (const StoreError&) {
+      }
+    }
+  } keys_back_on{db, m.rebuilds};
   Transaction tx(db);
   // Re-read under the write lock: another process may have migrated first.
   if (ReadPragmaInt(db, "PRAGMA user_version") >= m.version) return;
   db.Exec(m.sql);
+  if (m.rebuilds) {
+    Statement violations(db, "PRAGMA foreign_key_check");
+    if (violations.Step()) {
+      db.Fail("migration " + std::to_string(m.version) + " found rows of " + violations.Text(0) +
+                  " with no parent in " + violations.Text(2) + "; the store is unchanged",
+              StoreProblem::kCorrupt);
+    }
+  }
   if (m.version == 1) db.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
   // PRAGMA takes no parameters; the version is this code's constant.
   db.Exec("PRAGMA user_version = " + std::to_string(m.version));

@@ -31,7 +31,8 @@ constexpr const char* kDemoColumns =
 constexpr const char* kTrialColumns =
     "t.id, t.model_id, t.experiment_id, t.placement, t.offset, t.driver, t.started_ms,"
     " t.ended_ms, (SELECT count(*) FROM trial_steps s WHERE s.trial_id = t.id), t.outcome,"
-    " t.reason, t.scorer, t.seed, t.fault, t.notes, t.writer_pid FROM trials t";
+    " t.reason, t.scorer, t.seed, t.fault, t.notes, t.writer_pid, t.time_to_centre_s,"
+    " t.base_path, t.max_base_step, t.base_overshoots, t.final_base FROM trials t";
 
 // Everything but the weights blob, which GetModel reads on its own.
 constexpr const char* kModelColumns =
@@ -114,6 +115,15 @@ TrialInfo ReadTrial(const Connection& db, const Statement& st) {
   t.fault = st.Text(c++);
   t.notes = st.Text(c++);
   t.writer_pid = st.Int(c++);
+  if (!st.IsNull(c + 1)) {
+    BehaviourMetrics b;
+    if (!st.IsNull(c)) b.time_to_centre_s = st.Double(c);
+    b.base_path_rad = st.Double(c + 1);
+    b.max_base_step_rad = st.Double(c + 2);
+    b.base_overshoots = static_cast<int>(st.Int(c + 3));
+    b.final_base_rad = st.Double(c + 4);
+    t.behaviour = b;
+  }
   return t;
 }
 
@@ -394,6 +404,16 @@ DemoInfo Store::GetDemo(std::int64_t id) const {
   st.Add(id);
   if (!st.Step()) db_->Fail("no demo " + std::to_string(id));
   return ReadDemo(*db_, st);
+}
+
+std::optional<Joints> Store::LastJoints(std::int64_t demo_id) const {
+  Statement st(*db_,
+               "SELECT j0, j1, j2, j3, j4, j5 FROM frames WHERE demo_id = ? ORDER BY idx DESC"
+               " LIMIT 1");
+  st.Add(demo_id);
+  if (!st.Step()) return std::nullopt;
+  int c = 0;
+  return ReadJoints(st, c);
 }
 
 std::vector<FrameRecord> Store::LoadFrames(std::int64_t demo_id) const {
@@ -735,8 +755,8 @@ void Store::CheckRecords(CheckReport& r) const {
   for (TrialInfo& t : ListTrials()) {
     if (t.outcome == TrialOutcome::kRunning && !WriterAlive(t.writer_pid)) {
       r.interrupted_trials.push_back(std::move(t));
-    } else if (t.outcome == TrialOutcome::kFailure &&
-               (t.reason == FailureReason::kFault || t.reason == FailureReason::kAborted)) {
+    } else if (t.outcome == TrialOutcome::kAborted || t.outcome == TrialOutcome::kEstopped ||
+               t.reason == FailureReason::kFault) {
       r.cut_short_trials.push_back(std::move(t));
     }
   }

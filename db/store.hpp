@@ -59,12 +59,15 @@ class Store {
   /// writer appends its frames, committing as `flush` says.
   std::unique_ptr<DemoWriter> BeginDemo(const DemoInfo& info,
                                         FlushPolicy flush = FlushPolicy::kEveryFrame);
-  std::vector<DemoInfo> ListDemos() const;                          ///< by id
-  DemoInfo GetDemo(std::int64_t id) const;                          ///< "no demo 12"
+  std::vector<DemoInfo> ListDemos() const;  ///< by id
+  DemoInfo GetDemo(std::int64_t id) const;  ///< "no demo 12"
   /// By index. A frame whose checksum does not match its image is
   /// StoreError "demo 3 frame 17: checksum mismatch" (frames stored under
   /// schema 1 have none and load unverified).
   std::vector<FrameRecord> LoadFrames(std::int64_t demo_id) const;
+  /// The joints of a demo's last frame (its end configuration), without
+  /// reading any image; empty for a demo without frames.
+  std::optional<Joints> LastJoints(std::int64_t demo_id) const;
   void SetDemoStatus(std::int64_t id, DemoStatus s);
 
   // Models. Weights are float32 in host (little-endian) order with their
@@ -94,9 +97,9 @@ class Store {
   /// with it as pending, in the same transaction.
   std::int64_t CreateExperiment(const ExperimentRecord& e,
                                 const std::vector<ExperimentCell>& cells = {});
-  void UpdateExperiment(const ExperimentRecord& e);          ///< all fields, by e.id
-  ExperimentRecord GetExperiment(std::int64_t id) const;     ///< "no experiment 12"
-  std::vector<ExperimentRecord> ListExperiments() const;     ///< by id
+  void UpdateExperiment(const ExperimentRecord& e);       ///< all fields, by e.id
+  ExperimentRecord GetExperiment(std::int64_t id) const;  ///< "no experiment 12"
+  std::vector<ExperimentRecord> ListExperiments() const;  ///< by id
 
   // Experiment cells (db/experiment_cell.hpp, db/cell_claim.hpp).
   /// Adds the cells an experiment lacks (by number), e.g. one stored before

@@ -29,7 +29,7 @@ TrialWriter::~TrialWriter() {
   }
   try {
     Statement st(db_,
-                 "UPDATE trials SET outcome = 'failure', reason = ?, ended_ms = ?, fault = ?"
+                 "UPDATE trials SET outcome = 'aborted', reason = ?, ended_ms = ?, fault = ?"
                  " WHERE id = ? AND outcome = 'running'");
     st.AddAll(ToString(FailureReason::kAborted), NowMs(), "trial ended without Finish", id_).Run();
   } catch (const StoreError&) {
@@ -42,7 +42,7 @@ void TrialWriter::EndAfterStoreFault() noexcept {
   // evidence about the model: aborted (not scored), or removed when none of
   // its steps was committed. If even this fails the row stays `running`
   // and db check reports it once this process ends.
-  try {
+  commits_.LastWord([&] {
     Statement count(db_, "SELECT count(*) FROM trial_steps WHERE trial_id = ?");
     count.Add(id_);
     if (count.Step() && count.Int(0) == 0) {
@@ -51,13 +51,12 @@ void TrialWriter::EndAfterStoreFault() noexcept {
       return;
     }
     Statement st(db_,
-                 "UPDATE trials SET outcome = 'failure', reason = ?, ended_ms = ?, fault = ?"
+                 "UPDATE trials SET outcome = 'aborted', reason = ?, ended_ms = ?, fault = ?"
                  " WHERE id = ? AND outcome = 'running'");
     st.AddAll(ToString(FailureReason::kAborted), NowMs(),
               "store write failed: " + commits_.store_fault()->detail(), id_)
         .Run();
-  } catch (const StoreError&) {
-  }
+  });
 }
 
 Status TrialWriter::AppendStep(const TrialStep& step) {
@@ -102,10 +101,17 @@ Status TrialWriter::Finish(const TrialInfo& final_info) {
       Transaction tx(db_);
       Statement st(db_,
                    "UPDATE trials SET ended_ms = ?, outcome = ?, reason = ?, scorer = ?, fault = ?,"
-                   " notes = ? WHERE id = ?");
+                   " notes = ?, time_to_centre_s = ?, base_path = ?, max_base_step = ?,"
+                   " base_overshoots = ?, final_base = ? WHERE id = ?");
       st.AddAll(final_info.ended_ms, ToString(final_info.outcome), ToString(final_info.reason),
-                final_info.scorer, final_info.fault, final_info.notes, id_)
-          .Run();
+                final_info.scorer, final_info.fault, final_info.notes);
+      if (const auto& b = final_info.behaviour) {
+        st.AddAll(b->time_to_centre_s, b->base_path_rad, b->max_base_step_rad, b->base_overshoots,
+                  b->final_base_rad);
+      } else {
+        st.AddAll(std::nullopt, std::nullopt, std::nullopt, std::nullopt, std::nullopt);
+      }
+      st.Add(id_).Run();
       Statement clear(db_, "DELETE FROM trial_closures WHERE trial_id = ?");
       clear.Add(id_).Run();
       InsertClosures(db_, id_, final_info.closures);

@@ -15,11 +15,11 @@ namespace bc::db {
 /// NORMAL), every step survives a killed process; kBatched for bulk runs.
 ///
 /// Not thread-safe; must not outlive the Store that made it. Destroyed
-/// without Finish, the trial is marked failure/aborted with the fault
+/// without Finish, the trial is marked aborted (not counted in k/n) with the fault
 /// "trial ended without Finish".
 ///
 /// Store faults (store_fault()) end the trial as for DemoWriter: later steps
-/// are refused, and Finish (or the destructor) marks it failure/aborted (not
+/// are refused, and Finish (or the destructor) marks it aborted (not
 /// scored) with "store write failed: <why>", or removes it when none of its
 /// steps was committed.
 class TrialWriter : public bc::TrialSink {

@@ -16,7 +16,7 @@ class Judge {
   virtual ~Judge() = default;
   /// Ground truth for the step about to be stored (nullopt on hardware).
   virtual std::optional<GroundTruth> Observe() = 0;
-  virtual TrialScore Score(const std::vector<TrialStep>& steps, bool fault, bool aborted) = 0;
+  virtual TrialScore Score(const std::vector<TrialStep>& steps, TrialEnd end) = 0;
   /// Stored as the trial's scorer: "auto" or "operator".
   virtual std::string Scorer() const = 0;
 };
@@ -27,8 +27,8 @@ class GroundTruthJudge final : public Judge {
   explicit GroundTruthJudge(std::function<GroundTruth()> truth, SuccessRule rule = {})
       : truth_(std::move(truth)), rule_(rule) {}
   std::optional<GroundTruth> Observe() override { return truth_(); }
-  TrialScore Score(const std::vector<TrialStep>& steps, bool fault, bool aborted) override {
-    return ScoreTrial(steps, fault, aborted, rule_);
+  TrialScore Score(const std::vector<TrialStep>& steps, TrialEnd end) override {
+    return ScoreTrial(steps, end, rule_);
   }
   std::string Scorer() const override { return "auto"; }
 
@@ -38,16 +38,16 @@ class GroundTruthJudge final : public Judge {
 };
 
 /// Asks the operator "settled on the plant?" once, at the end, but only when
-/// exactly one closure happened and nothing faulted (otherwise the outcome is
+/// exactly one closure happened and the trial ran to its end (otherwise the outcome is
 /// automatic and no question is asked).
 class OperatorJudge final : public Judge {
  public:
   explicit OperatorJudge(std::function<bool()> ask_settled) : ask_(std::move(ask_settled)) {}
   std::optional<GroundTruth> Observe() override { return std::nullopt; }
-  TrialScore Score(const std::vector<TrialStep>& steps, bool fault, bool aborted) override {
+  TrialScore Score(const std::vector<TrialStep>& steps, TrialEnd end) override {
     const bool one = FindClosures(steps).size() == 1;
-    const bool settled = one && !fault && !aborted && ask_();
-    return ScoreTrialByOperator(steps, settled, fault, aborted);
+    const bool settled = one && end == TrialEnd::kRan && ask_();
+    return ScoreTrialByOperator(steps, settled, end);
   }
   std::string Scorer() const override { return "operator"; }
 

@@ -16,9 +16,10 @@ std::optional<E> ParseName(std::string_view s, const std::array<std::string_view
 constexpr std::array<std::string_view, 4> kDemoStatusNames = {"recording", "complete", "discarded",
                                                               "cut_short"};
 constexpr std::array<std::string_view, 2> kRepNames = {"delta", "position"};
-constexpr std::array<std::string_view, 3> kOutcomeNames = {"running", "success", "failure"};
-constexpr std::array<std::string_view, 6> kReasonNames = {
-    "", "no_closure", "early_closure", "repeated_closure", "fault", "aborted"};
+constexpr std::array<std::string_view, 5> kOutcomeNames = {"running", "success", "failure",
+                                                           "aborted", "estopped"};
+constexpr std::array<std::string_view, 7> kReasonNames = {
+    "", "no_closure", "early_closure", "repeated_closure", "fault", "aborted", "estop"};
 }  // namespace
 
 std::string_view ToString(DemoStatus s) { return kDemoStatusNames[static_cast<int>(s)]; }
@@ -36,6 +37,18 @@ std::optional<TrialOutcome> ParseTrialOutcome(std::string_view s) {
 }
 std::optional<FailureReason> ParseFailureReason(std::string_view s) {
   return ParseName<FailureReason>(s, kReasonNames);
+}
+
+std::string StopDescription(const TrialInfo& t) {
+  char after[64];
+  std::snprintf(after, sizeof after, "after %d steps (%.1f s)", t.step_count,
+                t.step_count * kTickMs / 1000.0);
+  const bool stopped = t.outcome == TrialOutcome::kAborted || t.outcome == TrialOutcome::kEstopped;
+  if (!stopped && t.reason != FailureReason::kFault) return "";
+  if (!t.fault.empty()) return t.fault;
+  if (t.outcome == TrialOutcome::kEstopped) return std::string("emergency stop ") + after;
+  if (t.outcome == TrialOutcome::kAborted) return std::string("by the operator ") + after;
+  return "unrecorded fault";
 }
 
 std::string PlacementLabel(double offset) {

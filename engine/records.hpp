@@ -116,8 +116,25 @@ struct ModelRecord {
   std::string notes;
 };
 
-enum class TrialOutcome { kRunning, kSuccess, kFailure };
-enum class FailureReason { kNone, kNoClosure, kEarlyClosure, kRepeatedClosure, kFault, kAborted };
+/// A trial's outcome. Success and failure are evidence about the model and
+/// are counted in k/n; a trial the operator aborted or stopped with the
+/// emergency stop is not, and is reported beside the count instead.
+enum class TrialOutcome { kRunning, kSuccess, kFailure, kAborted, kEstopped };
+/// Why a trial did not succeed: the failure's cause, or what stopped an
+/// aborted (kAborted) or e-stopped (kEstop) trial.
+enum class FailureReason {
+  kNone,
+  kNoClosure,
+  kEarlyClosure,
+  kRepeatedClosure,
+  kFault,
+  kAborted,
+  kEstop
+};
+/// True for the outcomes counted in k/n (success, failure).
+constexpr bool IsScored(TrialOutcome o) {
+  return o == TrialOutcome::kSuccess || o == TrialOutcome::kFailure;
+}
 std::string_view ToString(TrialOutcome o);
 std::string_view ToString(FailureReason r);
 std::optional<TrialOutcome> ParseTrialOutcome(std::string_view s);
@@ -145,6 +162,19 @@ struct ClosureEvent {
   bool operator==(const ClosureEvent&) const = default;
 };
 
+/// How a trial moved (engine/behaviour.hpp measures it from the steps).
+struct BehaviourMetrics {
+  /// Seconds from the first step to the first step at which the plant is
+  /// centred (SuccessRule tolerances, sim ground truth); empty when it never
+  /// is or the trial has no ground truth (hardware).
+  std::optional<double> time_to_centre_s;
+  double base_path_rad = 0.0;      ///< sum of |base[t+1] - base[t]| over the measured joints
+  double max_base_step_rad = 0.0;  ///< the largest single-tick base move
+  int base_overshoots = 0;      ///< sign changes of the base velocity (moves above the still band)
+  double final_base_rad = 0.0;  ///< base angle at the last step
+  bool operator==(const BehaviourMetrics&) const = default;
+};
+
 struct TrialInfo {
   std::int64_t id = 0;
   std::int64_t model_id = 0;
@@ -163,7 +193,16 @@ struct TrialInfo {
   std::string fault;
   std::string notes;
   std::int64_t writer_pid = 0;
+  /// Measured at the end of the trial; empty while running, for a trial
+  /// without steps, and for trials stored before schema 3.
+  std::optional<BehaviourMetrics> behaviour;
 };
+
+/// What ended a trial that was not judged on its closures, for `db check`
+/// and the console: "by the operator after 37 steps (3.7 s)", "emergency
+/// stop after 12 steps (1.2 s)", or the stored fault text. Empty for a
+/// trial judged on its closures.
+std::string StopDescription(const TrialInfo& t);
 
 struct ExperimentRecord {
   std::int64_t id = 0;

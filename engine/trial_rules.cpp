@@ -53,13 +53,17 @@ int PositionOf(const std::vector<TrialStep>& steps, int step_index) {
   return -1;
 }
 
-TrialScore ScoreCommon(const std::vector<TrialStep>& steps, bool fault, bool aborted) {
+TrialScore ScoreCommon(const std::vector<TrialStep>& steps, TrialEnd end) {
   TrialScore score;
   score.closures = FindClosures(steps);
-  if (fault) {
+  if (end == TrialEnd::kFault) {
     score.reason = FailureReason::kFault;
-  } else if (aborted) {
+  } else if (end == TrialEnd::kAborted) {
+    score.outcome = TrialOutcome::kAborted;
     score.reason = FailureReason::kAborted;
+  } else if (end == TrialEnd::kEstopped) {
+    score.outcome = TrialOutcome::kEstopped;
+    score.reason = FailureReason::kEstop;
   } else if (score.closures.empty()) {
     score.reason = FailureReason::kNoClosure;
   } else if (score.closures.size() > 1) {
@@ -69,9 +73,8 @@ TrialScore ScoreCommon(const std::vector<TrialStep>& steps, bool fault, bool abo
 }
 }  // namespace
 
-TrialScore ScoreTrial(const std::vector<TrialStep>& steps, bool fault, bool aborted,
-                      const SuccessRule& rule) {
-  TrialScore score = ScoreCommon(steps, fault, aborted);
+TrialScore ScoreTrial(const std::vector<TrialStep>& steps, TrialEnd end, const SuccessRule& rule) {
+  TrialScore score = ScoreCommon(steps, end);
   if (score.reason != FailureReason::kNone) return score;
   const int at = PositionOf(steps, score.closures.front().step);
   const bool centred = at >= 0 && steps[at].truth && IsCentred(*steps[at].truth, rule);
@@ -84,8 +87,8 @@ TrialScore ScoreTrial(const std::vector<TrialStep>& steps, bool fault, bool abor
 }
 
 TrialScore ScoreTrialByOperator(const std::vector<TrialStep>& steps, bool operator_says_settled,
-                                bool fault, bool aborted) {
-  TrialScore score = ScoreCommon(steps, fault, aborted);
+                                TrialEnd end) {
+  TrialScore score = ScoreCommon(steps, end);
   if (score.reason != FailureReason::kNone) return score;
   if (operator_says_settled) {
     score.outcome = TrialOutcome::kSuccess;

@@ -45,20 +45,26 @@ bool IsCentred(const GroundTruth& truth, const SuccessRule& rule = {});
 /// over the rule.settle_ticks ticks ending at step `at`.
 bool IsSettled(const std::vector<TrialStep>& steps, int at, const SuccessRule& rule = {});
 
+/// How the trial's loop ended: it ran its steps, a fault stopped it (driver
+/// error, non-finite command, store), the operator aborted it, or the
+/// emergency stop did.
+enum class TrialEnd { kRan, kFault, kAborted, kEstopped };
+
 struct TrialScore {
   TrialOutcome outcome = TrialOutcome::kFailure;
   FailureReason reason = FailureReason::kNone;
   std::vector<ClosureEvent> closures;
 };
 
-/// Automatic scoring from a complete step log with ground truth (sim).
-/// `fault` / `aborted` take precedence over the closure count.
-TrialScore ScoreTrial(const std::vector<TrialStep>& steps, bool fault, bool aborted,
+/// Automatic scoring from a complete step log with ground truth (sim). A
+/// fault is a failure (reason kFault); an abort or e-stop is its own outcome,
+/// not counted in k/n (IsScored); both take precedence over the closures.
+TrialScore ScoreTrial(const std::vector<TrialStep>& steps, TrialEnd end = TrialEnd::kRan,
                       const SuccessRule& rule = {});
 
 /// Scoring when the operator judged "settled on the plant" (hardware): the
 /// closure count is still automatic.
 TrialScore ScoreTrialByOperator(const std::vector<TrialStep>& steps, bool operator_says_settled,
-                                bool fault, bool aborted);
+                                TrialEnd end = TrialEnd::kRan);
 
 }  // namespace bc

@@ -1,5 +1,6 @@
 #include "engine/trial_runner.hpp"
 
+#include "engine/behaviour.hpp"
 #include "engine/recorder.hpp"
 #include "engine/safety.hpp"
 
@@ -52,13 +53,21 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
     result.steps.push_back(std::move(step));
     if (options.on_step) options.on_step(result.steps.back(), frame, closures);
   }
-  // The outcome is judged on the fault that ended the trial; a failing
-  // e-stop (after a fault or an abort) is reported in `fault` and `status`.
-  const bool faulted = !fault.ok();
-  if (faulted || aborted) fault = WithFailedStop(fault, arm.EmergencyStop());
+  // The outcome is judged on what ended the trial; a failing e-stop (after a
+  // fault or a stop) is reported in `fault` and `status`.
+  // A command refused by a latched stop is the stop, not a fault to report.
+  const bool latched = fault.code() == StatusCode::kEstop;
+  if (latched) fault = Status::Ok();
+  const bool estopped = latched || (aborted && options.estop != nullptr && options.estop->load());
+  const TrialEnd end = estopped      ? TrialEnd::kEstopped
+                       : aborted     ? TrialEnd::kAborted
+                       : !fault.ok() ? TrialEnd::kFault
+                                     : TrialEnd::kRan;
+  if (end != TrialEnd::kRan) fault = WithFailedStop(fault, arm.EmergencyStop());
 
-  const TrialScore score = judge.Score(result.steps, faulted, aborted);
+  const TrialScore score = judge.Score(result.steps, end);
   info.step_count = static_cast<int>(result.steps.size());
+  info.behaviour = MeasureBehaviour(result.steps);
   info.closures = score.closures;
   info.outcome = score.outcome;
   info.reason = score.reason;

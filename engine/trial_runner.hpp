@@ -18,6 +18,9 @@ namespace bc {
 struct TrialOptions {
   int steps = 100;            ///< 10.0 s at 10 Hz
   bool store_frames = false;  ///< keep each step's frame with the trial
+  /// Set (with `abort`) when the stop is the emergency stop: the trial then
+  /// ends e-stopped rather than aborted. May be null.
+  const std::atomic<bool>* estop = nullptr;
   /// After each stored step (live view, closure counter). May be empty.
   std::function<void(const TrialStep&, const Frame&, int closures)> on_step;
 };
@@ -32,8 +35,12 @@ struct TrialResult {
 /// error) stops the arm (EmergencyStop holds the pose), keeps the steps stored
 /// so far and scores the trial as a failure with reason `fault`. `abort`
 /// (may be null) is polled every step: the operator's abort ends the trial as
-/// `aborted`. A failing EmergencyStop (after a fault or an abort) is reported in
-/// `status` and `info.fault` without changing the outcome. Never throws for faults.
+/// `aborted`, or `estopped` when options.estop is set too. An arm that refuses
+/// a command because its emergency stop latched (StatusCode::kEstop) ends the
+/// trial `estopped` as well: the stop, not the policy, ended it. Aborted and
+/// e-stopped trials are not counted in k/n. A failing EmergencyStop (after a
+/// fault or a stop) is reported in `status` and `info.fault` without changing
+/// the outcome. Never throws for faults.
 TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& judge, Clock& clock,
                      TrialInfo info, TrialSink& sink, const TrialOptions& options = {},
                      const std::atomic<bool>* abort = nullptr);

@@ -8,6 +8,7 @@
 namespace bc {
 
 inline constexpr int kJointCount = 6;
+inline constexpr int kBase = 0;     ///< index of the base (yaw) joint
 inline constexpr int kGripper = 5;  ///< index of the gripper joint
 inline constexpr std::array<std::string_view, kJointCount> kJointNames = {
     "base", "shoulder", "elbow", "wrist", "wrist_rotate", "gripper"};

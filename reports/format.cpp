@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <sstream>
 #include <unordered_map>
 #include <vector>
@@ -29,6 +30,47 @@ std::string KnWilson(const SuccessCount& s) {
 }
 
 std::string Px(const std::optional<double>& v) { return v ? Fixed(*v, 1) : "-"; }
+
+/// The trials left out of the k/n cells: "8 demos delta: 2 aborted, 1
+/// e-stopped; 16 demos position: 1 aborted". Empty when none were.
+std::string NotCounted(const std::vector<std::pair<std::string, const SuccessCount*>>& cells) {
+  std::string out;
+  for (const auto& [label, count] : cells) {
+    const std::string excluded = count->Excluded();
+    if (excluded.empty()) continue;
+    out += (out.empty() ? "" : "; ") + label + ": " + excluded;
+  }
+  return out;
+}
+
+std::string NotCounted(const std::vector<Table1Row>& rows) {
+  std::vector<std::pair<std::string, const SuccessCount*>> cells;
+  for (const Table1Row& r : rows) {
+    const std::string demos =
+        std::to_string(r.demo_count) + (r.demo_count == 1 ? " demo " : " demos ");
+    cells.emplace_back(demos + "delta", &r.delta.success);
+    cells.emplace_back(demos + "position", &r.position.success);
+  }
+  return NotCounted(cells);
+}
+
+std::string NotCounted(const std::vector<GeneralisationRow>& rows) {
+  std::vector<std::pair<std::string, const SuccessCount*>> cells;
+  for (const GeneralisationRow& r : rows) {
+    const std::string at = std::to_string(r.demo_count) + (r.demo_count == 1 ? " demo" : " demos") +
+                           " at " + PlacementLabel(r.offset);
+    cells.emplace_back(at + " delta", &r.delta.success);
+    cells.emplace_back(at + " position", &r.position.success);
+  }
+  return NotCounted(cells);
+}
+
+/// The sentence a table carries about the trials it left out (plain text;
+/// the caller escapes it for its format).
+std::string NotCountedSentence(const std::string& not_counted) {
+  if (not_counted.empty()) return "";
+  return "Aborted and e-stopped trials are not counted in k/n (" + not_counted + ").";
+}
 
 /// A plain table: a header row and body rows, rendered in one of the formats.
 /// Cells hold the raw text (stored strings among them); the renderers escape
@@ -95,11 +137,13 @@ std::string RenderGrid(const Grid& g, Format f) {
 }
 
 std::string LatexTable1(const std::vector<Table1Row>& rows) {
+  const std::string not_counted = NotCountedNote(rows);
   std::ostringstream o;
   o << "\\begin{table}[t]\n\\centering\n"
     << "\\caption{Mean squared error (MSE) of joint predictions (in joint position space) for "
        "joint delta and absolute position prediction across different training set sizes (Demo "
-       "Count). MSE values are scaled by $10^{-3}$.}\n"
+       "Count). MSE values are scaled by $10^{-3}$."
+    << (not_counted.empty() ? "" : " " + LatexText(not_counted)) << "}\n"
     << "\\label{tab:delta_vs_position}\n"
     << "\\begin{tabular}{c rr c rr c}\n\\toprule\n"
     << "& \\multicolumn{3}{c}{Delta} & \\multicolumn{3}{c}{Position} \\\\\n"
@@ -147,6 +191,59 @@ Grid GeneralisationGrid(const std::vector<GeneralisationRow>& rows) {
   return g;
 }
 
+std::string Opt(const std::optional<double>& v, int digits) { return v ? Fixed(*v, digits) : "-"; }
+
+Grid BehaviourGrid(const std::vector<BehaviourRow>& rows) {
+  Grid g{{"Demo Count", "Placement", "Rep", "Trials", "Centred", "Time to centre s",
+          "Base path rad", "Max step rad", "Overshoots", "End (0 L, 1 R)", "Near a demo"},
+         {}};
+  for (const BehaviourRow& r : rows) {
+    const std::pair<const char*, const BehaviourCell*> reps[] = {{"delta", &r.delta},
+                                                                 {"position", &r.position}};
+    for (const auto& [rep, c] : reps) {
+      if (c->trials == 0) continue;
+      g.rows.push_back({std::to_string(r.demo_count),
+                        r.offset ? PlacementLabel(*r.offset) : "left/right", rep,
+                        std::to_string(c->trials), std::to_string(c->centred),
+                        Opt(c->time_to_centre_s, 1), Opt(c->base_path_rad, 3),
+                        Opt(c->max_base_step_rad, 3), Opt(c->overshoots, 1), Opt(c->between, 2),
+                        c->near_demonstrated ? Fixed(100 * *c->near_demonstrated, 0) + "%" : "-"});
+    }
+  }
+  return g;
+}
+
+Grid PaperGrid(const std::vector<Table1Row>& rows) {
+  Grid g{{"Demo Count", "Delta Test paper", "Delta Test here", "Delta Success paper",
+          "Delta Success here (95% CI)", "Delta", "Position Test paper", "Position Test here",
+          "Position Success paper", "Position Success here (95% CI)", "Position"},
+         {}};
+  const auto verdict = [](const std::optional<bool>& a) {
+    return a ? (*a ? "agrees" : "differs") : "-";
+  };
+  // Every demo count of either table, ascending.
+  std::map<int, const Table1Row*> counts;
+  for (const PaperRow& p : kPaperTable1) counts[p.demo_count] = nullptr;
+  for (const Table1Row& r : rows) counts[r.demo_count] = &r;
+  const Table1Cell none;
+  for (const auto& [count, row] : counts) {
+    const PaperRow* p = PaperRowFor(count);
+    const Table1Cell& d = row ? row->delta : none;
+    const Table1Cell& q = row ? row->position : none;
+    const auto kn = [&](int k) {
+      return p ? std::to_string(k) + "/" + std::to_string(p->trials) : std::string("-");
+    };
+    g.rows.push_back(
+        {std::to_string(count), p ? Fixed(p->delta_test, 2) : "-", Mse(d.test_mse),
+         kn(p ? p->delta_successes : 0), KnWilson(d.success),
+         verdict(p ? AgreesWithPaper(d.success, p->delta_successes, p->trials) : std::nullopt),
+         p ? Fixed(p->position_test, 2) : "-", Mse(q.test_mse), kn(p ? p->position_successes : 0),
+         KnWilson(q.success),
+         verdict(p ? AgreesWithPaper(q.success, p->position_successes, p->trials) : std::nullopt)});
+  }
+  return g;
+}
+
 std::string LatexGrid(const Grid& g, const std::string& caption, const std::string& label) {
   std::ostringstream o;
   o << "\\begin{table}[t]\n\\centering\n\\caption{" << caption << "}\n\\label{" << label
@@ -177,6 +274,21 @@ std::string Escaped(const std::string& text, Format f) {
   }
 }
 
+/// A table's closing note (plain text) after it, escaped for `f`. CSV
+/// carries none: a CSV file holds one table, and the trials section lists
+/// every outcome.
+std::string WithNote(std::string table, const std::string& note, Format f) {
+  if (note.empty()) return table;
+  switch (f) {
+    case Format::kTable:
+      return table + TerminalText(note) + "\n";
+    case Format::kMarkdown:
+      return table + "\n" + MarkdownText(note) + "\n";
+    default:
+      return table;
+  }
+}
+
 /// `text` is already escaped for `f` (see Escaped).
 std::string Heading(const std::string& text, Format f) {
   switch (f) {
@@ -193,6 +305,10 @@ std::string Heading(const std::string& text, Format f) {
 
 }  // namespace
 
+std::string NotCountedNote(const std::vector<Table1Row>& rows) {
+  return NotCountedSentence(NotCounted(rows));
+}
+
 std::optional<Format> ParseFormat(std::string_view s) {
   if (s == "table") return Format::kTable;
   if (s == "markdown" || s == "md") return Format::kMarkdown;
@@ -207,6 +323,8 @@ std::optional<Section> ParseSection(std::string_view s) {
   if (s == "wilson") return Section::kWilson;
   if (s == "generalisation" || s == "generalization") return Section::kGeneralisation;
   if (s == "trials") return Section::kTrials;
+  if (s == "behaviour" || s == "behavior") return Section::kBehaviour;
+  if (s == "paper") return Section::kPaper;
   return std::nullopt;
 }
 
@@ -216,27 +334,58 @@ std::string RenderTable1(const std::vector<Table1Row>& rows, Format f) {
   if (f == Format::kTable)
     out +=
         "MSE x1e-3 in joint-position space (rad^2); success k/n at the demonstrated placements\n";
-  return out;
+  return WithNote(std::move(out), NotCountedNote(rows), f);
 }
 
 std::string RenderWilson(const std::vector<Table1Row>& rows, Format f) {
+  const std::string note = NotCountedNote(rows);
   if (f == Format::kLatex) {
     return LatexGrid(WilsonGrid(rows),
-                     "Task success with Wilson 95\\% intervals at the demonstrated placements.",
+                     "Task success with Wilson 95\\% intervals at the demonstrated placements." +
+                         (note.empty() ? "" : " " + LatexText(note)),
                      "tab:success_wilson");
   }
-  return RenderGrid(WilsonGrid(rows), f);
+  return WithNote(RenderGrid(WilsonGrid(rows), f), note, f);
 }
 
 std::string RenderGeneralisation(const std::vector<GeneralisationRow>& rows, Format f) {
+  const std::string note = NotCountedSentence(NotCounted(rows));
   if (f == Format::kLatex) {
     return LatexGrid(GeneralisationGrid(rows),
                      "Success at plant placements between the demonstrated left ($-1$) and right "
                      "($+1$) positions; $|dx|$: mean final horizontal distance of the plant from "
-                     "the image centre (pixels).",
+                     "the image centre (pixels)." +
+                         (note.empty() ? "" : " " + LatexText(note)),
                      "tab:generalisation");
   }
-  return RenderGrid(GeneralisationGrid(rows), f);
+  return WithNote(RenderGrid(GeneralisationGrid(rows), f), note, f);
+}
+
+std::string RenderPaperComparison(const std::vector<Table1Row>& rows, Format f) {
+  const std::string what =
+      "The paper's Table I beside this station's: test MSE x1e-3 (rad^2) and success at the "
+      "demonstrated placements with this station's Wilson 95% interval; differs: Fisher's exact "
+      "test rejects one common success rate at the 5% level (the paper ran 5 trials a cell).";
+  if (f == Format::kLatex) {
+    return LatexGrid(PaperGrid(rows), LatexText(what), "tab:paper_comparison");
+  }
+  std::string out = RenderGrid(PaperGrid(rows), f);
+  if (f == Format::kTable) out += what + "\n";
+  return out;
+}
+
+std::string RenderBehaviour(const std::vector<BehaviourRow>& rows, Format f) {
+  if (f == Format::kLatex) {
+    return LatexGrid(BehaviourGrid(rows),
+                     "How the scored trials moved: seconds until the plant was first centred "
+                     "(over the trials that centred it), the base joint's path and largest "
+                     "single-tick move (rad), changes of direction of the base, and at "
+                     "intermediate placements where the base ended between the model's "
+                     "demonstrated end configurations (0 left, 1 right) and the share of trials "
+                     "ending within 0.2 of one of them.",
+                     "tab:behaviour");
+  }
+  return RenderGrid(BehaviourGrid(rows), f);
 }
 
 std::string RenderTrials(const ReportData& data, Format f) {
@@ -276,6 +425,10 @@ std::string RenderReport(const ReportData& data, Format f, Section s) {
       return RenderWilson(table1, f);
     case Section::kGeneralisation:
       return RenderGeneralisation(BuildGeneralisation(data), f);
+    case Section::kBehaviour:
+      return RenderBehaviour(BuildBehaviour(data), f);
+    case Section::kPaper:
+      return RenderPaperComparison(table1, f);
     case Section::kTrials:
       return RenderTrials(data, f);
     case Section::kAll:
@@ -292,6 +445,10 @@ std::string RenderReport(const ReportData& data, Format f, Section s) {
   if (!gen.empty()) {
     out +=
         Heading("Generalisation: placements never demonstrated", f) + RenderGeneralisation(gen, f);
+  }
+  const auto behaviour = BuildBehaviour(data);
+  if (!behaviour.empty()) {
+    out += "\n" + Heading("Behaviour of the scored trials", f) + RenderBehaviour(behaviour, f);
   }
   return out;
 }

@@ -17,8 +17,13 @@ enum class Format { kTable, kMarkdown, kCsv, kLatex };
 std::optional<Format> ParseFormat(std::string_view s);
 
 /// Which part of the report to render.
-enum class Section { kAll, kTable1, kWilson, kGeneralisation, kTrials };
+enum class Section { kAll, kTable1, kWilson, kGeneralisation, kBehaviour, kPaper, kTrials };
 std::optional<Section> ParseSection(std::string_view s);
+
+/// The sentence under a Table I about the trials it left out of k/n:
+/// "Aborted and e-stopped trials are not counted in k/n (8 demos delta: 2
+/// aborted, 1 e-stopped)." Plain text; empty when none were.
+std::string NotCountedNote(const std::vector<Table1Row>& rows);
 
 /// Table I: Demo Count | Delta Train, Test, Success | Position Train, Test,
 /// Success; MSE x1e-3 (radians^2 scaled by 1e3), success k/n.
@@ -27,6 +32,14 @@ std::string RenderTable1(const std::vector<Table1Row>& rows, Format f);
 std::string RenderWilson(const std::vector<Table1Row>& rows, Format f);
 /// Success at never-demonstrated placements, per demo count and offset.
 std::string RenderGeneralisation(const std::vector<GeneralisationRow>& rows, Format f);
+/// The paper's Table I beside this one, cell by cell: test MSE and success
+/// of both, the measured Wilson interval, and whether the paper's rate lies
+/// inside it ("agrees") or not ("differs").
+std::string RenderPaperComparison(const std::vector<Table1Row>& rows, Format f);
+/// How the scored trials moved, per demo count, placement and representation:
+/// time to centre, base path, largest step, overshoots, and at intermediate
+/// placements where the arm ended between the demonstrated configurations.
+std::string RenderBehaviour(const std::vector<BehaviourRow>& rows, Format f);
 /// One line per trial: model, rep, demos, placement, closures, closure times,
 /// outcome, reason, scorer, seed.
 std::string RenderTrials(const ReportData& data, Format f);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "engine/behaviour.hpp"
+
 namespace bc::reports {
 namespace {
 constexpr double kZ = 1.959963984540054;  // two-sided 95%
@@ -24,6 +26,33 @@ struct MeanAcc {
 };
 }  // namespace
 
+void SuccessCount::Add(TrialOutcome o) {
+  switch (o) {
+    case TrialOutcome::kSuccess:
+      ++successes;
+      ++trials;
+      break;
+    case TrialOutcome::kFailure:
+      ++trials;
+      break;
+    case TrialOutcome::kAborted:
+      ++aborted;
+      break;
+    case TrialOutcome::kEstopped:
+      ++estopped;
+      break;
+    case TrialOutcome::kRunning:
+      break;
+  }
+}
+
+std::string SuccessCount::Excluded() const {
+  std::string out;
+  if (aborted > 0) out = std::to_string(aborted) + " aborted";
+  if (estopped > 0) out += (out.empty() ? "" : ", ") + std::to_string(estopped) + " e-stopped";
+  return out;
+}
+
 double SuccessCount::WilsonLow() const {
   if (trials == 0) return 0.0;
   const double n = trials, p = successes / n, z2 = kZ * kZ;
@@ -38,6 +67,37 @@ double SuccessCount::WilsonHigh() const {
   const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
   const double half = kZ * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n);
   return std::min(1.0, centre + half);
+}
+
+const PaperRow* PaperRowFor(int demo_count) {
+  for (const PaperRow& r : kPaperTable1) {
+    if (r.demo_count == demo_count) return &r;
+  }
+  return nullptr;
+}
+
+double FisherExactP(int k1, int n1, int k2, int n2) {
+  const int k = k1 + k2, n = n1 + n2;
+  const auto log_choose = [](int a, int b) {
+    return std::lgamma(a + 1.0) - std::lgamma(b + 1.0) - std::lgamma(a - b + 1.0);
+  };
+  // P(first sample has x successes | margins): hypergeometric.
+  const auto prob = [&](int x) {
+    return std::exp(log_choose(n1, x) + log_choose(n2, k - x) - log_choose(n, k));
+  };
+  const double observed = prob(k1);
+  double p = 0.0;
+  for (int x = std::max(0, k - n2); x <= std::min(k, n1); ++x) {
+    const double px = prob(x);
+    if (px <= observed * (1.0 + 1e-7)) p += px;  // as likely as the observed table or less
+  }
+  return std::min(1.0, p);
+}
+
+std::optional<bool> AgreesWithPaper(const SuccessCount& measured, int paper_successes,
+                                    int paper_trials) {
+  if (measured.trials == 0 || paper_trials == 0) return std::nullopt;
+  return FisherExactP(measured.successes, measured.trials, paper_successes, paper_trials) >= 0.05;
 }
 
 int DemoCount(const ModelRecord& m) { return static_cast<int>(m.train_demo_ids.size()); }
@@ -58,12 +118,10 @@ std::vector<Table1Row> BuildTable1(const ReportData& data) {
     a.test.Add(m.test_mse.overall);
   }
   for (const TrialInfo& t : data.trials) {
-    if (!Demonstrated(t.offset) || t.outcome == TrialOutcome::kRunning) continue;
+    if (!Demonstrated(t.offset)) continue;
     const auto it = by_id.find(t.model_id);
     if (it == by_id.end()) continue;
-    SuccessCount& s = cells[DemoCount(*it->second)][static_cast<int>(it->second->rep)].success;
-    ++s.trials;
-    if (t.outcome == TrialOutcome::kSuccess) ++s.successes;
+    cells[DemoCount(*it->second)][static_cast<int>(it->second->rep)].success.Add(t.outcome);
   }
   std::vector<Table1Row> rows;
   for (const auto& [count, acc] : cells) {
@@ -94,8 +152,8 @@ std::vector<GeneralisationRow> BuildGeneralisation(const ReportData& data) {
     const auto it = by_id.find(t.model_id);
     if (it == by_id.end()) continue;
     Acc& a = cells[{DemoCount(*it->second), t.offset}][static_cast<int>(it->second->rep)];
-    ++a.success.trials;
-    if (t.outcome == TrialOutcome::kSuccess) ++a.success.successes;
+    a.success.Add(t.outcome);
+    if (!IsScored(t.outcome)) continue;  // a stopped trial's final pose says nothing
     if (const auto dx = data.final_centre_dx.find(t.id); dx != data.final_centre_dx.end()) {
       a.dx.Add(std::abs(dx->second));
     }
@@ -107,6 +165,67 @@ std::vector<GeneralisationRow> BuildGeneralisation(const ReportData& data) {
     row.offset = key.second;
     row.delta = {acc[0].success, acc[0].dx.Mean()};
     row.position = {acc[1].success, acc[1].dx.Mean()};
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::vector<BehaviourRow> BuildBehaviour(const ReportData& data) {
+  struct Ends {
+    MeanAcc left, right;
+  };
+  struct Acc {
+    int trials = 0, centred = 0;
+    MeanAcc time, path, step, overshoots, between, near;
+  };
+  std::unordered_map<std::int64_t, const ModelRecord*> by_id;
+  std::unordered_map<std::int64_t, Ends> ends;  // per model
+  for (const ModelRecord& m : data.models) {
+    by_id[m.id] = &m;
+    Ends& e = ends[m.id];
+    for (const std::int64_t d : m.train_demo_ids) {
+      const auto it = data.demo_ends.find(d);
+      if (it == data.demo_ends.end() || !Demonstrated(it->second.offset)) continue;
+      (it->second.offset < 0 ? e.left : e.right).Add(it->second.final_base_rad);
+    }
+  }
+  // Key: demo count, then placement (NaN sorts badly: demonstrated is -2).
+  std::map<std::pair<int, double>, std::array<Acc, 2>> cells;
+  for (const TrialInfo& t : data.trials) {
+    if (!IsScored(t.outcome) || !t.behaviour) continue;
+    const auto it = by_id.find(t.model_id);
+    if (it == by_id.end()) continue;
+    const bool demonstrated = Demonstrated(t.offset);
+    Acc& a = cells[{DemoCount(*it->second), demonstrated ? -2.0 : t.offset}]
+                  [static_cast<int>(it->second->rep)];
+    const BehaviourMetrics& b = *t.behaviour;
+    ++a.trials;
+    if (b.time_to_centre_s) {
+      ++a.centred;
+      a.time.Add(*b.time_to_centre_s);
+    }
+    a.path.Add(b.base_path_rad);
+    a.step.Add(b.max_base_step_rad);
+    a.overshoots.Add(b.base_overshoots);
+    const Ends& e = ends[t.model_id];
+    const auto l = e.left.Mean(), r = e.right.Mean();
+    if (demonstrated || !l || !r) continue;
+    if (const auto f = BetweenDemonstrated(b.final_base_rad, *l, *r)) {
+      a.between.Add(*f);
+      a.near.Add(std::min(std::abs(*f), std::abs(*f - 1.0)) <= kNearDemonstrated ? 1.0 : 0.0);
+    }
+  }
+  std::vector<BehaviourRow> rows;
+  for (const auto& [key, acc] : cells) {
+    BehaviourRow row;
+    row.demo_count = key.first;
+    if (key.second > -1.5) row.offset = key.second;
+    BehaviourCell* out[2] = {&row.delta, &row.position};
+    for (int r = 0; r < 2; ++r) {
+      const Acc& a = acc[r];
+      *out[r] = {a.trials,      a.centred,           a.time.Mean(),    a.path.Mean(),
+                 a.step.Mean(), a.overshoots.Mean(), a.between.Mean(), a.near.Mean()};
+    }
     rows.push_back(row);
   }
   return rows;

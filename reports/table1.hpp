@@ -11,6 +11,12 @@
 
 namespace bc::reports {
 
+/// A training demo's placement and end configuration.
+struct DemoEnd {
+  double offset = 0.0;          ///< -1 left .. +1 right
+  double final_base_rad = 0.0;  ///< base angle of its last frame
+};
+
 /// Everything a report is built from.
 struct ReportData {
   std::string title;                ///< e.g. "experiment 3 (sim, seeds 0)"
@@ -19,14 +25,25 @@ struct ReportData {
   /// Per trial id: the plant's horizontal offset from the image centre at the
   /// last step, pixels (sim ground truth); absent on hardware.
   std::map<std::int64_t, double> final_centre_dx;
+  /// The models' training demos by id (for where a trial ends relative to
+  /// the demonstrated configurations).
+  std::map<std::int64_t, DemoEnd> demo_ends;
 };
 
-/// k successes out of n trials with a Wilson score 95% interval.
+/// k successes out of n trials with a Wilson score 95% interval. Only
+/// scored trials (success, failure) count in k/n; aborted and e-stopped ones
+/// are kept beside it, and running ones are ignored. Every count of trials
+/// goes through Add, so no table or screen can classify an outcome its own way.
 struct SuccessCount {
   int successes = 0;
   int trials = 0;
+  int aborted = 0;
+  int estopped = 0;
+  void Add(TrialOutcome o);
   double WilsonLow() const;
   double WilsonHigh() const;
+  /// "2 aborted, 1 e-stopped" (empty when nothing was left out).
+  std::string Excluded() const;
 };
 
 /// One representation's cell of a Table I row. MSE in radians^2, averaged
@@ -56,6 +73,56 @@ struct GeneralisationRow {
   GeneralisationCell delta, position;
 };
 std::vector<GeneralisationRow> BuildGeneralisation(const ReportData& data);
+
+/// How the scored trials of one representation moved (engine/behaviour.hpp),
+/// averaged over those with metrics. Absent values: no such trial.
+struct BehaviourCell {
+  int trials = 0;                          ///< scored trials with metrics
+  int centred = 0;                         ///< of them, the plant was centred at some step
+  std::optional<double> time_to_centre_s;  ///< mean over the centred ones
+  std::optional<double> base_path_rad, max_base_step_rad, overshoots;
+  /// Where the trials ended between the model's demonstrated end
+  /// configurations: 0 at the left demos' mean final base, 1 at the right's.
+  std::optional<double> between;
+  /// Share of trials ending within kNearDemonstrated of 0 or 1.
+  std::optional<double> near_demonstrated;
+};
+inline constexpr double kNearDemonstrated = 0.2;
+struct BehaviourRow {
+  int demo_count = 0;
+  std::optional<double> offset;  ///< an intermediate placement; empty: left and right
+  BehaviourCell delta, position;
+};
+/// Per demo count: the demonstrated placements, then each intermediate one.
+/// Only rows with measured trials.
+std::vector<BehaviourRow> BuildBehaviour(const ReportData& data);
+
+/// One row of the paper's Table I (its Sec. IV), as published: MSE x1e-3 in
+/// joint-position space and success k/5. A reference to compare with, never
+/// a result of this station.
+struct PaperRow {
+  int demo_count;
+  double delta_train, delta_test;
+  int delta_successes;
+  double position_train, position_test;
+  int position_successes;
+  int trials;
+};
+inline constexpr PaperRow kPaperTable1[] = {
+    {2, 5.16, 6.22, 0, 17.13, 157.48, 0, 5}, {4, 5.23, 6.15, 5, 13.23, 189.08, 0, 5},
+    {8, 5.69, 6.08, 5, 9.73, 93.28, 5, 5},   {16, 5.65, 5.91, 5, 12.84, 30.52, 5, 5},
+    {32, 5.08, 5.60, 5, 9.20, 16.57, 5, 5},  {64, 5.36, 5.54, 5, 8.71, 12.80, 5, 5},
+};
+/// The paper's row for a demo count, if it has one.
+const PaperRow* PaperRowFor(int demo_count);
+/// Two-sided p-value of Fisher's exact test that k1/n1 and k2/n2 come from
+/// one success rate (small samples: the paper has 5 trials per cell).
+double FisherExactP(int k1, int n1, int k2, int n2);
+/// Whether a measured success count agrees with the paper's: Fisher's exact
+/// test does not reject one common rate at the 5% level. Empty without
+/// measured trials.
+std::optional<bool> AgreesWithPaper(const SuccessCount& measured, int paper_successes,
+                                    int paper_trials);
 
 /// A model's number of training demos.
 int DemoCount(const ModelRecord& m);

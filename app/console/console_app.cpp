@@ -135,9 +135,12 @@ void ConsoleApp::Execute(const Command& c) {
         } else if constexpr (std::is_same_v<T, cmd::CancelTraining>) {
           trainer_.Cancel();
         } else if constexpr (std::is_same_v<T, cmd::StartTrial>) {
-          if (const bc::Status s = rig_.StartTrial(x.model_id, x.offset, x.paced); !s) {
+          if (const bc::Status s = rig_.StartTrial(x.model_id, x.offset, x.paced, x.count, x.seed);
+              !s) {
             snapshot_.notice = s.what();
           }
+        } else if constexpr (std::is_same_v<T, cmd::ContinueSeries>) {
+          rig_.ContinueSeries();
         } else if constexpr (std::is_same_v<T, cmd::AbortTrial>) {
           rig_.AbortTrial();
         } else if constexpr (std::is_same_v<T, cmd::Score>) {
@@ -176,6 +179,16 @@ void ConsoleApp::Refresh() {
   snapshot_.last_fault = rs.fault;
   snapshot_.last_demo = rs.last_demo;
   snapshot_.last_trial = rs.last_trial;
+  snapshot_.series_total = rs.series_total;
+  snapshot_.series_run = rs.series_run;
+  snapshot_.series = rs.series;
+  snapshot_.awaiting_placement = rs.awaiting_placement;
+  if (rs.series_total > 0 &&
+      (rs.series_offset != snapshot_.series_offset || snapshot_.trial_reference_version == 0)) {
+    snapshot_.series_offset = rs.series_offset;
+    snapshot_.trial_reference = FirstFrameAt(rs.series_offset);
+    ++snapshot_.trial_reference_version;
+  }
   snapshot_.since_last_demo_s =
       rs.last_demo_end
           ? std::chrono::duration<double>(std::chrono::steady_clock::now() - *rs.last_demo_end)
@@ -245,13 +258,8 @@ void ConsoleApp::LoadStore() {
     snapshot_.demos.clear();
     for (auto& [label, c] : by) snapshot_.demos.push_back(c);
     const std::vector<TrialInfo> trials = store_.ListTrials();
-    std::map<std::int64_t, std::pair<int, int>> kn;
-    for (const TrialInfo& t : trials) {
-      if (t.outcome == TrialOutcome::kRunning) continue;
-      auto& [k, n] = kn[t.model_id];
-      k += t.outcome == TrialOutcome::kSuccess;
-      ++n;
-    }
+    std::map<std::int64_t, reports::SuccessCount> kn;
+    for (const TrialInfo& t : trials) kn[t.model_id].Add(t.outcome);
     snapshot_.models.clear();
     for (const ModelRecord& m : store_.ListModels()) {
       ModelSummary s;
@@ -259,15 +267,13 @@ void ConsoleApp::LoadStore() {
       s.rep = m.rep;
       s.demos = static_cast<int>(m.train_demo_ids.size());
       s.test_mse = m.test_mse.overall;
-      s.successes = kn[m.id].first;
-      s.trials = kn[m.id].second;
+      s.success = kn[m.id];
       snapshot_.models.push_back(s);
     }
     snapshot_.trial_total = static_cast<int>(trials.size());
     snapshot_.recent_trials.assign(trials.end() - std::min<std::size_t>(trials.size(), 8),
                                    trials.end());
-    snapshot_.table1_preview = reports::RenderReport(
-        LoadReportData(store_, std::nullopt), reports::Format::kTable, reports::Section::kTable1);
+    snapshot_.table1 = reports::BuildTable1(LoadReportData(store_, std::nullopt));
   } catch (const std::exception& e) {
     snapshot_.last_fault = e.what();
   }
@@ -275,20 +281,22 @@ void ConsoleApp::LoadStore() {
 
 void ConsoleApp::LoadReference() {
   reference_offset_ = collect_->offset();
-  const std::string label = PlacementLabel(reference_offset_);
-  snapshot_.reference.reset();
+  snapshot_.reference = FirstFrameAt(reference_offset_);
   ++snapshot_.reference_version;
+}
+
+std::optional<Frame> ConsoleApp::FirstFrameAt(double offset) {
+  const std::string label = PlacementLabel(offset);
   try {
     for (const DemoInfo& d : store_.ListDemos()) {
       if (d.placement != label || d.status != DemoStatus::kComplete) continue;
       std::vector<FrameRecord> frames = store_.LoadFrames(d.id);
-      if (frames.empty()) continue;
-      snapshot_.reference = frames.front().frame;
-      return;
+      if (!frames.empty()) return frames.front().frame;
     }
   } catch (const std::exception& e) {
     snapshot_.last_fault = e.what();
   }
+  return std::nullopt;
 }
 
 }  // namespace bc::app::console

@@ -56,6 +56,8 @@ class ConsoleApp {
   void CopyStop(const RigStatus& rs);
   void LoadStore();
   void LoadReference();
+  /// The first frame of a complete demo at `offset` (the scene to set up), if any.
+  std::optional<Frame> FirstFrameAt(double offset);
 
   std::string db_path_;
   db::Store store_;  // the UI thread's connection

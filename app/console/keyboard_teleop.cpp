@@ -41,7 +41,10 @@ void KeyboardTeleop::Reset() {
 Status KeyboardTeleop::Poll(TeleopCommand& out) {
   out = {};
   Status status;
-  if (gamepad_) status = gamepad_->Poll(out);
+  if (gamepad_) {
+    status = gamepad_->Poll(out);
+    if ((out.buttons & kButtonEStop) != 0 && on_gamepad_estop_) on_gamepad_estop_();
+  }
   std::lock_guard lock(mutex_);
   for (int j = 0; j < kJointCount; ++j) {
     if (ticks_[j] > 0) {
@@ -52,6 +55,13 @@ Status KeyboardTeleop::Poll(TeleopCommand& out) {
   out.buttons |= buttons_;
   buttons_ = 0;
   return status;
+}
+
+void KeyboardTeleop::PollGamepad() {
+  if (!gamepad_) return;
+  TeleopCommand c;
+  gamepad_->Poll(c);  // a failed read reports nothing pressed; the next poll tries again
+  if ((c.buttons & kButtonEStop) != 0 && on_gamepad_estop_) on_gamepad_estop_();
 }
 
 std::string KeyboardTeleop::Describe() const {

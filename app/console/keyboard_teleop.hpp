@@ -7,6 +7,7 @@
 // its sticks and buttons, plus the keys.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 
@@ -37,11 +38,18 @@ class KeyboardTeleop final : public Teleop {
   void Reset();
 
   Status Poll(TeleopCommand& out) override;
+  /// Polls the gamepad alone (no key motion, nothing returned) so that its
+  /// e-stop button is seen while no demo reads the teleop. Loop thread only.
+  void PollGamepad();
+  /// Called from the loop thread, outside every lock here, whenever the
+  /// gamepad reports its e-stop button. Set before the loop thread starts.
+  void set_on_gamepad_estop(std::function<void()> f) { on_gamepad_estop_ = std::move(f); }
   std::string Describe() const override;
   bool has_gamepad() const { return gamepad_ != nullptr; }
 
  private:
   std::unique_ptr<Teleop> gamepad_;
+  std::function<void()> on_gamepad_estop_;
   mutable std::mutex mutex_;  // guards the fields below
   std::array<int, kJointCount> ticks_{};
   Joints direction_{};

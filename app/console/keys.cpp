@@ -74,8 +74,12 @@ std::vector<KeyBinding> Own(ScreenId screen) {
     }
     case ScreenId::kTrials: {
       std::vector<KeyBinding> k = Form();
-      k.push_back({kKeyEnter, Action::kStart, "Enter", "start", "start a 10 s closed-loop trial"});
-      k.push_back({'a', Action::kCancel, "a", "abort", "abort the trial (stored as aborted)"});
+      k.push_back({kKeyEnter, Action::kStart, "Enter", "start",
+                   "run trials/Enter 10 s trials (hardware: next, once placed)"});
+      k.push_back(
+          {'a', Action::kCancel, "a", "abort", "abort the trial (not counted) and end its series"});
+      k.push_back({'r', Action::kRerun, "r", "rerun",
+                   "rerun an aborted or e-stopped trial (sim: its scene)"});
       k.push_back({'y', Action::kScoreSuccess, "y/n", "score",
                    "score a hardware trial: settled on the plant yes / no"});
       k.push_back({'n', Action::kScoreFailure, nullptr, nullptr});
@@ -164,6 +168,7 @@ bool MovesArm(ScreenId screen, Action action) {
     case Action::kRotateRight:
     case Action::kGripClose:
     case Action::kGripOpen:
+    case Action::kRerun:
       return true;
     case Action::kStart:  // a trial moves the arm; training does not
       return screen == ScreenId::kTrials;

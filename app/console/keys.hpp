@@ -78,6 +78,7 @@ enum class Action {
   // trials
   kScoreSuccess,
   kScoreFailure,
+  kRerun,  ///< reruns the placement (sim: the scene) of an aborted or e-stopped trial
   // reports
   kExport,
   kConfirm,  ///< "y" to a question the screen asks
@@ -97,7 +98,7 @@ std::vector<KeyBinding> Bindings(ScreenId screen);
 /// The action `key` means on `screen`, if any.
 std::optional<Action> MapKey(ScreenId screen, int key);
 /// True when `action` on `screen` would move the arm (record, expert demo,
-/// trial, home, teleop, re-record): refused while the stop is latched.
+/// trial, its rerun, home, teleop, re-record): refused while the stop is latched.
 /// Training, scoring, aborting, halting and screen changes are not.
 bool MovesArm(ScreenId screen, Action action);
 /// The answer to a y/n question: only 'y' or 'Y' is yes.

@@ -1,5 +1,7 @@
 #include "app/console/rig_worker.hpp"
 
+#include <algorithm>
+
 #include "app/cli.hpp"
 #include "app/services.hpp"
 #include "drivers/sim/expert_teleop.hpp"
@@ -64,6 +66,11 @@ RigWorker::RigWorker(RigOptions options)
     if (bc::Status s = hw_arm_->Configure(); !s) status_.fault = s.what();
     current_arm_ = hw_arm_.get();
   }
+  // The gamepad's e-stop button is the console's Space: it latches. A held
+  // button is not latched again on every poll.
+  keyboard_.set_on_gamepad_estop([this] {
+    if (!latched_) EmergencyStop();
+  });
   thread_ = std::thread([this] { Run(); });
 }
 
@@ -123,7 +130,7 @@ bc::Status RigWorker::StartRecording(double offset, bool expert) {
   if (expert && hardware_) {
     return Refused(StatusCode::kInactive, "the scripted expert records in the simulator only");
   }
-  return Submit({expert ? Job::kExpert : Job::kRecord, offset, 0, true});
+  return Submit({expert ? Job::kExpert : Job::kRecord, offset, 0, true, 1, std::nullopt});
 }
 
 void RigWorker::StopRecording(bool keep, bool rerecord) {
@@ -135,12 +142,22 @@ void RigWorker::StopRecording(bool keep, bool rerecord) {
   keyboard_.Press(keep ? kButtonStop : kButtonDiscard);
 }
 
-bc::Status RigWorker::StartTrial(std::int64_t model_id, double offset, bool paced) {
-  return Submit({Job::kTrial, offset, model_id, paced});
+bc::Status RigWorker::StartTrial(std::int64_t model_id, double offset, bool paced, int count,
+                                 std::optional<std::uint64_t> seed) {
+  return Submit({Job::kTrial, offset, model_id, paced, std::max(1, count), seed});
 }
 
 void RigWorker::AbortTrial() {
   abort_ = true;
+  wake_.notify_all();
+}
+
+void RigWorker::ContinueSeries() {
+  {
+    std::lock_guard lock(mutex_);
+    if (!status_.awaiting_placement) return;
+    continue_ = true;
+  }
   wake_.notify_all();
 }
 
@@ -158,7 +175,7 @@ bc::Status RigWorker::Home() {
     std::lock_guard lock(mutex_);
     offset = placement_;
   }
-  return Submit({Job::kHome, offset, 0, true});
+  return Submit({Job::kHome, offset, 0, true, 1, std::nullopt});
 }
 
 void RigWorker::EmergencyStop() {
@@ -180,6 +197,7 @@ void RigWorker::EmergencyStop() {
   // stop), a trial or homing through the abort flag.
   keyboard_.Reset();
   keyboard_.Press(kButtonEStop);
+  estop_ = true;
   abort_ = true;
   {
     std::lock_guard lock(mutex_);
@@ -294,6 +312,7 @@ void RigWorker::PreviewTick() {
   Frame frame;
   Joints joints{};
   if (hardware_) {
+    keyboard_.PollGamepad();
     bc::Status read = hw_arm_->Read(joints);
     // A dropped arm is recovered while idle, once a second: the next connect
     // brings it back without restarting the station (the latch, if any, stays).
@@ -330,11 +349,13 @@ void RigWorker::PreviewTick() {
   preview_->arm.Read(joints);
   preview_->world.camera().Grab(frame);
   Publish(&frame, &joints);
+  keyboard_.PollGamepad();
 }
 
 void RigWorker::RunJob(const Job& job) {
   stop_ = false;
   abort_ = false;
+  estop_ = false;
   {
     std::lock_guard lock(mutex_);
     status_.ticks = 0;
@@ -351,7 +372,7 @@ void RigWorker::RunJob(const Job& job) {
         Expert(job);
         break;
       case Job::kTrial:
-        Trial(job);
+        Series(job);
         break;
       case Job::kHome:
         HomeArm();
@@ -429,6 +450,7 @@ void RigWorker::Expert(const Job& job) {
   RecordOptions options;
   options.on_tick = [this](const FrameRecord& f) {
     Publish(&f.frame, &f.joints);
+    keyboard_.PollGamepad();  // the expert reads no teleop: the gamepad's e-stop still stops it
     std::lock_guard lock(mutex_);
     status_.ticks = f.index + 1;
   };
@@ -442,9 +464,56 @@ void RigWorker::Expert(const Job& job) {
   ++status_.store_version;
 }
 
-void RigWorker::Trial(const Job& job) {
+void RigWorker::Series(const Job& job) {
+  {
+    std::lock_guard lock(mutex_);
+    status_.series_total = job.count;
+    status_.series_run = 0;
+    status_.series = {};
+    status_.series_offset = job.offset;
+  }
+  for (int i = 0; i < job.count; ++i) {
+    if (i > 0 && hardware_ && !AwaitPlacement()) break;
+    bool faulted = false;
+    const std::optional<TrialOutcome> outcome = Trial(job, faulted);
+    if (!outcome) break;
+    {
+      std::lock_guard lock(mutex_);
+      status_.series.Add(*outcome);
+      ++status_.series_run;
+    }
+    // `a` ends the series with its trial, a stop or a fault for good.
+    if (faulted || abort_ || latched_ || quit_) break;
+  }
+}
+
+bool RigWorker::AwaitPlacement() {
+  std::unique_lock lock(mutex_);
+  status_.awaiting_placement = true;
+  continue_ = false;
+  const auto done = [&] { return continue_ || abort_ || quit_ || latched_; };
+  while (!done()) {
+    // The live view and the gamepad's e-stop while the operator places the plant.
+    lock.unlock();
+    keyboard_.PollGamepad();
+    Frame frame;
+    Joints joints{};
+    const bool read = hw_arm_->Read(joints).ok();
+    const bool grab = hardware_->camera->Grab(frame).ok();
+    Publish(grab ? &frame : nullptr, read ? &joints : nullptr);
+    lock.lock();
+    wake_.wait_for(lock, std::chrono::milliseconds(kTickMs), done);
+  }
+  status_.awaiting_placement = false;
+  const bool go = continue_ && !abort_ && !quit_ && !latched_;
+  continue_ = false;
+  return go;
+}
+
+std::optional<TrialOutcome> RigWorker::Trial(const Job& job, bool& faulted) {
   const ModelRecord model = store_.GetModel(job.model_id);
   TrialOptions options;
+  options.estop = &estop_;
   const auto start = std::chrono::steady_clock::now();
   {
     std::lock_guard lock(mutex_);
@@ -452,6 +521,7 @@ void RigWorker::Trial(const Job& job) {
   }
   options.on_step = [&](const TrialStep& step, const Frame& frame, int closures) {
     Publish(&frame, &step.joints);
+    keyboard_.PollGamepad();
     {
       std::lock_guard lock(mutex_);
       status_.ticks = step.index + 1;
@@ -468,12 +538,18 @@ void RigWorker::Trial(const Job& job) {
   info.offset = job.offset;
   info.placement = PlacementLabel(job.offset);
   if (hardware_) {
-    if (!Engage(*hw_arm_)) return;
+    if (!Engage(*hw_arm_)) return std::nullopt;
     OperatorJudge judge([this] {
       std::unique_lock lock(mutex_);
       status_.awaiting_score = true;
       score_.reset();
-      wake_.wait(lock, [&] { return score_.has_value() || quit_.load(); });
+      const auto answered = [&] { return score_.has_value() || quit_.load(); };
+      while (!answered()) {
+        lock.unlock();
+        keyboard_.PollGamepad();
+        lock.lock();
+        wake_.wait_for(lock, std::chrono::milliseconds(kTickMs), answered);
+      }
       status_.awaiting_score = false;
       return score_.value_or(false);
     });
@@ -485,11 +561,11 @@ void RigWorker::Trial(const Job& job) {
   } else {
     // The worker builds the sim trial's scene itself (as RunSimTrialAndStore
     // does) so that the stop reaches its arm through a component.
-    info.seed = NextSeed();
+    info.seed = job.seed ? *job.seed : NextSeed();
     info.driver = "sim";
     auto scene =
         std::make_unique<SimScene>(job.offset, info.seed, std::make_unique<SharedVirtualClock>());
-    if (!Engage(scene->arm)) return;
+    if (!Engage(scene->arm)) return std::nullopt;
     GroundTruthJudge judge([&world = scene->world] { return world.Truth(); });
     r = RunTrialAndStore(store_, model, scene->arm, scene->world.camera(), *scene->clock, judge,
                          info, options, &abort_);
@@ -499,6 +575,9 @@ void RigWorker::Trial(const Job& job) {
   status_.last_trial = r.info;
   if (!r.status) status_.fault = r.status.what();
   ++status_.store_version;
+  if (r.info.id == 0) return std::nullopt;  // nothing stored: the trial never ran
+  faulted = !r.status;
+  return r.info.outcome;
 }
 
 void RigWorker::HomeArm() {
@@ -512,6 +591,7 @@ void RigWorker::HomeArm() {
   WallClock clock;
   for (int tick = 0; tick < 60 && !abort_; ++tick) {
     clock.WaitNextTick();
+    keyboard_.PollGamepad();
     Joints now{};
     if (!arm.Read(now)) now = sim::kStartPose;  // never driven yet: the first move sets it
     const Joints next = SafetyClamp(sim::kStartPose, now, arm.Limits());

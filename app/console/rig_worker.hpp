@@ -43,8 +43,10 @@ struct Hardware {
 struct RigOptions {
   std::string db_path;
   std::unique_ptr<Hardware> hardware;  ///< null: simulated arm
-  std::unique_ptr<Teleop> gamepad;     ///< optional, polled while recording
-  std::uint64_t seed = 0;              ///< sim scenes: demo i uses DeriveSeed(seed, i)
+  /// Optional: polled while recording, and for its e-stop button in every
+  /// other state (idle, trials, homing); that button latches like Space.
+  std::unique_ptr<Teleop> gamepad;
+  std::uint64_t seed = 0;  ///< sim scenes: demo i uses DeriveSeed(seed, i)
 };
 
 /// What the UI shows of the rig, copied out under the lock.
@@ -66,6 +68,12 @@ struct RigStatus {
   std::optional<DemoInfo> last_demo;
   std::optional<std::chrono::steady_clock::time_point> last_demo_end;
   std::optional<TrialInfo> last_trial;
+  /// The trial series (N trials per Enter) in progress or last run.
+  int series_total = 0;             ///< trials asked for (0: none run yet)
+  int series_run = 0;               ///< trials run so far (stored)
+  reports::SuccessCount series;     ///< their outcomes
+  double series_offset = 0.0;       ///< the placement of the series
+  bool awaiting_placement = false;  ///< hardware: "place the plant, then Enter" between trials
   std::uint64_t frame_version = 0;
   std::uint64_t store_version = 0;  ///< bumped whenever a demo or trial is stored
 };
@@ -92,8 +100,16 @@ class RigWorker {
   /// Ends the demo in progress: kept (complete) or discarded; `rerecord`
   /// starts the next one at the same placement right after.
   void StopRecording(bool keep, bool rerecord);
-  bc::Status StartTrial(std::int64_t model_id, double offset, bool paced);
+  /// `count` trials (a series) at `offset`, the scene reset between them: in
+  /// the sim each a fresh scene with its own seed (or `seed` for a single
+  /// rerun of a stored scene); on hardware each after ContinueSeries, as the
+  /// operator has placed the plant. The series ends early on an abort or a stop.
+  bc::Status StartTrial(std::int64_t model_id, double offset, bool paced, int count = 1,
+                        std::optional<std::uint64_t> seed = std::nullopt);
+  /// Aborts the trial in progress and ends its series.
   void AbortTrial();
+  /// The operator placed the plant: the series' next trial starts (hardware).
+  void ContinueSeries();
   /// The operator's answer to "settled on the plant?" (hardware trials).
   void Score(bool success);
   /// Drives the arm back to the start pose (sim: a fresh scene).
@@ -119,6 +135,8 @@ class RigWorker {
     double offset = -1.0;
     std::int64_t model_id = 0;
     bool paced = true;
+    int count = 1;                      ///< trials in the series
+    std::optional<std::uint64_t> seed;  ///< a sim rerun's scene
   };
   struct SimScene;
 
@@ -134,7 +152,13 @@ class RigWorker {
   void RunJob(const Job& job);
   void Record(const Job& job);
   void Expert(const Job& job);
-  void Trial(const Job& job);
+  void Series(const Job& job);
+  /// One trial of a series; its outcome (nullopt when it never started).
+  /// `faulted`: it was stored but ended on a fault, which ends the series.
+  std::optional<TrialOutcome> Trial(const Job& job, bool& faulted);
+  /// Hardware, between trials: waits for ContinueSeries; false when the
+  /// series ends instead (abort, stop, quit).
+  bool AwaitPlacement();
   void HomeArm();
   void Publish(const Frame* frame, const Joints* joints);
   void SetArm(ArmComponent* arm);
@@ -156,6 +180,7 @@ class RigWorker {
   double placement_ = -1.0;
   bool placement_changed_ = true;
   std::optional<bool> score_;
+  bool continue_ = false;  // ContinueSeries was asked
   bool rerecord_ = false;
 
   std::mutex arm_mutex_;  // guards current_arm_ and latched_'s changes against scene swaps
@@ -164,6 +189,7 @@ class RigWorker {
 
   std::atomic<bool> stop_{false};   // ends a demo cut short
   std::atomic<bool> abort_{false};  // ends a trial aborted
+  std::atomic<bool> estop_{false};  // set with abort_ by the e-stop: the trial ends e-stopped
   std::atomic<bool> quit_{false};
   std::unique_ptr<SimScene> preview_;                       // worker thread only
   std::chrono::steady_clock::time_point last_reconnect_{};  // worker thread only

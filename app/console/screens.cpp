@@ -88,23 +88,27 @@ std::string TrialLine(const TrialInfo& t) {
                 static_cast<long long>(t.id), static_cast<long long>(t.model_id),
                 t.placement.c_str(), t.closures.size(), t.closures.size() == 1 ? "" : "s",
                 std::string(ToString(t.outcome)).c_str(),
-                t.reason == FailureReason::kNone ? "" : " ",
-                t.reason == FailureReason::kNone ? "" : std::string(ToString(t.reason)).c_str());
+                // A stopped trial's outcome says it all ("aborted", not "aborted aborted").
+                !IsScored(t.outcome) || t.reason == FailureReason::kNone ? "" : " ",
+                !IsScored(t.outcome) || t.reason == FailureReason::kNone
+                    ? ""
+                    : std::string(ToString(t.reason)).c_str());
   return buf;
 }
 
 Style OutcomeStyle(TrialOutcome o) {
   return o == TrialOutcome::kSuccess   ? Style::kGood
          : o == TrialOutcome::kFailure ? Style::kBad
-                                       : Style::kWarn;
+                                       : Style::kWarn;  // running, aborted, e-stopped: not scored
 }
 
 std::string ModelLine(const ModelSummary& m) {
   char buf[120];
   std::snprintf(buf, sizeof buf, "model %lld %-8s N=%-3d test %6.2fe-3  success %d/%d",
                 static_cast<long long>(m.id), std::string(ToString(m.rep)).c_str(), m.demos,
-                m.test_mse * 1e3, m.successes, m.trials);
-  return buf;
+                m.test_mse * 1e3, m.success.successes, m.success.trials);
+  const int stopped = m.success.aborted + m.success.estopped;
+  return stopped > 0 ? buf + std::string(" (+") + std::to_string(stopped) + " stopped)" : buf;
 }
 
 void AddField(View& v, bool selected, const std::string& name, const std::string& value) {
@@ -683,12 +687,35 @@ View TrainScreen::Draw(const StationSnapshot& s) const {
 }
 
 // ---------------------------------------------------------------- Trials
+namespace {
+/// The last trial, when it was not counted (aborted, e-stopped) and can be rerun.
+const TrialInfo* Uncounted(const StationSnapshot& s) {
+  if (!s.last_trial || s.last_trial->id == 0) return nullptr;
+  const TrialOutcome o = s.last_trial->outcome;
+  return o == TrialOutcome::kAborted || o == TrialOutcome::kEstopped ? &*s.last_trial : nullptr;
+}
+}  // namespace
+
+std::string SeriesSummary(int run, const reports::SuccessCount& c) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%d trial%s: %d/%d success", run, run == 1 ? "" : "s", c.successes,
+                c.trials);
+  std::string out = buf;
+  if (c.trials > 0) {
+    std::snprintf(buf, sizeof buf, " [%.2f, %.2f]", c.WilsonLow(), c.WilsonHigh());
+    out += buf;
+  }
+  if (const std::string left = c.Excluded(); !left.empty()) out += " (" + left + ", not counted)";
+  return out;
+}
+
 std::string TrialsScreen::Refusal(Action action, const StationSnapshot& s) const {
   switch (action) {
     case Action::kValueUp:
     case Action::kValueDown:
       return s.job == RigJob::kTrial ? "trial running: a aborts" : "";
     case Action::kStart:
+      if (s.awaiting_placement) return "";  // Enter: the plant is placed
       if (s.models.empty()) return "no model yet: train one on screen 3";
       if (s.awaiting_score) return "score the last trial first: y or n";
       return Busy(s);
@@ -698,6 +725,14 @@ std::string TrialsScreen::Refusal(Action action, const StationSnapshot& s) const
     case Action::kScoreFailure:
       if (s.awaiting_score) return "";
       return s.sim ? "y/n scores hardware trials only" : "nothing to score: run a trial first";
+    case Action::kRerun:
+      if (s.awaiting_score) return "score the last trial first: y or n";
+      if (!Busy(s).empty()) return Busy(s);
+      if (Uncounted(s) == nullptr) {
+        return s.last_trial ? "the last trial counted: Enter starts a new one"
+                            : "nothing to rerun: no trial aborted or e-stopped";
+      }
+      return "";
     default:
       return "";
   }
@@ -716,13 +751,29 @@ KeyResult TrialsScreen::HandleKey(Action action, const StationSnapshot& s,
       if (field_ == kPlacement) {
         placement_ = Step(placement_, static_cast<int>(PlacementChoices().size()), action);
       }
+      if (field_ == kCount) {
+        count_ = std::clamp(count_ + (action == Action::kValueUp ? 1 : -1), 1, kMaxSeries);
+      }
       if (field_ == kPace) paced_ = !paced_;
       return KeyResult::Changed();
     case Action::kStart:
+      if (s.awaiting_placement) {
+        out.push_back(cmd::ContinueSeries{});
+        return KeyResult::Changed();
+      }
       if (s.job != RigJob::kIdle || models == 0 || s.awaiting_score) return KeyResult::Unchanged();
-      out.push_back(
-          cmd::StartTrial{s.models[model].id, PlacementChoices()[placement_], paced_ || !s.sim});
+      out.push_back(cmd::StartTrial{s.models[model].id, PlacementChoices()[placement_],
+                                    paced_ || !s.sim, count_, std::nullopt});
       return KeyResult::Changed();
+    case Action::kRerun: {
+      const TrialInfo* t = Uncounted(s);
+      if (t == nullptr) return KeyResult::Unchanged();
+      // The sim rebuilds the very scene from its stored seed; on hardware the
+      // operator sets the placement up again.
+      out.push_back(cmd::StartTrial{t->model_id, t->offset, paced_ || !s.sim, 1,
+                                    s.sim ? std::optional<std::uint64_t>(t->seed) : std::nullopt});
+      return KeyResult::Changed();
+    }
     case Action::kCancel:
       if (s.job != RigJob::kTrial) return KeyResult::Unchanged();
       out.push_back(cmd::AbortTrial{});
@@ -755,11 +806,21 @@ View TrialsScreen::Draw(const StationSnapshot& s) const {
            !s.sim   ? "wall clock (hardware)"
            : paced_ ? "real time"
                     : "fast (virtual clock)");
+  AddField(v, field_ == kCount, "trials/Enter", std::to_string(count_));
   v.lines.emplace_back("");
-  if (s.job == RigJob::kTrial) {
+  const bool series = s.series_total > 1;
+  const std::string of = series ? " " + std::to_string(std::min(s.series_run + 1, s.series_total)) +
+                                      "/" + std::to_string(s.series_total)
+                                : "";
+  if (s.awaiting_placement) {
+    v.lines.push_back(
+        Line("trial" + of + ": ", Style::kWarn)
+            .Add("place the plant like the reference, then press Enter", Style::kBold));
+    v.lines.emplace_back("a ends the series; SPC stops the arm", Style::kDim);
+  } else if (s.job == RigJob::kTrial) {
     const double left = std::max(0, s.trial_steps - s.ticks) * kTickSeconds;
     v.lines.push_back(
-        Line("RUNNING ", Style::kWarn)
+        Line("RUNNING" + of + " ", Style::kWarn)
             .Add(Fmt("%4.1f s left", left), Style::kBold)
             .Add("   closures ")
             .Add(std::to_string(s.closures), s.closures > 1 ? Style::kBad : Style::kBold));
@@ -771,17 +832,34 @@ View TrialsScreen::Draw(const StationSnapshot& s) const {
   } else if (s.last_trial) {
     v.lines.push_back(Line("last  ", Style::kDim)
                           .Add(TrialLine(*s.last_trial), OutcomeStyle(s.last_trial->outcome)));
-    v.lines.push_back(Line("      scored by " + s.last_trial->scorer, Style::kDim));
+    if (const TrialInfo* t = Uncounted(s); t != nullptr) {
+      const std::string why = StopDescription(*t);
+      v.lines.push_back(Line("      not counted in k/n", Style::kWarn)
+                            .Add(why.empty() ? "" : ": " + why, Style::kDim));
+      v.lines.emplace_back(s.estopped ? "      r reruns it once R, y release the stop"
+                           : s.sim    ? "      r reruns this scene (same seed)"
+                                      : "      r reruns this placement",
+                           Style::kDim);
+    } else {
+      v.lines.push_back(
+          Line("      scored by ", Style::kDim).Add(s.last_trial->scorer, Style::kDim));
+    }
   } else if (s.estopped) {
     v.lines.emplace_back(kEstopRefusal, Style::kBad);
   } else {
-    v.lines.emplace_back("Enter starts a 10.0 s trial", Style::kDim);
+    v.lines.emplace_back(
+        "Enter starts " + std::to_string(count_) + " 10.0 s trial" + (count_ == 1 ? "" : "s"),
+        Style::kDim);
+  }
+  if (series && s.series_run > 0) {
+    v.lines.push_back(Line(s.job == RigJob::kTrial ? "so far  " : "series  ", Style::kDim)
+                          .Add(SeriesSummary(s.series_run, s.series), Style::kBold));
   }
   v.lines.emplace_back("");
   v.lines.emplace_back("success k/n per model", Style::kHeading);
   int listed = 0;
   for (auto it = s.models.rbegin(); it != s.models.rend() && listed < 4; ++it) {
-    if (it->trials == 0) continue;
+    if (it->success.trials + it->success.aborted + it->success.estopped == 0) continue;
     v.lines.emplace_back("  " + ModelLine(*it));
     ++listed;
   }
@@ -794,6 +872,10 @@ View TrialsScreen::Draw(const StationSnapshot& s) const {
   }
   AddFault(v, s);
   v.images.push_back({"policy view", s.live, s.live_version});
+  if (s.awaiting_placement) {
+    v.images.push_back({"reference " + PlacementLabel(s.series_offset), s.trial_reference,
+                        s.trial_reference_version});
+  }
   return v;
 }
 
@@ -804,6 +886,58 @@ constexpr reports::Format kFormats[] = {reports::Format::kCsv, reports::Format::
 constexpr const char* kFormatNames[] = {"CSV", "LaTeX", "Markdown"};
 constexpr const char* kExtensions[] = {"csv", "tex", "md"};
 }  // namespace
+
+std::vector<std::string> WrapWords(const std::string& text, int width) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t end = std::min(text.find(' ', at), text.size());
+    const std::string word = text.substr(at, end - at);
+    at = end + 1;
+    if (word.empty()) continue;
+    if (!line.empty() && DisplayWidth(line) + 1 + DisplayWidth(word) > width) {
+      lines.push_back(line);
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+std::vector<Line> Table1Preview(const std::vector<reports::Table1Row>& rows, int width) {
+  std::vector<Line> out;
+  if (rows.empty()) {
+    out.emplace_back("no models yet: Table I has a row per demo count trained", Style::kDim);
+    return out;
+  }
+  const auto mse = [](const std::optional<double>& v) { return v ? Fmt("%.2f", *v * 1e3) : "-"; };
+  const auto kn = [](const reports::SuccessCount& c) {
+    return c.trials > 0 ? std::to_string(c.successes) + "/" + std::to_string(c.trials) : "-";
+  };
+  const auto row = [](const std::string& a, const std::string& b, const std::string& c,
+                      const std::string& d, const std::string& e, const std::string& f,
+                      const std::string& g) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%5s  %7s %7s %8s   %7s %7s %8s", a.c_str(), b.c_str(),
+                  c.c_str(), d.c_str(), e.c_str(), f.c_str(), g.c_str());
+    return std::string(buf);
+  };
+  out.emplace_back("       -------- delta ---------   ------- position -------", Style::kBold);
+  out.emplace_back(row("demos", "train", "test", "success", "train", "test", "success"),
+                   Style::kBold);
+  for (const reports::Table1Row& r : rows) {
+    out.emplace_back(row(std::to_string(r.demo_count), mse(r.delta.train_mse),
+                         mse(r.delta.test_mse), kn(r.delta.success), mse(r.position.train_mse),
+                         mse(r.position.test_mse), kn(r.position.success)));
+  }
+  out.emplace_back("MSE x1e-3 (rad^2); success k/n at the demonstrated placements", Style::kDim);
+  for (const std::string& l : WrapWords(reports::NotCountedNote(rows), width)) {
+    out.emplace_back(l, Style::kWarn);
+  }
+  return out;
+}
 
 std::string ReportsScreen::path(const StationSnapshot& s) const {
   return ExportPaths(s.export_name)[format_];
@@ -862,13 +996,8 @@ View ReportsScreen::Draw(const StationSnapshot& s) const {
   } else {
     v.lines.emplace_back("Enter writes it (the folder is made if missing)", Style::kDim);
   }
-  std::size_t start = 0;
-  while (start < s.table1_preview.size()) {
-    std::size_t end = s.table1_preview.find('\n', start);
-    if (end == std::string::npos) end = s.table1_preview.size();
-    v.lines.emplace_back(s.table1_preview.substr(start, end - start));
-    start = end + 1;
-  }
+  v.lines.emplace_back("");
+  for (Line& l : Table1Preview(s.table1, kPreviewWidth)) v.lines.push_back(std::move(l));
   AddFault(v, s);
   return v;
 }

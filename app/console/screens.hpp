@@ -117,10 +117,17 @@ class TrainScreen : public Screen {
   int seed_ = 0;
 };
 
-/// Trials form: model, placement, pace (sim); live run and scoring.
+/// "5 trials: 3/4 success [0.30, 0.95] (1 aborted, not counted)": a series'
+/// outcomes, k/n of the scored ones with their Wilson 95% interval.
+std::string SeriesSummary(int run, const reports::SuccessCount& c);
+
+/// Trials form: model, placement, trials per Enter, pace (sim); the live run,
+/// the hardware's "place the plant" between a series' trials, scoring, and the
+/// rerun of a trial that was not counted.
 class TrialsScreen : public Screen {
  public:
-  enum Field { kModel, kPlacement, kPace, kFieldCount };
+  enum Field { kModel, kPlacement, kPace, kCount, kFieldCount };
+  static constexpr int kMaxSeries = 50;  ///< trials per Enter, 1..kMaxSeries
   ScreenId id() const override { return ScreenId::kTrials; }
   KeyResult HandleKey(Action action, const StationSnapshot& s, std::vector<Command>& out) override;
   View Draw(const StationSnapshot& s) const override;
@@ -130,11 +137,23 @@ class TrialsScreen : public Screen {
   int field_ = 0;
   int model_ = -1;  // index into s.models; -1: the newest
   int placement_ = 0;
+  int count_ = 1;
   bool paced_ = true;
 };
 
+/// `text` broken at spaces into lines of at most `width` columns (a longer
+/// word stands alone on its line).
+std::vector<std::string> WrapWords(const std::string& text, int width);
+
+/// Table I for the Reports screen within `width` (>= 62) columns: the
+/// export's cells under two-level headers, and its note on the trials not
+/// counted in k/n, wrapped.
+std::vector<Line> Table1Preview(const std::vector<reports::Table1Row>& rows, int width);
+
 class ReportsScreen : public Screen {
  public:
+  /// The preview's width: an 80-column terminal, less the cell curses leaves.
+  static constexpr int kPreviewWidth = 78;
   ScreenId id() const override { return ScreenId::kReports; }
   KeyResult HandleKey(Action action, const StationSnapshot& s, std::vector<Command>& out) override;
   View Draw(const StationSnapshot& s) const override;

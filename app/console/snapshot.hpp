@@ -14,6 +14,7 @@
 #include "engine/records.hpp"
 #include "engine/types.hpp"
 #include "reports/format.hpp"
+#include "reports/table1.hpp"
 
 namespace bc::app::console {
 
@@ -30,9 +31,9 @@ struct PlacementCounts {
 struct ModelSummary {
   std::int64_t id = 0;
   ActionRep rep = ActionRep::kDelta;
-  int demos = 0;          ///< training-set size
-  double test_mse = 0.0;  ///< rad^2
-  int successes = 0, trials = 0;
+  int demos = 0;                  ///< training-set size
+  double test_mse = 0.0;          ///< rad^2
+  reports::SuccessCount success;  ///< k/n, and the aborted and e-stopped trials beside it
 };
 
 struct TrainState {
@@ -80,6 +81,14 @@ struct StationSnapshot {
   std::optional<DemoInfo> last_demo;  ///< as finished
   double since_last_demo_s = -1.0;    ///< reset timer; < 0 before the first demo
   std::optional<TrialInfo> last_trial;
+  // the trial series (N trials per Enter) in progress or last run
+  int series_total = 0;                  ///< trials asked for; 0 before the first series
+  int series_run = 0;                    ///< trials of it stored so far
+  reports::SuccessCount series;          ///< their outcomes
+  double series_offset = 0.0;            ///< its placement
+  bool awaiting_placement = false;       ///< hardware: "place the plant, then press Enter"
+  std::optional<Frame> trial_reference;  ///< first frame of a demo at series_offset
+  std::uint64_t trial_reference_version = 0;
 
   // collect
   std::optional<Frame> reference;  ///< first frame of an earlier demo at the chosen placement
@@ -89,7 +98,7 @@ struct StationSnapshot {
   TrainState train;
 
   // reports
-  std::string table1_preview;
+  std::vector<reports::Table1Row> table1;  ///< Table I as the export builds it
   std::string export_name;  ///< what export files are named after ("bcstation": the store's name)
   /// Export targets already on disk (of ReportsScreen::ExportPaths); replacing one is asked first.
   std::vector<std::string> existing_exports;
@@ -121,7 +130,10 @@ struct StartTrial {
   std::int64_t model_id;
   double offset;
   bool paced;
+  int count = 1;                      ///< trials in the series
+  std::optional<std::uint64_t> seed;  ///< a sim rerun's scene (its stored seed)
 };
+struct ContinueSeries {};  ///< the plant is placed: the series' next trial (hardware)
 struct AbortTrial {};
 struct Score {
   bool success;
@@ -145,7 +157,7 @@ struct AskQuit {
 using Command =
     std::variant<cmd::SetPlacement, cmd::StartRecording, cmd::StopRecording, cmd::Teleop, cmd::Halt,
                  cmd::Home, cmd::StartTraining, cmd::CancelTraining, cmd::StartTrial,
-                 cmd::AbortTrial, cmd::Score, cmd::Export, cmd::EmergencyStop, cmd::AskRelease,
-                 cmd::ReleaseStop, cmd::Notice, cmd::AskQuit>;
+                 cmd::ContinueSeries, cmd::AbortTrial, cmd::Score, cmd::Export, cmd::EmergencyStop,
+                 cmd::AskRelease, cmd::ReleaseStop, cmd::Notice, cmd::AskQuit>;
 
 }  // namespace bc::app::console

@@ -1,6 +1,13 @@
 #include "app/console/view.hpp"
 
+#include "reports/escape.hpp"
+
 namespace bc::app::console {
+
+Line& Line::Add(std::string_view text, Style style) {
+  spans.push_back({reports::TerminalText(text), style});
+  return *this;
+}
 
 std::string Line::Text() const {
   std::string s;

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/types.hpp"
@@ -17,13 +18,19 @@ struct Span {
   Style style = Style::kNormal;
 };
 
+/// Every span's text is escaped for the terminal as it is added
+/// (reports::TerminalText): stored text (placements, faults, notes, names)
+/// reaches the screen through here, so a stored escape sequence or control
+/// character shows as `\x1b` and never acts on the terminal. The console's
+/// own text has no control characters or backslashes and passes unchanged.
 struct Line {
   std::vector<Span> spans;
   Line() = default;
-  Line(std::string text, Style style = Style::kNormal) {
-    spans.push_back({std::move(text), style});
-  }
-  Line& Add(std::string text, Style style = Style::kNormal) {
+  Line(std::string_view text, Style style = Style::kNormal) { Add(text, style); }
+  Line& Add(std::string_view text, Style style = Style::kNormal);
+  /// Text a reports renderer has already escaped for a terminal (Format::kTable):
+  /// escaping it again would double its backslashes.
+  Line& AddEscaped(std::string text, Style style = Style::kNormal) {
     spans.push_back({std::move(text), style});
     return *this;
   }

@@ -15,24 +15,20 @@ constexpr double kCentredPx = 1.5;   ///< what the expert accepts as centred
 constexpr double kDeadbandPx = 0.8;  ///< stick released inside this error
 constexpr double kMinSpeed = 0.04;   ///< smallest deliberate nudge, rad/s
 
-double Uniform(std::mt19937_64& rng, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
-
 }  // namespace
 
 ExpertStyle ExpertStyle::FromSeed(std::uint64_t seed) {
-  std::mt19937_64 rng(seed ^ 0xe4be47ULL);
+  nn::Rng rng(seed ^ 0xe4be47ULL);
   ExpertStyle s;
-  s.reaction_ticks = std::uniform_int_distribution<int>(1, 3)(rng);
-  s.gain = Uniform(rng, 1.1, 1.6);
-  s.base_max = Uniform(rng, 0.65, 0.95);
-  s.wrist_max = Uniform(rng, 0.45, 0.7);
-  s.accel = Uniform(rng, 3.0, 5.0);
-  s.speed_jitter = Uniform(rng, 0.04, 0.1);
-  s.hold_ticks = std::uniform_int_distribution<int>(5, 10)(rng);
-  s.close_speed = Uniform(rng, 2.4, 3.0);
-  s.stop_ticks = std::uniform_int_distribution<int>(9, 12)(rng);
+  s.reaction_ticks = static_cast<int>(rng.UniformInt(1, 3));
+  s.gain = rng.Uniform(1.1, 1.6);
+  s.base_max = rng.Uniform(0.65, 0.95);
+  s.wrist_max = rng.Uniform(0.45, 0.7);
+  s.accel = rng.Uniform(3.0, 5.0);
+  s.speed_jitter = rng.Uniform(0.04, 0.1);
+  s.hold_ticks = static_cast<int>(rng.UniformInt(5, 10));
+  s.close_speed = rng.Uniform(2.4, 3.0);
+  s.stop_ticks = static_cast<int>(rng.UniformInt(9, 12));
   return s;
 }
 
@@ -62,7 +58,7 @@ Status ExpertTeleop::Poll(TeleopCommand& out) {
     const double ey = std::clamp(view.centre_y, -12.0, kFrameSide + 12.0) - kImageCentrePx;
     auto want = [&](double err_px, double vmax, double sign) {
       if (std::abs(err_px) < kDeadbandPx) return 0.0;
-      const double jitter = 1.0 + Uniform(rng_, -style_.speed_jitter, style_.speed_jitter);
+      const double jitter = 1.0 + rng_.Uniform(-style_.speed_jitter, style_.speed_jitter);
       const double v = std::max(kMinSpeed, style_.gain * std::abs(err_px) * px_rad) * jitter;
       return sign * std::copysign(std::min(v, vmax), err_px);
     };

@@ -7,10 +7,10 @@
 // and stop times are drawn from the seed, so demos differ the way people do.
 #include <array>
 #include <cstdint>
-#include <random>
 #include <string>
 
 #include "drivers/sim/sim_world.hpp"
+#include "engine/nn/rng.hpp"
 #include "engine/teleop.hpp"
 
 namespace bc::sim {
@@ -47,7 +47,7 @@ class ExpertTeleop final : public Teleop {
 
   const SimWorld& world_;
   ExpertStyle style_;
-  std::mt19937_64 rng_;
+  nn::Rng rng_;
   std::array<GroundTruth, kMemory> seen_{};
   long tick_ = 0;
   Phase phase_ = Phase::kCentre;

@@ -68,9 +68,10 @@ Renderer::Renderer(const Scene& scene, const Intrinsics& k, const RenderOptions&
       }
     }
   }
-  std::normal_distribution<float> normal(0.0f, static_cast<float>(l.noise_sigma));
-  std::mt19937_64 bank_rng(noise_seed ^ 0x9e3779b97f4a7c15ULL);
-  for (float& n : noise_bank_) n = opt.noise ? normal(bank_rng) : 0.0f;
+  nn::Rng bank_rng(noise_seed ^ 0x9e3779b97f4a7c15ULL);
+  for (float& n : noise_bank_) {
+    n = opt.noise ? static_cast<float>(bank_rng.Normal(0.0, l.noise_sigma)) : 0.0f;
+  }
 }
 
 void Renderer::FillPolygon(const Vec3* cam_pts, int n, const Rgb& rgb) {
@@ -115,8 +116,7 @@ void Renderer::DrawFingers(double gripper) {
 void Renderer::FinishFrame(Frame& out) {
   cv::resize(hi_, lo_, lo_.size(), 0, 0, cv::INTER_AREA);
   const std::uint8_t* src = lo_.ptr<std::uint8_t>(0);
-  const std::size_t offset =
-      std::uniform_int_distribution<std::size_t>(0, kNoiseBank - kFrameBytes - 1)(rng_);
+  const auto offset = static_cast<std::size_t>(rng_.UniformInt(0, kNoiseBank - kFrameBytes - 1));
   const float* noise = noise_bank_.data() + offset;
   const float* gain = gain_.data();
   std::uint8_t* dst = out.rgb.data();

@@ -8,11 +8,11 @@
 #include <cstdint>
 #include <numbers>
 #include <opencv2/core.hpp>
-#include <random>
 #include <vector>
 
 #include "drivers/sim/geometry.hpp"
 #include "drivers/sim/scene.hpp"
+#include "engine/nn/rng.hpp"
 #include "engine/types.hpp"
 
 namespace bc::sim {
@@ -67,7 +67,7 @@ class Renderer {
   std::array<cv::Point, kMaxPolygonVertices * 2> points_{};
   std::vector<float> gain_;        ///< per output byte: vignette x exposure x tint
   std::vector<float> noise_bank_;  ///< Gaussian noise, grey levels
-  std::mt19937_64 rng_;
+  nn::Rng rng_;
 };
 
 }  // namespace bc::sim

@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <random>
 #include <stdexcept>
+
+#include "engine/nn/rng.hpp"
 
 namespace bc::sim {
 namespace {
@@ -12,9 +13,9 @@ namespace {
 constexpr int kPotFacets = 14;
 constexpr int kRimPoints = 20;
 
-double Uniform(std::mt19937_64& rng, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
+// Keeps the scene's stream apart from the expert's and the renderer's, which
+// are seeded from the same episode seed.
+constexpr std::uint64_t kSceneSalt = 0x5ce9e5eedULL;
 
 Rgb ToRgb(const std::array<double, 3>& c, double shade) {
   Rgb out{};
@@ -64,71 +65,87 @@ class SceneBuilder {
   Scene& scene_;
 };
 
-}  // namespace
+// Every Draw* below takes the next values of one stream, so the order of the
+// calls in MakeScene is part of what a seed means.
 
-Scene MakeScene(double offset, std::uint64_t seed, const SceneLayout& layout) {
-  if (!(offset >= -1.0 && offset <= 1.0)) {
-    throw std::invalid_argument("plant offset must be in [-1, 1]");
-  }
-  Scene scene;
-  scene.offset = offset;
-  scene.seed = seed;
-  scene.layout = layout;
-  std::mt19937_64 rng(seed ^ 0x5ce9e5eedULL);
+// A key light above and in front of the cell, jittered per episode. Returns
+// its elevation (radians), which also throws the pot's contact shadow.
+double DrawKeyLight(nn::Rng& rng, Lighting& light) {
+  const double azimuth = rng.Uniform(-0.8, 0.8);
+  const double elevation = rng.Uniform(0.7, 1.2);
+  light.light_dir = Vec3{-std::cos(elevation) * std::cos(azimuth),
+                         -std::cos(elevation) * std::sin(azimuth), std::sin(elevation)};
+  return elevation;
+}
 
-  // Lighting: a key light above and in front of the cell, jittered per episode.
-  Lighting& light = scene.lighting;
-  const double light_az = Uniform(rng, -0.8, 0.8);
-  const double light_el = Uniform(rng, 0.7, 1.2);
-  light.light_dir = Vec3{-std::cos(light_el) * std::cos(light_az),
-                         -std::cos(light_el) * std::sin(light_az), std::sin(light_el)};
-  light.exposure = Uniform(rng, 0.93, 1.04);
-  for (double& t : light.tint) t = Uniform(rng, 0.97, 1.03);
-  light.noise_sigma = Uniform(rng, 1.5, 3.5);
-  light.vignette = Uniform(rng, 0.08, 0.18);
-  const double wall = Uniform(rng, 0.90, 0.95);
+// The camera's per-episode nuisances: exposure, white balance, sensor noise
+// and vignetting.
+void DrawNuisances(nn::Rng& rng, Lighting& light) {
+  light.exposure = rng.Uniform(0.93, 1.04);
+  for (double& t : light.tint) t = rng.Uniform(0.97, 1.03);
+  light.noise_sigma = rng.Uniform(1.5, 3.5);
+  light.vignette = rng.Uniform(0.08, 0.18);
+}
+
+// The bench: off-white wall and table shades, and the table top's corners.
+void DrawBench(nn::Rng& rng, Scene& scene) {
+  const double wall = rng.Uniform(0.90, 0.95);
   scene.wall_rgb = ToRgb({wall, wall, wall * 0.99}, 1.0);
-  const double table = Uniform(rng, 0.84, 0.89);
+  const double table = rng.Uniform(0.84, 0.89);
   scene.table_rgb = ToRgb({table, table * 0.995, table * 0.975}, 1.0);
+  const SceneLayout& l = scene.layout;
+  scene.table_outline = {{l.table_near, -l.table_half_width, 0.0},
+                         {l.table_far, -l.table_half_width, 0.0},
+                         {l.table_far, l.table_half_width, 0.0},
+                         {l.table_near, l.table_half_width, 0.0}};
+}
 
+// Where the pot stands: on the arc, at the azimuth of the lateral offset.
+Vec3 PlantBase(double offset, const SceneLayout& layout) {
   const double azimuth = -offset * layout.arc_half_angle;
-  scene.plant_base = {layout.arc_radius * std::cos(azimuth), layout.arc_radius * std::sin(azimuth),
-                      0.0};
-  scene.table_outline = {{layout.table_near, -layout.table_half_width, 0.0},
-                         {layout.table_far, -layout.table_half_width, 0.0},
-                         {layout.table_far, layout.table_half_width, 0.0},
-                         {layout.table_near, layout.table_half_width, 0.0}};
+  return {layout.arc_radius * std::cos(azimuth), layout.arc_radius * std::sin(azimuth), 0.0};
+}
 
-  PlantParams& p = scene.plant;
-  p.pot_bottom_radius = Uniform(rng, 36, 42);
-  p.pot_top_radius = p.pot_bottom_radius + Uniform(rng, 9, 14);
-  p.pot_height = Uniform(rng, 68, 84);
-  p.stem_height = Uniform(rng, 100, 140);
-  p.leaf_count = std::uniform_int_distribution<int>(7, 11)(rng);
-  p.green = Hsv(Uniform(rng, 85, 135), Uniform(rng, 0.55, 0.8), Uniform(rng, 0.42, 0.62));
-  const std::array<double, 3> terracotta{Uniform(rng, 0.68, 0.78), Uniform(rng, 0.36, 0.44),
-                                         Uniform(rng, 0.22, 0.28)};
+// The plant's shape and leaf colour; returns the pot's terracotta (RGB 0..1).
+std::array<double, 3> DrawPlantParams(nn::Rng& rng, PlantParams& p) {
+  p.pot_bottom_radius = rng.Uniform(36, 42);
+  p.pot_top_radius = p.pot_bottom_radius + rng.Uniform(9, 14);
+  p.pot_height = rng.Uniform(68, 84);
+  p.stem_height = rng.Uniform(100, 140);
+  p.leaf_count = static_cast<int>(rng.UniformInt(7, 11));
+  // Named draws: the order of a call's arguments is unspecified in C++.
+  const double hue = rng.Uniform(85, 135);
+  const double saturation = rng.Uniform(0.55, 0.8);
+  const double value = rng.Uniform(0.42, 0.62);
+  p.green = Hsv(hue, saturation, value);
+  const double r = rng.Uniform(0.68, 0.78);
+  const double g = rng.Uniform(0.36, 0.44);
+  const double b = rng.Uniform(0.22, 0.28);
+  return {r, g, b};
+}
 
-  SceneBuilder b(scene);
+// Contact shadow: a soft-edged dark ellipse pushed away from the light.
+void AddContactShadow(SceneBuilder& b, const Scene& scene, double light_elevation) {
+  const Vec3& dir = scene.lighting.light_dir;
+  const Vec3 away{-dir.x, -dir.y, 0.0};
+  const Vec3 c = scene.plant_base + away * (18.0 / std::max(0.3, std::tan(light_elevation)));
+  std::vector<Vec3> pts;
+  for (int i = 0; i < kRimPoints; ++i) {
+    const double a = 2 * std::numbers::pi * i / kRimPoints;
+    const double r = scene.plant.pot_top_radius * 1.35;
+    pts.push_back(c + Vec3{r * std::cos(a), r * std::sin(a), 0.2});
+  }
+  Rgb shadow = scene.table_rgb;
+  for (auto& ch : shadow) ch = static_cast<std::uint8_t>(ch * 0.86);
+  b.Polygon(pts, shadow, {}, 1e6);  // always first: it lies on the table
+}
+
+// Pot: facets of a truncated cone, culled when facing away, then the rim
+// (top of the pot wall) and the soil inside it, both seen from above.
+void AddPot(SceneBuilder& b, const Scene& scene, const std::array<double, 3>& terracotta) {
+  const PlantParams& p = scene.plant;
   const Vec3 o = scene.plant_base;
   const double top_z = p.pot_height;
-
-  // Contact shadow: a soft-edged dark ellipse pushed away from the light.
-  {
-    const Vec3 away{-light.light_dir.x, -light.light_dir.y, 0.0};
-    const Vec3 c = o + away * (18.0 / std::max(0.3, std::tan(light_el)));
-    std::vector<Vec3> pts;
-    for (int i = 0; i < kRimPoints; ++i) {
-      const double a = 2 * std::numbers::pi * i / kRimPoints;
-      const double r = p.pot_top_radius * 1.35;
-      pts.push_back(c + Vec3{r * std::cos(a), r * std::sin(a), 0.2});
-    }
-    Rgb shadow = scene.table_rgb;
-    for (auto& ch : shadow) ch = static_cast<std::uint8_t>(ch * 0.86);
-    b.Polygon(pts, shadow, {}, 1e6);  // always first: it lies on the table
-  }
-
-  // Pot: facets of a truncated cone, culled when facing away.
   for (int i = 0; i < kPotFacets; ++i) {
     const double a0 = 2 * std::numbers::pi * i / kPotFacets;
     const double a1 = 2 * std::numbers::pi * (i + 1) / kPotFacets;
@@ -142,21 +159,22 @@ Scene MakeScene(double offset, std::uint64_t seed, const SceneLayout& layout) {
                at(a1, p.pot_top_radius, top_z), at(a0, p.pot_top_radius, top_z)},
               ToRgb(terracotta, b.Shade(n, false)), n, 0.0);
   }
-  // Rim (top of the pot wall) and soil inside it, both seen from above.
-  {
-    std::vector<Vec3> rim, soil;
-    for (int i = 0; i < kRimPoints; ++i) {
-      const double a = 2 * std::numbers::pi * i / kRimPoints;
-      rim.push_back(o +
-                    Vec3{p.pot_top_radius * std::cos(a), p.pot_top_radius * std::sin(a), top_z});
-      const double rs = p.pot_top_radius - 4.5;
-      soil.push_back(o + Vec3{rs * std::cos(a), rs * std::sin(a), top_z});
-    }
-    b.Polygon(rim, ToRgb(terracotta, 1.05), {0, 0, 1}, -1.0);
-    b.Polygon(soil, ToRgb({0.30, 0.21, 0.15}, 1.0), {0, 0, 1}, -2.0);
+  std::vector<Vec3> rim, soil;
+  for (int i = 0; i < kRimPoints; ++i) {
+    const double a = 2 * std::numbers::pi * i / kRimPoints;
+    rim.push_back(o + Vec3{p.pot_top_radius * std::cos(a), p.pot_top_radius * std::sin(a), top_z});
+    const double rs = p.pot_top_radius - 4.5;
+    soil.push_back(o + Vec3{rs * std::cos(a), rs * std::sin(a), top_z});
   }
+  b.Polygon(rim, ToRgb(terracotta, 1.05), {0, 0, 1}, -1.0);
+  b.Polygon(soil, ToRgb({0.30, 0.21, 0.15}, 1.0), {0, 0, 1}, -2.0);
+}
 
-  // Stem: two crossed thin quads so it has width from every side.
+// Stem: two crossed thin quads so it has width from every side.
+void AddStem(SceneBuilder& b, Scene& scene) {
+  const PlantParams& p = scene.plant;
+  const Vec3 o = scene.plant_base;
+  const double top_z = p.pot_height;
   const std::array<double, 3> stem_rgb{p.green[0] * 0.8, p.green[1] * 0.85, p.green[2] * 0.7};
   const double stem_top = top_z + p.stem_height;
   for (int k = 0; k < 2; ++k) {
@@ -169,23 +187,27 @@ Scene MakeScene(double offset, std::uint64_t seed, const SceneLayout& layout) {
       scene.samples.push_back(o + Vec3{0, 0, top_z + p.stem_height * t / 4.0});
     }
   }
+}
 
-  // Leaves: flat, pointed ellipses spiralling up the stem (golden angle with
-  // jitter), each tilted upward and shaded by its own normal.
-  double az = Uniform(rng, 0, 2 * std::numbers::pi);
+// Leaves: flat, pointed ellipses spiralling up the stem (golden angle with
+// jitter), each tilted upward and shaded by its own normal.
+void DrawLeaves(nn::Rng& rng, SceneBuilder& b, Scene& scene) {
+  const PlantParams& p = scene.plant;
+  const double top_z = p.pot_height;
+  double az = rng.Uniform(0, 2 * std::numbers::pi);
   for (int i = 0; i < p.leaf_count; ++i) {
-    az += 2.39996 + Uniform(rng, -0.35, 0.35);
+    az += 2.39996 + rng.Uniform(-0.35, 0.35);
     const double frac = p.leaf_count == 1 ? 1.0 : static_cast<double>(i) / (p.leaf_count - 1);
     const double h = top_z + p.stem_height * (0.35 + 0.65 * frac);
-    const double elev = Uniform(rng, 0.15, 0.75) + 0.35 * frac;
-    const double len = Uniform(rng, 72, 100) * (1.0 - 0.25 * frac);
-    const double width = len * Uniform(rng, 0.34, 0.46);
+    const double elev = rng.Uniform(0.15, 0.75) + 0.35 * frac;
+    const double len = rng.Uniform(72, 100) * (1.0 - 0.25 * frac);
+    const double width = len * rng.Uniform(0.34, 0.46);
     const Vec3 axis{std::cos(elev) * std::cos(az), std::cos(elev) * std::sin(az), std::sin(elev)};
-    const double twist = Uniform(rng, -0.5, 0.5);
+    const double twist = rng.Uniform(-0.5, 0.5);
     const Vec3 flat_side{-std::sin(az), std::cos(az), 0.0};
     const Vec3 side =
         Normalised(flat_side * std::cos(twist) + Cross(axis, flat_side) * std::sin(twist));
-    const Vec3 root = o + Vec3{0, 0, h};
+    const Vec3 root = scene.plant_base + Vec3{0, 0, h};
     std::vector<Vec3> outline;
     constexpr int kHalf = 7;
     for (int s = 0; s <= kHalf; ++s) {  // one edge from root to tip
@@ -199,27 +221,60 @@ Scene MakeScene(double offset, std::uint64_t seed, const SceneLayout& layout) {
       outline.push_back(root + axis * (len * t) - side * w);
     }
     const Vec3 n = Cross(axis, side);
-    const double vary = Uniform(rng, 0.85, 1.12);
+    const double vary = rng.Uniform(0.85, 1.12);
     b.Polygon(outline, ToRgb(p.green, b.Shade(n, true) * vary), {}, 0.0);
     for (double t : {0.25, 0.5, 0.75}) {
       for (double w : {-0.25, 0.0, 0.25})
         scene.samples.push_back(root + axis * (len * t) + side * (w * width));
     }
   }
+}
 
-  // Pot samples: three rings on the wall.
+// Pot samples: three rings on the wall.
+void AddPotSamples(Scene& scene) {
+  const PlantParams& p = scene.plant;
   for (int ring = 0; ring < 3; ++ring) {
     const double z = p.pot_height * (0.15 + 0.35 * ring);
     const double r =
         p.pot_bottom_radius + (p.pot_top_radius - p.pot_bottom_radius) * z / p.pot_height;
     for (int i = 0; i < 10; ++i) {
       const double a = 2 * std::numbers::pi * i / 10;
-      scene.samples.push_back(o + Vec3{r * std::cos(a), r * std::sin(a), z});
+      scene.samples.push_back(scene.plant_base + Vec3{r * std::cos(a), r * std::sin(a), z});
     }
   }
+}
+
+// The plant: pot on the arc, shadow, pot, stem and leaves (in painter's
+// tie-break order), and the surface samples that score visibility.
+void DrawPlant(nn::Rng& rng, Scene& scene, double light_elevation) {
+  scene.plant_base = PlantBase(scene.offset, scene.layout);
+  const std::array<double, 3> terracotta = DrawPlantParams(rng, scene.plant);
+  SceneBuilder b(scene);
+  AddContactShadow(b, scene, light_elevation);
+  AddPot(b, scene, terracotta);
+  AddStem(b, scene);
+  DrawLeaves(rng, b, scene);
+  AddPotSamples(scene);
   Vec3 sum;
   for (const Vec3& s : scene.samples) sum = sum + s;
   scene.centre = sum * (1.0 / static_cast<double>(scene.samples.size()));
+}
+
+}  // namespace
+
+Scene MakeScene(double offset, std::uint64_t seed, const SceneLayout& layout) {
+  if (!(offset >= -1.0 && offset <= 1.0)) {
+    throw std::invalid_argument("plant offset must be in [-1, 1]");
+  }
+  Scene scene;
+  scene.offset = offset;
+  scene.seed = seed;
+  scene.layout = layout;
+  nn::Rng rng(seed ^ kSceneSalt);
+  const double light_elevation = DrawKeyLight(rng, scene.lighting);
+  DrawNuisances(rng, scene.lighting);
+  DrawBench(rng, scene);
+  DrawPlant(rng, scene, light_elevation);
   return scene;
 }
 

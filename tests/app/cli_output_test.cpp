@@ -3,51 +3,25 @@
 // file only with --force; a refusal is one line, a non-zero exit, and no
 // byte changed.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <sstream>
+#include <string>
+
+#include "tests/app/cli_run.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int code = 0;
-  std::string out;  ///< stdout and stderr together
-};
+using bc::testing::Lines;
+using bc::testing::RunResult;
+using bc::testing::Slurp;
 
-RunResult Bcstation(const std::string& args) {
-  const std::string cmd = std::string(BC_BINARY) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+RunResult Bcstation(const std::string& args) { return bc::testing::RunBinary(BC_BINARY, args); }
 
 std::size_t Hash(const fs::path& p) { return std::hash<std::string>{}(Slurp(p)); }
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
 
 bool Has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -57,9 +31,7 @@ bool Has(const std::string& text, const std::string& part) {
 class CliOutput : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::temp_directory_path() / ("bc-cli-output-test-" + std::to_string(::getpid()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
+    root_ = bc::testing::FreshTempFolder("cli-output-test");
     store_ = (root_ / "store.db").string();
     ASSERT_EQ(Bcstation("collect --sim --count 3 --quiet --db " + store_).code, 0);
     const RunResult train =

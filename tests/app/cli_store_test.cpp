@@ -7,36 +7,26 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "db/sqlite.hpp"
+#include "tests/app/cli_run.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int code = 0;
-  std::string out;  ///< stdout and stderr together
-};
+using bc::testing::Lines;
+using bc::testing::RunResult;
+using bc::testing::Slurp;
 
 /// Runs `sh -c PREFIX BC_BINARY ARGS`.
 RunResult Shell(const std::string& prefix, const std::string& args) {
-  const std::string cmd = prefix + std::string(BC_BINARY) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return bc::testing::RunBinary(BC_BINARY, args, prefix);
 }
 
 RunResult Bcstation(const std::string& args) { return Shell("", args); }
@@ -51,19 +41,6 @@ bool CanDropPrivileges() {
   return geteuid() != 0 || std::system("command -v setpriv >/dev/null 2>&1") == 0;
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
-
 bool Says(const RunResult& r, const std::string& text) {
   return r.out.find(text) != std::string::npos;
 }
@@ -74,26 +51,21 @@ std::int64_t Count(const std::string& db, const std::string& sql) {
   return st.Step() ? st.Int(0) : -1;
 }
 
-class CliStore : public ::testing::Test {
+class CliStore : public bc::testing::CliFixture {
  protected:
+  CliStore() : CliFixture("cli-store-test") {}
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("bc-cli-store-test-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    CliFixture::SetUp();
     fs::permissions(dir_, fs::perms::all);  // an unprivileged run may make its -shm here
-    db_ = (dir_ / "store.db").string();
   }
   void TearDown() override {
     std::error_code ec;
     fs::permissions(dir_, fs::perms::all, ec);
-    fs::remove_all(dir_);
+    CliFixture::TearDown();
   }
   std::string Model() const {
     return std::string(BC_TEST_DATA_DIR) + "/nn/golden_policy.safetensors";
   }
-
-  fs::path dir_;
-  std::string db_;
 };
 
 TEST_F(CliStore, PathsThatNeverReachDiskAreRefused) {
@@ -280,10 +252,7 @@ TEST_F(CliStore, ConcurrentWritersAllSucceed) {
     pipes.push_back(popen(full.c_str(), "r"));
   }
   for (std::size_t i = 0; i < pipes.size(); ++i) {
-    std::string out;
-    std::array<char, 4096> buf{};
-    std::size_t n = 0;
-    while ((n = fread(buf.data(), 1, buf.size(), pipes[i])) > 0) out.append(buf.data(), n);
+    const std::string out = bc::testing::ReadAll(pipes[i]);
     const int status = pclose(pipes[i]);
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmds[i] << ": " << out;
   }

@@ -1,59 +1,25 @@
 // The binary's answers to bad input: one line naming the problem, a non-zero
 // exit, and nothing changed in the store.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <string>
+
+#include "tests/app/cli_run.hpp"
 
 namespace {
 
-struct RunResult {
-  int code = 0;
-  std::string out;  ///< stdout and stderr together
-};
+using bc::testing::Lines;
+using bc::testing::RunResult;
+using bc::testing::Slurp;
 
-RunResult Bcstation(const std::string& args) {
-  const std::string cmd = std::string(BC_BINARY) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+RunResult Bcstation(const std::string& args) { return bc::testing::RunBinary(BC_BINARY, args); }
 
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class Cli : public ::testing::Test {
+class Cli : public bc::testing::CliFixture {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("bc-cli-test-" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-    db_ = (dir_ / "store.db").string();
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
-  std::string db_;
+  Cli() : CliFixture("cli-test") {}
 };
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
 
 TEST_F(Cli, MissingStoreIsOneLineErrorAndNotCreated) {
   for (const char* cmd : {"db check", "demos list", "models list", "train --rep delta --demos 2",

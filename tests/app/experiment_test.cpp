@@ -116,7 +116,7 @@ TEST(CountedTrials, NewestFinishedTrialPerSceneSupersedesInterruptedOne) {
   aborted.model_id = 7;
   aborted.seed = 42;
   aborted.offset = -1;
-  aborted.outcome = TrialOutcome::kFailure;
+  aborted.outcome = TrialOutcome::kAborted;
   aborted.reason = FailureReason::kAborted;
   TrialInfo redone = aborted;
   redone.id = 5;
@@ -127,8 +127,29 @@ TEST(CountedTrials, NewestFinishedTrialPerSceneSupersedesInterruptedOne) {
   other.seed = 43;
   const auto counted = CountedTrials({aborted, other, redone});
   ASSERT_EQ(counted.size(), 2u);
-  EXPECT_EQ(counted[0].id, 3);
+  EXPECT_EQ(counted[0].id, 3);  // never redone: kept, reported as not counted
   EXPECT_EQ(counted[1].id, 5);
+}
+
+// A scored trial is not superseded by a later stopped one of the same scene.
+TEST(CountedTrials, ScoredTrialWinsOverALaterStoppedOne) {
+  TrialInfo scored;
+  scored.id = 2;
+  scored.model_id = 7;
+  scored.seed = 42;
+  scored.offset = 1;
+  scored.outcome = TrialOutcome::kFailure;
+  scored.reason = FailureReason::kNoClosure;
+  TrialInfo stopped = scored;
+  stopped.id = 9;
+  stopped.outcome = TrialOutcome::kEstopped;
+  stopped.reason = FailureReason::kEstop;
+  TrialInfo running = scored;
+  running.id = 11;
+  running.outcome = TrialOutcome::kRunning;
+  const auto counted = CountedTrials({scored, stopped, running});
+  ASSERT_EQ(counted.size(), 1u);
+  EXPECT_EQ(counted[0].id, 2);
 }
 
 }  // namespace

@@ -125,6 +125,45 @@ TEST_F(StoreTest, TrialLeftRunningByDeadWriterShowsAsInterrupted) {
   EXPECT_NE(check.output.find("cut short: trial 1 interrupted"), std::string::npos) << check.output;
 }
 
+// db check says what stopped each trial that was not judged, and that it
+// is not counted (it printed "trial 4 aborted ()").
+TEST_F(StoreTest, DbCheckGivesTheReasonOfAbortedAndEstoppedTrials) {
+  const std::string path = PathIn("stopped.db");
+  {
+    Store store(path);
+    const std::int64_t model = store.InsertModel(ModelRecord{});
+    auto finish = [&](TrialOutcome o, FailureReason why, int steps, const std::string& fault) {
+      TrialInfo t;
+      t.model_id = model;
+      auto writer = store.BeginTrial(t);
+      for (int i = 0; i < steps; ++i) {
+        TrialStep s;
+        s.index = i;
+        ASSERT_TRUE(writer->AppendStep(s).ok());
+      }
+      t.outcome = o;
+      t.reason = why;
+      t.step_count = steps;
+      t.fault = fault;
+      ASSERT_TRUE(writer->Finish(t).ok());
+    };
+    finish(TrialOutcome::kAborted, FailureReason::kAborted, 4, "");
+    finish(TrialOutcome::kEstopped, FailureReason::kEstop, 12, "");
+    finish(TrialOutcome::kFailure, FailureReason::kFault, 3, "camera: no frame for 500 ms");
+  }
+  const CommandResult check = RunBinary("db check --db " + path);
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  for (const char* line :
+       {"cut short: trial 1 aborted (by the operator after 4 steps (0.4 s)), 4 steps kept, not "
+        "counted in k/n\n",
+        "cut short: trial 2 estopped (emergency stop after 12 steps (1.2 s)), 12 steps kept, not "
+        "counted in k/n\n",
+        "cut short: trial 3 fault (camera: no frame for 500 ms), 3 steps kept\n",
+        "trials: 3 (aborted 1, estopped 1, failure 1)"}) {
+    EXPECT_NE(check.output.find(line), std::string::npos) << line << "\n" << check.output;
+  }
+}
+
 TEST_F(StoreTest, DbCommandsOnMissingFileFailWithoutCreatingIt) {
   const std::string path = PathIn("nothing.db");
   for (const char* command : {"db check --db ", "demos list --db "}) {

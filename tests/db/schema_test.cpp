@@ -48,7 +48,7 @@ TEST_F(StoreTest, MigratesEmptyFileAndReopens) {
 }
 
 TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
-  static_assert(kSchemaVersion == 2, "a new migration needs its own test here");
+  static_assert(kSchemaVersion == 3, "a new migration needs its own test here");
   const std::string path = PathIn("v1.db");
   {
     Connection raw(path, true);
@@ -65,7 +65,7 @@ TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
         " 0, 1, '', x'')");
   }
   Store store(path);
-  EXPECT_EQ(UserVersion(path), 2);
+  EXPECT_EQ(UserVersion(path), kSchemaVersion);
   EXPECT_EQ(store.GetExperiment(1).name, "sweep");
   EXPECT_TRUE(store.ListExperimentCells(1).empty());  // made when the experiment resumes
   Connection raw(path, false);
@@ -74,6 +74,58 @@ TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
         "SELECT cell_id FROM models", "SELECT holder_pid, claim_token FROM experiment_cells"}) {
     EXPECT_NO_THROW(Statement(raw, sql)) << sql;
   }
+}
+
+// Schema 3 rebuilds the trials table (a wider outcome CHECK): every trial,
+// step and closure survives, failure/aborted becomes aborted, and the
+// children still cascade with their trial.
+TEST_F(StoreTest, MigratesSchemaTwoToThreeMakingAbortedItsOwnOutcome) {
+  const std::string path = PathIn("v2.db");
+  {
+    Connection raw(path, true);
+    raw.Exec("PRAGMA journal_mode = WAL");
+    raw.Exec(MigrationSql(1));
+    raw.Exec(MigrationSql(2));
+    raw.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
+    raw.Exec("PRAGMA user_version = 2");
+    raw.Exec(
+        "INSERT INTO models (id, arch, rep, hyper_json, split_seed, norm_json, weight_count,"
+        " weight_checksum, curve_json, best_epoch, train_mse_joints, val_mse_joints,"
+        " test_mse_joints, code_version, created_ms, experiment_id, notes, weights)"
+        " VALUES (1, 'cnn4-lstm', 'delta', '{}', 0, '{}', 0, 0, '[]', 0, '[]', '[]', '[]', '',"
+        " 0, NULL, '', x'');"
+        "INSERT INTO trials VALUES (1, 1, NULL, 'left', -1, 'sim', 1, 2, 'failure', 'aborted',"
+        " 'auto', 7, '', '', 0);"
+        "INSERT INTO trials VALUES (2, 1, NULL, 'right', 1, 'sim', 3, 4, 'success', '',"
+        " 'auto', 8, '', '', 0);"
+        "INSERT INTO trials VALUES (3, 1, NULL, 'right', 1, 'sim', 5, 6, 'failure', 'no_closure',"
+        " 'auto', 9, '', '', 0);"
+        "INSERT INTO trial_steps (trial_id, idx, t_ms, has_truth) VALUES (1, 0, 0, 0), (1, 1, 100, "
+        "0),"
+        " (2, 0, 0, 0);"
+        "INSERT INTO trial_closures VALUES (2, 0, 0, 0);");
+  }
+  Store store(path);
+  EXPECT_EQ(UserVersion(path), 3);
+  EXPECT_EQ(store.GetTrial(1).outcome, TrialOutcome::kAborted);
+  EXPECT_EQ(store.GetTrial(1).reason, FailureReason::kAborted);
+  EXPECT_EQ(store.GetTrial(1).step_count, 2);
+  EXPECT_EQ(store.GetTrial(2).outcome, TrialOutcome::kSuccess);
+  EXPECT_EQ(store.GetTrial(2).closures.size(), 1u);
+  EXPECT_EQ(store.GetTrial(3).outcome, TrialOutcome::kFailure);
+  const CheckReport check = store.Check();
+  EXPECT_EQ(check.integrity, "ok");
+  EXPECT_EQ(check.foreign_key_violations, 0);
+  EXPECT_EQ(check.trials_by_outcome.at("aborted"), 1);
+  Connection raw(path, false);
+  raw.Exec("PRAGMA foreign_keys = ON");
+  raw.Exec("DELETE FROM trials WHERE id = 1");
+  Statement left(raw, "SELECT count(*) FROM trial_steps WHERE trial_id = 1");
+  ASSERT_TRUE(left.Step());
+  EXPECT_EQ(left.Int(0), 0);  // still cascades: the children reference the new table
+  EXPECT_THROW(raw.Exec("DELETE FROM models WHERE id = 1"), StoreError);  // still restricted
+  EXPECT_THROW(raw.Exec("UPDATE trials SET outcome = 'lost' WHERE id = 2"), StoreError);
+  EXPECT_NO_THROW(raw.Exec("UPDATE trials SET outcome = 'estopped' WHERE id = 2"));
 }
 
 TEST_F(StoreTest, RefusesNewerSchemaAndLeavesFileUnchanged) {

@@ -302,6 +302,7 @@ TEST_F(StoreTest, TrialWithStepsTruthFramesAndClosuresRoundTrips) {
   done.reason = FailureReason::kRepeatedClosure;
   done.closures = {{1, 100}, {2, 200}};
   done.fault = "";
+  done.behaviour = BehaviourMetrics{std::nullopt, 0.125, 0.0625, 3, -0.375};
   ASSERT_TRUE(writer->Finish(done).ok());
 
   const TrialInfo got = store.GetTrial(writer->id());
@@ -320,6 +321,7 @@ TEST_F(StoreTest, TrialWithStepsTruthFramesAndClosuresRoundTrips) {
   EXPECT_EQ(got.seed, info.seed);
   EXPECT_EQ(got.notes, "n");
   EXPECT_EQ(got.writer_pid, getpid());
+  EXPECT_EQ(got.behaviour, done.behaviour);
 
   const auto loaded = store.LoadTrialSteps(writer->id());
   ASSERT_EQ(loaded.size(), 3u);
@@ -334,6 +336,22 @@ TEST_F(StoreTest, TrialWithStepsTruthFramesAndClosuresRoundTrips) {
   EXPECT_EQ(store.ListTrials().size(), 1u);
   EXPECT_EQ(store.ListTrials(exp).size(), 1u);
   EXPECT_TRUE(store.ListTrials(exp + 1).empty());
+}
+
+TEST_F(StoreTest, BehaviourWithTimeToCentreRoundTripsAndAbsentStaysAbsent) {
+  Store store(PathIn("b.db"));
+  TrialInfo info;
+  info.model_id = store.InsertModel(ModelRecord{});
+  for (const auto& behaviour :
+       {std::optional<BehaviourMetrics>(BehaviourMetrics{2.5, 0.5, 0.25, 0, 0.25}),
+        std::optional<BehaviourMetrics>()}) {
+    auto writer = store.BeginTrial(info);
+    TrialInfo done = info;
+    done.outcome = TrialOutcome::kSuccess;
+    done.behaviour = behaviour;
+    ASSERT_TRUE(writer->Finish(done).ok());
+    EXPECT_EQ(store.GetTrial(writer->id()).behaviour, behaviour);
+  }
 }
 
 TEST_F(StoreTest, TrialOfUnknownModelIsRefused) {

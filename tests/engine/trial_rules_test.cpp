@@ -27,14 +27,14 @@ std::vector<TrialStep> Log(int settle_at, std::vector<int> close_at, int steps =
 }
 
 TEST(TrialRules, NoClosureFails) {
-  const TrialScore s = ScoreTrial(Log(30, {}), false, false);
+  const TrialScore s = ScoreTrial(Log(30, {}));
   EXPECT_EQ(s.outcome, TrialOutcome::kFailure);
   EXPECT_EQ(s.reason, FailureReason::kNoClosure);
   EXPECT_TRUE(s.closures.empty());
 }
 
 TEST(TrialRules, OneClosureWhileSettledSucceeds) {
-  const TrialScore s = ScoreTrial(Log(30, {45}), false, false);
+  const TrialScore s = ScoreTrial(Log(30, {45}));
   EXPECT_EQ(s.outcome, TrialOutcome::kSuccess);
   ASSERT_EQ(s.closures.size(), 1u);
   EXPECT_EQ(s.closures[0].step, 46);  // 0.4, 0.8 -> crosses 0.8 on the second step
@@ -42,36 +42,64 @@ TEST(TrialRules, OneClosureWhileSettledSucceeds) {
 }
 
 TEST(TrialRules, LateSingleClosureSucceeds) {
-  EXPECT_EQ(ScoreTrial(Log(30, {88}), false, false).outcome, TrialOutcome::kSuccess);
+  EXPECT_EQ(ScoreTrial(Log(30, {88})).outcome, TrialOutcome::kSuccess);
 }
 
 TEST(TrialRules, SecondClosureFails) {
-  const TrialScore s = ScoreTrial(Log(30, {45, 70}), false, false);
+  const TrialScore s = ScoreTrial(Log(30, {45, 70}));
   EXPECT_EQ(s.outcome, TrialOutcome::kFailure);
   EXPECT_EQ(s.reason, FailureReason::kRepeatedClosure);
   EXPECT_EQ(s.closures.size(), 2u);
 }
 
 TEST(TrialRules, ClosureBeforeCentredIsEarly) {
-  const TrialScore s = ScoreTrial(Log(30, {10}), false, false);
+  const TrialScore s = ScoreTrial(Log(30, {10}));
   EXPECT_EQ(s.reason, FailureReason::kEarlyClosure);
 }
 
 TEST(TrialRules, ClosureWhileStillMovingIsEarly) {
   // Centred from step 30 but the closure comes 2 steps after the arm stopped.
-  const TrialScore s = ScoreTrial(Log(30, {31}), false, false);
+  const TrialScore s = ScoreTrial(Log(30, {31}));
   EXPECT_EQ(s.reason, FailureReason::kEarlyClosure);
 }
 
 TEST(TrialRules, FaultWinsOverClosures) {
-  const TrialScore s = ScoreTrial(Log(30, {45}), true, false);
+  const TrialScore s = ScoreTrial(Log(30, {45}), TrialEnd::kFault);
   EXPECT_EQ(s.outcome, TrialOutcome::kFailure);
   EXPECT_EQ(s.reason, FailureReason::kFault);
   EXPECT_EQ(s.closures.size(), 1u);
 }
 
-TEST(TrialRules, AbortedByOperator) {
-  EXPECT_EQ(ScoreTrial(Log(30, {45}), false, true).reason, FailureReason::kAborted);
+TEST(TrialRules, AbortAndEstopAreTheirOwnOutcomesNotCountedInKofN) {
+  const TrialScore aborted = ScoreTrial(Log(30, {45}), TrialEnd::kAborted);
+  EXPECT_EQ(aborted.outcome, TrialOutcome::kAborted);
+  EXPECT_EQ(aborted.reason, FailureReason::kAborted);
+  const TrialScore stopped = ScoreTrialByOperator(Log(30, {45}), true, TrialEnd::kEstopped);
+  EXPECT_EQ(stopped.outcome, TrialOutcome::kEstopped);
+  EXPECT_EQ(stopped.reason, FailureReason::kEstop);
+  EXPECT_EQ(stopped.closures.size(), 1u);  // still recorded
+  EXPECT_TRUE(IsScored(TrialOutcome::kSuccess));
+  EXPECT_TRUE(IsScored(TrialOutcome::kFailure));
+  EXPECT_FALSE(IsScored(TrialOutcome::kAborted));
+  EXPECT_FALSE(IsScored(TrialOutcome::kEstopped));
+  EXPECT_FALSE(IsScored(TrialOutcome::kRunning));
+}
+
+TEST(TrialRules, StopDescriptionSaysWhatEndedTheTrial) {
+  TrialInfo t;
+  t.step_count = 37;
+  t.outcome = TrialOutcome::kAborted;
+  t.reason = FailureReason::kAborted;
+  EXPECT_EQ(StopDescription(t), "by the operator after 37 steps (3.7 s)");
+  t.outcome = TrialOutcome::kEstopped;
+  t.reason = FailureReason::kEstop;
+  EXPECT_EQ(StopDescription(t), "emergency stop after 37 steps (3.7 s)");
+  t.outcome = TrialOutcome::kAborted;
+  t.fault = "trial ended without Finish";
+  EXPECT_EQ(StopDescription(t), "trial ended without Finish");
+  t.outcome = TrialOutcome::kFailure;
+  t.reason = FailureReason::kNoClosure;
+  EXPECT_EQ(StopDescription(t), "");
 }
 
 TEST(TrialRules, JitterAroundThresholdIsOneClosure) {
@@ -84,12 +112,9 @@ TEST(TrialRules, JitterAroundThresholdIsOneClosure) {
 }
 
 TEST(TrialRules, OperatorScoringStillCountsClosures) {
-  EXPECT_EQ(ScoreTrialByOperator(Log(30, {45}), true, false, false).outcome,
-            TrialOutcome::kSuccess);
-  EXPECT_EQ(ScoreTrialByOperator(Log(30, {45}), false, false, false).reason,
-            FailureReason::kEarlyClosure);
-  EXPECT_EQ(ScoreTrialByOperator(Log(30, {45, 70}), true, false, false).reason,
-            FailureReason::kRepeatedClosure);
+  EXPECT_EQ(ScoreTrialByOperator(Log(30, {45}), true).outcome, TrialOutcome::kSuccess);
+  EXPECT_EQ(ScoreTrialByOperator(Log(30, {45}), false).reason, FailureReason::kEarlyClosure);
+  EXPECT_EQ(ScoreTrialByOperator(Log(30, {45, 70}), true).reason, FailureReason::kRepeatedClosure);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <limits>
 
+#include "engine/arm_component.hpp"
 #include "tests/engine/fakes.hpp"
 
 namespace bc {
@@ -106,8 +107,57 @@ TEST(RunTrial, OperatorAbortIsAborted) {
   VirtualClock clock;
   MemoryTrialSink sink;
   const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink, {}, &abort);
+  EXPECT_EQ(r.info.outcome, TrialOutcome::kAborted);
   EXPECT_EQ(r.info.reason, FailureReason::kAborted);
+  EXPECT_FALSE(IsScored(r.info.outcome));
+  EXPECT_EQ(sink.finished.outcome, TrialOutcome::kAborted);
   EXPECT_EQ(arm.estops, 1);
+}
+
+// The console's Space sets the e-stop flag with the abort: its own outcome.
+TEST(RunTrial, EmergencyStopFlagIsEstoppedNotAborted) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedPolicy policy;
+  std::atomic<bool> abort{false}, estop{false};
+  GroundTruthJudge judge([&] {
+    if (arm.written.size() == 12) estop = abort = true;
+    return TruthFor(arm);
+  });
+  VirtualClock clock;
+  MemoryTrialSink sink;
+  TrialOptions options;
+  options.estop = &estop;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink, options, &abort);
+  EXPECT_EQ(r.info.outcome, TrialOutcome::kEstopped);
+  EXPECT_EQ(r.info.reason, FailureReason::kEstop);
+  EXPECT_TRUE(r.status.ok());
+  EXPECT_EQ(arm.estops, 1);
+}
+
+// An arm whose stop latched refuses the next command with kEstop; that is
+// the stop ending the trial, not a fault of the policy or the driver.
+TEST(RunTrial, CommandRefusedByALatchedArmIsEstoppedNotAFault) {
+  FakeArm driver;
+  ArmComponent arm(driver);
+  ASSERT_TRUE(arm.Configure().ok());
+  ASSERT_TRUE(arm.Activate().ok());
+  FakeCamera camera(driver);
+  ScriptedPolicy policy;
+  GroundTruthJudge judge([&] {
+    if (driver.written.size() == 7) {
+      EXPECT_TRUE(arm.Latch().ok());
+    }
+    return TruthFor(driver);
+  });
+  VirtualClock clock;
+  MemoryTrialSink sink;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink);
+  EXPECT_EQ(r.info.outcome, TrialOutcome::kEstopped);
+  EXPECT_EQ(r.info.reason, FailureReason::kEstop);
+  EXPECT_EQ(driver.written.size(), 7u);  // nothing reached the arm after the latch
+  EXPECT_TRUE(r.status.ok()) << r.status.what();
+  EXPECT_EQ(r.info.fault, "");
 }
 
 // The outcome stays what ended the trial; the failed stop is reported.

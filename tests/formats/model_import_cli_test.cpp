@@ -8,14 +8,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
+#include <string>
+#include <vector>
 
+#include "tests/app/cli_run.hpp"
 #include "tests/formats/crafted_models.hpp"
 
 namespace bc::formats {
@@ -27,22 +28,11 @@ std::string Binary() {
   return other != nullptr ? other : BC_BINARY;
 }
 
-struct RunResult {
-  int code = 0;
-  std::string out;  ///< stdout and stderr together
-};
+using bc::testing::Lines;
+using bc::testing::RunResult;
+using bc::testing::Slurp;
 
-RunResult Bcstation(const std::string& args) {
-  const std::string cmd = Binary() + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+RunResult Bcstation(const std::string& args) { return bc::testing::RunBinary(Binary(), args); }
 
 // Peak resident memory of one run, KiB (wait4 reports the child's ru_maxrss).
 long PeakKib(const std::vector<std::string>& args) {
@@ -66,28 +56,9 @@ long PeakKib(const std::vector<std::string>& args) {
   return ru.ru_maxrss;
 }
 
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-int Lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
-
-class ModelImportCli : public ::testing::Test {
+class ModelImportCli : public bc::testing::CliFixture {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("bc-import-cli-" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-    db_ = (dir_ / "store.db").string();
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
+  ModelImportCli() : CliFixture("import-cli") {}
   std::string Write(const std::string& name, const std::vector<std::uint8_t>& bytes) const {
     const std::string path = (dir_ / name).string();
     std::ofstream(path, std::ios::binary)
@@ -111,8 +82,6 @@ class ModelImportCli : public ::testing::Test {
     EXPECT_NE(r.out.find(says), std::string::npos) << args << ": " << r.out;
     EXPECT_TRUE(Slurp(db_) == before) << args << " changed the store";
   }
-  std::filesystem::path dir_;
-  std::string db_;
 };
 
 TEST_F(ModelImportCli, EveryCraftedFileIsRefusedAndTheStoreIsUnchanged) {

@@ -88,6 +88,164 @@ TEST(Table1, LatexHasThePapersColumnLayout) {
   EXPECT_NE(tex.find("2 & 5.16 & 6.22 & 0/2 & 17.13 & 157.48 & 0/2 \\\\"), std::string::npos);
 }
 
+// The fixture plus trials that were stopped, not judged: an abort and an
+// e-stop of the 2-demo delta model at the left, an abort of the 4-demo
+// position model at +0.50 (whose final pose must not enter |dx|).
+ReportData WithStoppedTrials() {
+  ReportData d = testing::ReportFixture();
+  auto stopped = [&](std::int64_t model_id, double offset, TrialOutcome o, double dx) {
+    TrialInfo t;
+    t.id = 100 + static_cast<std::int64_t>(d.trials.size());
+    t.model_id = model_id;
+    t.offset = offset;
+    t.placement = PlacementLabel(offset);
+    t.outcome = o;
+    t.reason = o == TrialOutcome::kEstopped ? FailureReason::kEstop : FailureReason::kAborted;
+    d.trials.push_back(t);
+    d.final_centre_dx[t.id] = dx;
+  };
+  stopped(1, -1.0, TrialOutcome::kAborted, 30.0);
+  stopped(1, -1.0, TrialOutcome::kEstopped, 30.0);
+  stopped(5, 0.5, TrialOutcome::kAborted, 99.0);
+  TrialInfo running;
+  running.id = 999;
+  running.model_id = 1;
+  running.offset = 1.0;
+  running.outcome = TrialOutcome::kRunning;
+  d.trials.push_back(running);
+  return d;
+}
+
+TEST(Table1, AbortedAndEstoppedTrialsAreNotCountedButListed) {
+  const ReportData d = WithStoppedTrials();
+  const auto rows = BuildTable1(d);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].delta.success.successes, 0);
+  EXPECT_EQ(rows[0].delta.success.trials, 2);  // as without the stopped trials
+  EXPECT_EQ(rows[0].delta.success.aborted, 1);
+  EXPECT_EQ(rows[0].delta.success.estopped, 1);
+  EXPECT_EQ(rows[0].delta.success.Excluded(), "1 aborted, 1 e-stopped");
+  EXPECT_EQ(rows[0].position.success.Excluded(), "");
+  const std::string note =
+      "Aborted and e-stopped trials are not counted in k/n (2 demos delta: 1 aborted, 1 "
+      "e-stopped).";
+  const std::string table = RenderTable1(rows, Format::kTable);
+  EXPECT_NE(table.find("0/2"), std::string::npos);
+  EXPECT_NE(table.find(note), std::string::npos) << table;
+  EXPECT_NE(RenderWilson(rows, Format::kMarkdown).find(note), std::string::npos);
+  EXPECT_NE(RenderTable1(rows, Format::kLatex).find(note + "}"), std::string::npos);
+  EXPECT_EQ(RenderTable1(rows, Format::kCsv),
+            RenderTable1(BuildTable1(testing::ReportFixture()), Format::kCsv));
+  // Nothing stopped, nothing said.
+  EXPECT_EQ(RenderTable1(BuildTable1(testing::ReportFixture()), Format::kTable).find("not counted"),
+            std::string::npos);
+}
+
+TEST(Generalisation, StoppedTrialsAreNotCountedAndKeepTheirPoseOutOfDx) {
+  const auto rows = BuildGeneralisation(WithStoppedTrials());
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_DOUBLE_EQ(rows[1].offset, 0.5);
+  EXPECT_EQ(rows[1].position.success.trials, 1);
+  EXPECT_EQ(rows[1].position.success.aborted, 1);
+  EXPECT_NEAR(*rows[1].position.mean_abs_final_dx, 14.0, 1e-12);
+  EXPECT_NE(RenderGeneralisation(rows, Format::kTable)
+                .find("not counted in k/n (4 demos at +0.50 position: 1 aborted)"),
+            std::string::npos);
+}
+
+// Two models of 2 demos (one left demo ending at base -0.4, one right at
+// +0.4); trials with metrics at the demonstrated placements and at +0.50.
+ReportData WithBehaviour() {
+  ReportData d;
+  for (int id : {1, 2}) {
+    ModelRecord m;
+    m.id = id;
+    m.rep = id == 1 ? ActionRep::kDelta : ActionRep::kPosition;
+    m.train_demo_ids = {10, 11};
+    d.models.push_back(m);
+  }
+  d.demo_ends[10] = {-1.0, -0.4};
+  d.demo_ends[11] = {1.0, 0.4};
+  std::int64_t next = 1;
+  auto trial = [&](std::int64_t model, double offset, TrialOutcome o, BehaviourMetrics b) {
+    TrialInfo t;
+    t.id = next++;
+    t.model_id = model;
+    t.offset = offset;
+    t.outcome = o;
+    t.behaviour = b;
+    d.trials.push_back(t);
+  };
+  trial(1, -1.0, TrialOutcome::kSuccess, {2.0, 0.4, 0.05, 0, -0.4});
+  trial(1, 1.0, TrialOutcome::kSuccess, {3.0, 0.6, 0.07, 1, 0.4});
+  trial(2, -1.0, TrialOutcome::kFailure, {std::nullopt, 1.2, 0.3, 4, -0.5});
+  trial(1, 0.5, TrialOutcome::kFailure, {4.0, 0.2, 0.05, 0, 0.2});           // ends at 0.75
+  trial(2, 0.5, TrialOutcome::kFailure, {std::nullopt, 0.9, 0.3, 3, 0.38});  // at 0.975
+  trial(2, 0.5, TrialOutcome::kAborted, {std::nullopt, 9.0, 9.0, 9, 0.0});   // not counted
+  return d;
+}
+
+TEST(Behaviour, AveragesScoredTrialsPerPlacementAndPlacesTheEndBetweenTheDemos) {
+  const auto rows = BuildBehaviour(WithBehaviour());
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_FALSE(rows[0].offset);  // left and right together
+  EXPECT_EQ(rows[0].delta.trials, 2);
+  EXPECT_EQ(rows[0].delta.centred, 2);
+  EXPECT_DOUBLE_EQ(*rows[0].delta.time_to_centre_s, 2.5);
+  EXPECT_DOUBLE_EQ(*rows[0].delta.base_path_rad, 0.5);
+  EXPECT_DOUBLE_EQ(*rows[0].delta.overshoots, 0.5);
+  EXPECT_FALSE(rows[0].delta.between);  // only at intermediate placements
+  EXPECT_EQ(rows[0].position.centred, 0);
+  EXPECT_FALSE(rows[0].position.time_to_centre_s);
+  ASSERT_TRUE(rows[1].offset);
+  EXPECT_DOUBLE_EQ(*rows[1].offset, 0.5);
+  EXPECT_NEAR(*rows[1].delta.between, 0.75, 1e-12);
+  EXPECT_DOUBLE_EQ(*rows[1].delta.near_demonstrated, 0.0);
+  EXPECT_EQ(rows[1].position.trials, 1);  // the aborted one is left out
+  EXPECT_NEAR(*rows[1].position.between, 0.975, 1e-12);
+  EXPECT_DOUBLE_EQ(*rows[1].position.near_demonstrated, 1.0);
+  const std::string csv = RenderBehaviour(rows, Format::kCsv);
+  EXPECT_NE(csv.find("2,+0.50,position,1,0,-,0.900,0.300,3.0,0.97,100%"), std::string::npos) << csv;
+  EXPECT_NE(RenderReport(WithBehaviour(), Format::kTable).find("Behaviour of the scored trials"),
+            std::string::npos);
+}
+
+TEST(PaperComparison, FisherExactMatchesHandComputedTables) {
+  // 0/5 vs 5/5: only the two extreme tables, each 1/C(10,5) = 1/252.
+  EXPECT_NEAR(FisherExactP(0, 5, 5, 5), 2.0 / 252.0, 1e-12);
+  EXPECT_NEAR(FisherExactP(3, 5, 3, 5), 1.0, 1e-12);
+  // 19/20 vs 5/5: P(x=19) = C(20,19) C(5,5) / C(25,24) = 20/25; x=20 gives 5/25.
+  EXPECT_NEAR(FisherExactP(19, 20, 5, 5), 1.0, 1e-12);
+  // 10/20 vs 5/5: P(x) = C(20,x) C(5,15-x) / C(25,15); the tables as or
+  // less likely than x=10 are x=10 and x=15.
+  // C(20,10) = 184756, C(20,15) = 15504, C(25,15) = 3268760.
+  EXPECT_NEAR(FisherExactP(10, 20, 5, 5), (184756.0 + 15504.0) / 3268760.0, 1e-9);
+}
+
+TEST(PaperComparison, AgreesUnlessFishersTestRejectsOneRate) {
+  EXPECT_EQ(AgreesWithPaper(SuccessCount{20, 20}, 5, 5), true);
+  EXPECT_EQ(AgreesWithPaper(SuccessCount{19, 20}, 5, 5), true);
+  EXPECT_EQ(AgreesWithPaper(SuccessCount{20, 20}, 0, 5), false);
+  EXPECT_EQ(AgreesWithPaper(SuccessCount{2, 20}, 5, 5), false);
+  EXPECT_EQ(AgreesWithPaper(SuccessCount{1, 2}, 5, 5), true);  // two trials say little
+  EXPECT_EQ(AgreesWithPaper(SuccessCount{}, 5, 5), std::nullopt);
+  EXPECT_EQ(PaperRowFor(16)->position_test, 30.52);
+  EXPECT_EQ(PaperRowFor(3), nullptr);
+}
+
+TEST(PaperComparison, EveryDemoCountOfEitherTableSideBySide) {
+  auto rows = BuildTable1(testing::ReportFixture());
+  rows[0].delta.success = SuccessCount{20, 20};  // 2 demos: the paper has 0/5
+  const std::string csv = RenderPaperComparison(rows, Format::kCsv);
+  EXPECT_NE(csv.find("2,6.22,6.22,0/5,\"20/20 [0.84, 1.00]\",differs,157.48,157.48,0/5,\"0/2 "
+                     "[0.00, 0.66]\",agrees\n"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find("64,5.54,-,5/5,-,-,12.80,-,5/5,-,-\n"), std::string::npos) << csv;
+  const std::string tex = RenderPaperComparison(rows, Format::kLatex);
+  EXPECT_NE(tex.find("Wilson 95\\% interval"), std::string::npos) << tex;
+}
+
 TEST(Generalisation, OnlyIntermediateOffsets) {
   const auto rows = BuildGeneralisation(testing::ReportFixture());
   ASSERT_EQ(rows.size(), 2u);

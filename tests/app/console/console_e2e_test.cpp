@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -293,6 +294,96 @@ TEST(ConsoleEndToEnd, EmergencyStopLatchesHoldsAndReleasesOnlyWhenConfirmed) {
   EXPECT_EQ(demos[0].status, DemoStatus::kCutShort);
   EXPECT_EQ(demos[0].fault.rfind("emergency stop", 0), 0u) << demos[0].fault;
   EXPECT_TRUE(store.ListTrials().empty());
+  std::filesystem::remove_all(dir);
+}
+
+// At 80x24: a trial aborted with a, one stopped with Space (released with R
+// y); Reports' Table I counts neither and its note says so; then 3 trials per
+// Enter run 3 trials and end with the series' summary.
+TEST(ConsoleEndToEnd, AbortedAndStoppedTrialsAreNotCountedAndASeriesRunsN) {
+  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("bc-series-e2e-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string db = (dir / "station.db").string();
+  Tmux tmux;
+  Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
+        " 'TERM=xterm-256color " + BC_BINARY + " console --seed 5 --db " + db + "'");
+  ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
+  tmux.Keys("2");
+  ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
+  for (const char* demo :
+       {"demo 1 left complete", "demo 2 right complete", "demo 3 left complete"}) {
+    tmux.Keys("e");
+    ASSERT_TRUE(tmux.WaitFor(demo)) << tmux.last();
+  }
+  tmux.Keys("3");
+  ASSERT_TRUE(tmux.WaitFor("< 1 >")) << tmux.last();
+  tmux.Keys("Down Down Left Left Left Left Left Down Left Left");
+  ASSERT_TRUE(tmux.WaitFor("< 20 >")) << tmux.last();
+  tmux.Keys("Enter");
+  ASSERT_TRUE(tmux.WaitFor("model 1 stored", 60)) << tmux.last();
+
+  // Real-time pace: a trial takes 10 s, time enough to abort it.
+  tmux.Keys("4");
+  ASSERT_TRUE(tmux.WaitFor("< 1 delta N=1 >")) << tmux.last();
+  tmux.Keys("Enter");
+  ASSERT_TRUE(tmux.WaitFor("RUNNING")) << tmux.last();
+  tmux.Keys("a");
+  ASSERT_TRUE(tmux.WaitFor("not counted in k/n")) << tmux.last();
+  EXPECT_NE(tmux.last().find("r reruns this scene"), std::string::npos) << tmux.last();
+  tmux.Keys("Enter");
+  ASSERT_TRUE(tmux.WaitFor("RUNNING")) << tmux.last();
+  tmux.Keys("Space");
+  ASSERT_TRUE(tmux.WaitFor("estopped")) << tmux.last();
+  EXPECT_EQ(Header(tmux.last()).rfind("E-STOP", 0), 0u) << tmux.last();
+  tmux.Keys("r");  // the rerun moves the arm: refused under the stop
+  ASSERT_TRUE(tmux.WaitFor("E-STOP latched: R releases")) << tmux.last();
+  EXPECT_EQ(tmux.last().find("RUNNING"), std::string::npos) << tmux.last();
+  tmux.Keys("R");
+  ASSERT_TRUE(tmux.WaitFor("y releases")) << tmux.last();
+  tmux.Keys("y");
+  ASSERT_TRUE(tmux.WaitFor("E-STOP released")) << tmux.last();
+
+  tmux.Keys("5");
+  ASSERT_TRUE(tmux.WaitFor("not counted in k/n (1 demo delta:")) << tmux.last();
+  std::string note = tmux.last();  // the note, wrapped: its lines joined
+  for (std::size_t at = note.find(" \n"); at != std::string::npos; at = note.find(" \n")) {
+    note.erase(at, 1);
+  }
+  std::replace(note.begin(), note.end(), '\n', ' ');
+  EXPECT_NE(note.find("(1 demo delta: 1 aborted, 1 e-stopped)."), std::string::npos) << note;
+  EXPECT_NE(tmux.last().find("    1 "), std::string::npos) << tmux.last();  // the N=1 row
+  EXPECT_EQ(tmux.last().find("/1 "), std::string::npos) << tmux.last();     // k/n counts neither
+  EXPECT_EQ(tmux.last().find("/2 "), std::string::npos) << tmux.last();
+
+  // 3 trials per Enter at the fast pace: the count is the form's last field.
+  tmux.Keys("4");
+  ASSERT_TRUE(tmux.WaitFor("trials/Enter")) << tmux.last();
+  tmux.Keys("Down Down Right Down Right Right");
+  ASSERT_TRUE(tmux.WaitFor("trials/Enter   < 3 >")) << tmux.last();
+  ASSERT_TRUE(tmux.WaitFor("fast (virtual clock)")) << tmux.last();
+  tmux.Keys("Enter");
+  ASSERT_TRUE(tmux.WaitFor("series  3 trials: ", 60)) << tmux.last();
+  tmux.Keys("5");
+  ASSERT_TRUE(tmux.WaitFor("/3 ")) << tmux.last();  // the three are counted
+
+  tmux.Keys("q");
+  for (int i = 0; i < 100 && tmux.Alive(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_FALSE(tmux.Alive());
+  db::Store store = db::Store::OpenExisting(db);
+  const auto trials = store.ListTrials();
+  ASSERT_EQ(trials.size(), 5u);
+  EXPECT_EQ(trials[0].outcome, TrialOutcome::kAborted);
+  EXPECT_EQ(trials[1].outcome, TrialOutcome::kEstopped);
+  for (int i = 2; i < 5; ++i) {
+    EXPECT_TRUE(IsScored(trials[i].outcome)) << i;
+    EXPECT_EQ(trials[i].step_count, 100);
+  }
+  EXPECT_NE(trials[2].seed, trials[3].seed);
   std::filesystem::remove_all(dir);
 }
 

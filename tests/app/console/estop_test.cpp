@@ -13,36 +13,20 @@
 
 #include "app/console/console_app.hpp"
 #include "app/console/rig_worker.hpp"
+#include "tests/app/console/rig_fixture.hpp"
 #include "drivers/mock/mock_camera.hpp"
 
 namespace bc::app::console {
 namespace {
 
-class TempDb {
+/// Stores named "estop-<test>" in the temp folder.
+class TempDb : public testing::TempDb {
  public:
-  explicit TempDb(const std::string& name)
-      : path_((std::filesystem::temp_directory_path() /
-               ("bc-estop-" + name + "-" + std::to_string(::getpid()) + ".db"))
-                  .string()) {
-    Remove();
-  }
-  ~TempDb() { Remove(); }
-  const std::string& path() const { return path_; }
-
- private:
-  void Remove() {
-    for (const char* ext : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + ext);
-  }
-  std::string path_;
+  explicit TempDb(const std::string& name) : testing::TempDb("estop-" + name) {}
 };
 
 bool WaitUntil(const std::function<bool()>& done, int ms = 10000) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return done();
+  return testing::WaitUntil(done, ms);
 }
 
 void Sleep(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }

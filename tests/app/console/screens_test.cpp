@@ -360,8 +360,14 @@ TEST(Reports, ExportNamesTheFileAfterTheFormat) {
   EXPECT_EQ(r.path(s), "exports/bcstation-table1.tex");
   r.HandleKey(Action::kValueUp, s, out);
   EXPECT_EQ(r.path(s), "exports/bcstation-table1.md");
-  s.table1_preview = "Demo Count | Delta\n2 | 1/2\n";
-  EXPECT_NE(r.Draw(s).Text().find("2 | 1/2"), std::string::npos);
+  reports::Table1Row row;
+  row.demo_count = 2;
+  row.delta.models = 1;
+  row.delta.test_mse = 1.5e-3;
+  row.delta.success = {1, 2, 0, 0};
+  s.table1 = {row};
+  EXPECT_NE(r.Draw(s).Text().find("    2        -    1.50      1/2"), std::string::npos)
+      << r.Draw(s).Text();
 }
 
 TEST(Station, ShowsEmergencyStopAndFault) {
@@ -490,6 +496,179 @@ TEST(EStop, BannerSaysWhatTheArmDidWithinTheWidth) {
       EstopBanner(s, 200).rfind("E-STOP: the stop FAILED (ssc32 /dev/ttyUSB0: port closed)", 0),
       0u);
   EXPECT_LE(EstopBanner(s, 40).size(), 40u);
+}
+
+}  // namespace
+}  // namespace bc::app::console
+
+namespace bc::app::console {
+namespace {
+
+StationSnapshot WithTrial(TrialOutcome outcome) {
+  StationSnapshot s = Idle();
+  TrialInfo t;
+  t.id = 9;
+  t.model_id = 2;
+  t.offset = 0.5;
+  t.placement = PlacementLabel(0.5);
+  t.seed = 77;
+  t.outcome = outcome;
+  t.scorer = "auto";
+  s.last_trial = t;
+  return s;
+}
+
+TEST(Trials, CountFieldIsBoundedAndGoesWithEnter) {
+  TrialsScreen t;
+  StationSnapshot s = Idle();
+  std::vector<Command> out;
+  t.HandleKey(Action::kFieldUp, s, out);  // the count, last of the form
+  for (int i = 0; i < 60; ++i) t.HandleKey(Action::kValueUp, s, out);
+  EXPECT_NE(t.Draw(s).Text().find("< 50 >"), std::string::npos) << t.Draw(s).Text();
+  for (int i = 0; i < 100; ++i) t.HandleKey(Action::kValueDown, s, out);
+  EXPECT_NE(t.Draw(s).Text().find("< 1 >"), std::string::npos);
+  t.HandleKey(Action::kValueUp, s, out);
+  t.HandleKey(Action::kValueUp, s, out);
+  out.clear();
+  t.HandleKey(Action::kStart, s, out);
+  ASSERT_NE(Find<cmd::StartTrial>(out), nullptr);
+  EXPECT_EQ(Find<cmd::StartTrial>(out)->count, 3);
+  EXPECT_FALSE(Find<cmd::StartTrial>(out)->seed.has_value());
+  EXPECT_NE(t.Draw(s).Text().find("Enter starts 3 10.0 s trials"), std::string::npos);
+}
+
+TEST(Trials, SeriesSummaryHasKnWilsonAndWhatWasNotCounted) {
+  EXPECT_EQ(SeriesSummary(5, {3, 4, 1, 0}),
+            "5 trials: 3/4 success [0.30, 0.95] (1 aborted, not counted)");
+  TrialsScreen t;
+  StationSnapshot s = WithTrial(TrialOutcome::kSuccess);
+  s.series_total = 5;
+  s.series_run = 5;
+  s.series = {3, 4, 1, 0};
+  EXPECT_NE(
+      t.Draw(s).Text().find("series  5 trials: 3/4 success [0.30, 0.95] (1 aborted, not counted)"),
+      std::string::npos)
+      << t.Draw(s).Text();
+}
+
+TEST(Trials, HardwareSeriesWaitsForThePlantAndEnterGoesOn) {
+  TrialsScreen t;
+  StationSnapshot s = Idle();
+  s.sim = false;
+  s.job = RigJob::kTrial;
+  s.awaiting_placement = true;
+  s.series_total = 3;
+  s.series_run = 1;
+  s.series_offset = 1.0;
+  const View v = t.Draw(s);
+  EXPECT_NE(v.Text().find("trial 2/3: place the plant like the reference, then press Enter"),
+            std::string::npos)
+      << v.Text();
+  ASSERT_EQ(v.images.size(), 2u);
+  EXPECT_EQ(v.images[1].caption, "reference right");
+  std::vector<Command> out;
+  Dispatch(t, Action::kStart, s, out);
+  EXPECT_NE(Find<cmd::ContinueSeries>(out), nullptr);
+  EXPECT_EQ(Find<cmd::StartTrial>(out), nullptr);
+  out.clear();
+  Dispatch(t, Action::kCancel, s, out);  // a ends the series
+  EXPECT_NE(Find<cmd::AbortTrial>(out), nullptr);
+}
+
+TEST(Trials, AnAbortedTrialIsNotCountedAndRRerunsItsScene) {
+  TrialsScreen t;
+  StationSnapshot s = WithTrial(TrialOutcome::kAborted);
+  const std::string text = t.Draw(s).Text();
+  EXPECT_NE(text.find("not counted in k/n"), std::string::npos) << text;
+  EXPECT_NE(text.find("r reruns this scene"), std::string::npos) << text;
+  std::vector<Command> out;
+  Dispatch(t, Action::kRerun, s, out);
+  const cmd::StartTrial* rerun = Find<cmd::StartTrial>(out);
+  ASSERT_NE(rerun, nullptr);
+  EXPECT_EQ(rerun->model_id, 2);
+  EXPECT_EQ(rerun->offset, 0.5);
+  EXPECT_EQ(rerun->count, 1);
+  EXPECT_EQ(rerun->seed, std::optional<std::uint64_t>(77));
+
+  // Under a latched stop the rerun is refused with the stop's reason.
+  s = WithTrial(TrialOutcome::kEstopped);
+  s.estopped = true;
+  out.clear();
+  Dispatch(t, Action::kRerun, s, out);
+  EXPECT_EQ(Find<cmd::StartTrial>(out), nullptr);
+  ASSERT_NE(Find<cmd::Notice>(out), nullptr);
+  EXPECT_EQ(Find<cmd::Notice>(out)->text, kEstopRefusal);
+
+  // A counted trial is not rerun.
+  s = WithTrial(TrialOutcome::kFailure);
+  out.clear();
+  Dispatch(t, Action::kRerun, s, out);
+  EXPECT_EQ(Find<cmd::StartTrial>(out), nullptr);
+  ASSERT_NE(Find<cmd::Notice>(out), nullptr);
+  EXPECT_EQ(Find<cmd::Notice>(out)->text, "the last trial counted: Enter starts a new one");
+  const std::vector<Line> help = HelpOverlay(ScreenId::kTrials, nullptr);
+  bool listed = false;
+  for (const Line& l : help) listed = listed || l.Text().rfind("r        rerun", 0) == 0;
+  EXPECT_TRUE(listed);
+}
+
+TEST(StoredText, ControlCharactersInStoredTextRenderEscaped) {
+  StationSnapshot s = WithTrial(TrialOutcome::kAborted);
+  s.last_trial->placement = "left\x1b[2J";
+  s.last_trial->fault = "port\x1b]0;owned\x07 gone";
+  s.last_trial->scorer = "op\r\n";
+  s.recent_trials = {*s.last_trial};
+  DemoInfo d;
+  d.id = 4;
+  d.placement = "right\x1b[31m";
+  d.status = DemoStatus::kCutShort;
+  s.last_demo = d;
+  s.demos = {{"x\x1b[H", 1, 0, 0, 0}};
+  s.last_fault =
+      "store: \x9b"
+      "2J";
+  s.notice = "\x1b[?1049l";
+  s.teleop = "pad\x08";
+  TrialsScreen trials;
+  CollectScreen collect;
+  StationScreen station;
+  for (const View& v : {trials.Draw(s), collect.Draw(s), station.Draw(s)}) {
+    const std::string text = v.Text();
+    for (const unsigned char c : text) {
+      EXPECT_TRUE(c == '\n' || c >= 0x20) << "control character " << int(c) << " in\n" << text;
+      EXPECT_NE(c, 0x7f);
+    }
+  }
+  EXPECT_NE(trials.Draw(s).Text().find("left\\x1b[2J"), std::string::npos) << trials.Draw(s).Text();
+  EXPECT_NE(collect.Draw(s).Text().find("right\\x1b[31m"), std::string::npos);
+  EXPECT_NE(station.Draw(s).Text().find("x\\x1b[H"), std::string::npos);
+}
+
+TEST(Reports, TablePreviewFitsEightyColumnsWithTheNoteWrapped) {
+  ReportsScreen r;
+  StationSnapshot s = Idle();
+  for (int n : {1, 8, 64}) {
+    reports::Table1Row row;
+    row.demo_count = n;
+    row.delta.models = row.position.models = 3;
+    row.delta.train_mse = row.position.train_mse = 0.123456;
+    row.delta.test_mse = row.position.test_mse = 1.5;
+    row.delta.success = {12, 30, 1, 1};
+    row.position.success = {30, 30, 2, 0};
+    s.table1.push_back(row);
+  }
+  const View v = r.Draw(s);
+  std::string all;
+  for (const Line& l : v.lines) {
+    EXPECT_LE(DisplayWidth(l.Text()), ReportsScreen::kPreviewWidth) << l.Text();
+    all += l.Text() + " ";
+  }
+  EXPECT_NE(all.find("   64   123.46 1500.00    12/30"), std::string::npos) << v.Text();
+  EXPECT_NE(
+      all.find("Aborted and e-stopped trials are not counted in k/n (1 demo delta: 1 aborted, "
+               "1 e-stopped; 1 demo position: 2 aborted;"),
+      std::string::npos)
+      << v.Text();
 }
 
 }  // namespace

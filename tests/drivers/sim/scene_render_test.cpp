@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "drivers/sim/frame_images.hpp"
 #include "drivers/sim/sim_world.hpp"
@@ -140,6 +141,37 @@ TEST(SimScene, SeedChangesPlantAndLighting) {
   EXPECT_EQ(a.vertices, a2.vertices);
 }
 
+// A seed names one scene: these values come from the project's own
+// distributions (engine/nn/rng.hpp), so they hold on every standard library.
+// They change only if the scene's draws or their order change.
+TEST(SimScene, GoldenDrawsForSeedOne) {
+  const Scene s = MakeScene(0.0, 1);
+  EXPECT_DOUBLE_EQ(s.lighting.exposure, 1.0354471128117053);
+  EXPECT_DOUBLE_EQ(s.lighting.tint[0], 1.0101573799047188);
+  EXPECT_DOUBLE_EQ(s.lighting.noise_sigma, 2.9863911757470509);
+  EXPECT_DOUBLE_EQ(s.lighting.vignette, 0.11326207986645914);
+  EXPECT_EQ(s.wall_rgb, (Rgb{234, 234, 232}));
+  EXPECT_EQ(s.table_rgb, (Rgb{216, 214, 210}));
+  EXPECT_DOUBLE_EQ(s.plant.pot_bottom_radius, 36.336830685228819);
+  EXPECT_DOUBLE_EQ(s.plant.pot_top_radius, 47.975950544050349);
+  EXPECT_DOUBLE_EQ(s.plant.pot_height, 73.874546373847039);
+  EXPECT_DOUBLE_EQ(s.plant.stem_height, 111.11171737023527);
+  EXPECT_EQ(s.plant.leaf_count, 9);
+  // Shadow, 14 pot facets, rim, soil, 2 stem quads, one polygon per leaf.
+  EXPECT_EQ(s.polygons.size(), 1u + 14 + 2 + 2 + 9);
+}
+
+TEST(SimScene, LeafCountCoversItsWholeRange) {
+  std::set<int> counts;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    const int n = MakeScene(0.0, seed).plant.leaf_count;
+    ASSERT_GE(n, 7);
+    ASSERT_LE(n, 11);
+    counts.insert(n);
+  }
+  EXPECT_EQ(counts, (std::set<int>{7, 8, 9, 10, 11}));
+}
+
 TEST(SimRender, GripperFingersCloseTowardTheImageCentre) {
   VirtualClock clock;
   SimWorld w(0.0, 5, clock, NoNoise());
@@ -180,6 +212,28 @@ TEST(SimRender, SameSeedSameFramesDifferentSeedDifferentNoise) {
     d.camera().Grab(fd);
     EXPECT_EQ(fa, fb);
     EXPECT_NE(fa, fd);
+  }
+}
+
+// Two worlds built from one seed render byte-identical frames along the same
+// joint path, sensor noise included; nothing is shared between them.
+TEST(SimRender, OneSeedRendersIdenticalFramesAlongAJointPath) {
+  for (double offset : {-1.0, 0.3}) {
+    VirtualClock c1, c2;
+    SimWorld a(offset, 1234, c1), b(offset, 1234, c2);
+    Joints q = a.StartPose();
+    for (int i = 0; i < 20; ++i) {
+      q[0] += 0.01 * offset;
+      q[kGripper] = i > 10 ? kGripperClosed : 0.0;
+      a.arm().Write(q);
+      b.arm().Write(q);
+      c1.Advance(100);
+      c2.Advance(100);
+      Frame fa, fb;
+      a.camera().Grab(fa);
+      b.camera().Grab(fb);
+      ASSERT_EQ(fa, fb) << "offset " << offset << " frame " << i;
+    }
   }
 }
 

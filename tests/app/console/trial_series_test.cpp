@@ -1,0 +1,220 @@
+// The rig worker's trial series (N trials per Enter) and the gamepad's e-stop
+// button, headless on the simulator: each trial of a series is a fresh scene
+// with its own seed; a rerun rebuilds a stored scene from its seed; the
+// gamepad's e-stop latches the console exactly as Space does, idle, while
+// recording and during a trial, and a stop ends the whole series.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <set>
+#include <thread>
+
+#include "app/console/console_app.hpp"
+#include "app/console/rig_worker.hpp"
+#include "tests/app/console/rig_fixture.hpp"
+#include "app/services.hpp"
+
+namespace bc::app::console {
+namespace {
+
+/// Stores named "series-<test>" in the temp folder.
+class TempDb : public testing::TempDb {
+ public:
+  explicit TempDb(const std::string& name) : testing::TempDb("series-" + name) {}
+};
+
+bool WaitUntil(const std::function<bool()>& done, int ms = 20000) {
+  return testing::WaitUntil(done, ms);
+}
+
+/// A gamepad whose e-stop button the test holds down; sticks at rest.
+class FakeGamepad final : public Teleop {
+ public:
+  explicit FakeGamepad(std::atomic<bool>& estop, std::atomic<int>& polls)
+      : estop_(estop), polls_(polls) {}
+  Status Poll(TeleopCommand& out) override {
+    out = {};
+    if (estop_) out.buttons |= kButtonEStop;
+    ++polls_;
+    return {};
+  }
+  std::string Describe() const override { return "fake gamepad"; }
+
+ private:
+  std::atomic<bool>& estop_;
+  std::atomic<int>& polls_;
+};
+
+/// Three expert demos and one quick model in `db`; the model's id.
+std::int64_t StoreModel(const std::string& db) {
+  {
+    RigOptions options;
+    options.db_path = db;
+    options.seed = 3;
+    RigWorker rig(std::move(options));
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(WaitUntil([&] { return rig.StartRecording(i == 1 ? 1.0 : -1.0, true).ok(); }));
+      EXPECT_TRUE(WaitUntil([&] {
+        const RigStatus s = rig.Status();
+        return s.last_demo && s.last_demo->id == i + 1 && s.job == RigJob::kIdle;
+      }));
+    }
+  }
+  db::Store store(db);
+  TrainRequest q;
+  q.demos = 1;
+  q.epochs = 1;
+  q.min_steps = 20;
+  return TrainAndStore(store, q).id;
+}
+
+TEST(TrialSeries, RunsNTrialsEachAFreshSceneWithItsOwnSeed) {
+  TempDb db("n");
+  const std::int64_t model = StoreModel(db.path());
+  RigOptions options;
+  options.db_path = db.path();
+  options.seed = 11;
+  RigWorker rig(std::move(options));
+  ASSERT_TRUE(rig.StartTrial(model, -1.0, false, 3).ok());
+  ASSERT_TRUE(WaitUntil([&] {
+    const RigStatus s = rig.Status();
+    return s.job == RigJob::kIdle && s.series_run == 3;
+  }));
+  const RigStatus s = rig.Status();
+  EXPECT_EQ(s.series_total, 3);
+  EXPECT_EQ(s.series.trials, 3);  // none aborted: all scored
+  EXPECT_EQ(s.series.aborted + s.series.estopped, 0);
+  db::Store store(db.path());
+  const std::vector<TrialInfo> trials = store.ListTrials();
+  ASSERT_EQ(trials.size(), 3u);
+  std::set<std::uint64_t> seeds;
+  for (const TrialInfo& t : trials) {
+    EXPECT_EQ(t.step_count, 100);
+    EXPECT_EQ(t.placement, "left");
+    seeds.insert(t.seed);
+  }
+  EXPECT_EQ(seeds.size(), 3u);
+
+  // A rerun of a stored scene: one trial, from that trial's seed.
+  ASSERT_TRUE(rig.StartTrial(model, trials[1].offset, false, 1, trials[1].seed).ok());
+  ASSERT_TRUE(WaitUntil([&] {
+    const RigStatus r = rig.Status();
+    return r.job == RigJob::kIdle && r.last_trial && r.last_trial->id == 4;
+  }));
+  EXPECT_EQ(rig.Status().last_trial->seed, trials[1].seed);
+  EXPECT_EQ(rig.Status().series_total, 1);
+}
+
+TEST(TrialSeries, AbortEndsTheSeriesWithItsTrial) {
+  TempDb db("abort");
+  const std::int64_t model = StoreModel(db.path());
+  RigOptions options;
+  options.db_path = db.path();
+  RigWorker rig(std::move(options));
+  ASSERT_TRUE(rig.StartTrial(model, 1.0, true, 5).ok());  // paced: 10 s a trial
+  ASSERT_TRUE(WaitUntil([&] { return rig.Status().ticks >= 3; }));
+  rig.AbortTrial();
+  ASSERT_TRUE(WaitUntil([&] { return rig.Status().job == RigJob::kIdle; }));
+  const RigStatus s = rig.Status();
+  EXPECT_EQ(s.series_run, 1);
+  EXPECT_EQ(s.series.aborted, 1);
+  EXPECT_EQ(s.series.trials, 0);
+  ASSERT_TRUE(s.last_trial);
+  EXPECT_EQ(s.last_trial->outcome, TrialOutcome::kAborted);
+  EXPECT_FALSE(s.estopped);
+}
+
+TEST(GamepadEStop, LatchesWhileIdleAndReleasesOnlyThroughReleaseStop) {
+  TempDb db("idle");
+  std::atomic<bool> pressed{false};
+  std::atomic<int> polls{0};
+  RigOptions options;
+  options.db_path = db.path();
+  options.gamepad = std::make_unique<FakeGamepad>(pressed, polls);
+  RigWorker rig(std::move(options));
+  ASSERT_TRUE(WaitUntil([&] { return polls > 3; }));  // polled while idle
+  EXPECT_FALSE(rig.Status().estopped);
+  pressed = true;
+  ASSERT_TRUE(WaitUntil([&] { return rig.Status().estopped; }));
+  EXPECT_TRUE(rig.Status().held_ok);
+  pressed = false;
+  const int seen = polls;
+  ASSERT_TRUE(WaitUntil([&] { return polls > seen + 3; }));
+  EXPECT_TRUE(rig.Status().estopped);  // letting the button go releases nothing
+  EXPECT_EQ(rig.StartRecording(-1.0, true).code(), StatusCode::kEstop);
+  ASSERT_TRUE(rig.ReleaseStop().ok());
+  EXPECT_FALSE(rig.Status().estopped);
+}
+
+TEST(GamepadEStop, EndsAKeyboardDemoCutShortAndLatches) {
+  TempDb db("demo");
+  std::atomic<bool> pressed{false};
+  std::atomic<int> polls{0};
+  RigOptions options;
+  options.db_path = db.path();
+  options.gamepad = std::make_unique<FakeGamepad>(pressed, polls);
+  RigWorker rig(std::move(options));
+  ASSERT_TRUE(rig.StartRecording(-1.0, false).ok());
+  ASSERT_TRUE(WaitUntil([&] { return rig.Status().ticks >= 3; }));
+  pressed = true;
+  ASSERT_TRUE(WaitUntil([&] {
+    const RigStatus s = rig.Status();
+    return s.job == RigJob::kIdle && s.last_demo.has_value();
+  }));
+  const RigStatus s = rig.Status();
+  EXPECT_TRUE(s.estopped);
+  EXPECT_EQ(s.last_demo->status, DemoStatus::kCutShort);
+}
+
+TEST(GamepadEStop, DuringASeriesEndsTheTrialEStoppedAndNothingFurtherStarts) {
+  TempDb db("trial");
+  ASSERT_GT(StoreModel(db.path()), 0);
+  std::atomic<bool> pressed{false};
+  std::atomic<int> polls{0};
+  ConsoleOptions options;
+  options.db_path = db.path();
+  options.gamepad = std::make_unique<FakeGamepad>(pressed, polls);
+  ConsoleApp app(std::move(options));
+  app.HandleKey('4');
+  app.HandleKey(kKeyUp);  // the count field (the last)
+  app.HandleKey(kKeyRight);
+  app.HandleKey(kKeyRight);  // 3 trials per Enter
+  app.HandleKey(kKeyEnter);  // paced: a trial takes 10 s
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().job == RigJob::kTrial && app.snapshot().ticks >= 3;
+  }));
+  pressed = true;
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().job == RigJob::kIdle && app.snapshot().series_run == 1;
+  }));
+  pressed = false;
+  EXPECT_TRUE(app.snapshot().estopped);  // the header turns red: the console latched
+  ASSERT_TRUE(app.snapshot().last_trial);
+  EXPECT_EQ(app.snapshot().last_trial->outcome, TrialOutcome::kEstopped);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  app.Refresh();
+  EXPECT_EQ(app.snapshot().job, RigJob::kIdle);  // the series' next trial never starts
+  EXPECT_EQ(app.snapshot().series_run, 1);
+  const std::string text = app.Draw().Text();
+  EXPECT_NE(text.find("1 trial: 0/0 success (1 e-stopped, not counted)"), std::string::npos)
+      << text;
+  // r (rerun) is refused under the latch with the usual reason; R then y releases.
+  app.HandleKey('r');
+  EXPECT_EQ(app.snapshot().notice, kEstopRefusal);
+  app.HandleKey('R');
+  app.HandleKey('y');
+  app.Refresh();
+  EXPECT_FALSE(app.snapshot().estopped);
+  app.Shutdown();
+  db::Store store(db.path());
+  EXPECT_EQ(store.ListTrials().size(), 1u);
+}
+
+}  // namespace
+}  // namespace bc::app::console
