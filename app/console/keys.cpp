@@ -293,9 +293,18 @@ std::vector<Line> HelpOverlay(ScreenId screen, const RefusalFn& refusal) {
     Line l;
     l.Add(label, Style::kBold);
     l.Add(b.help != nullptr ? b.help : b.what);
+    // Beside the text when the line still fits the narrowest terminal,
+    // else under it (beside, it was cut at 80 columns).
     const std::string why = refusal ? refusal(b.action) : "";
-    if (!why.empty()) l.Add("  now: " + why, Style::kDim);
-    lines.push_back(l);
+    const std::string now = "now: " + why;
+    const int used = DisplayWidth(label) + DisplayWidth(b.help != nullptr ? b.help : b.what);
+    if (!why.empty() && used + 2 + DisplayWidth(now) <= kMinCols) {
+      l.Add("  " + now, Style::kDim);
+      lines.push_back(l);
+    } else {
+      lines.push_back(l);
+      if (!why.empty()) lines.emplace_back(std::string(9, ' ') + now, Style::kDim);
+    }
   }
   return lines;
 }

@@ -72,6 +72,25 @@ TEST(Help, OverlaySaysWhyAKeyDoesNothingNow) {
   EXPECT_NE(overlay.find("now: training running: c cancels"), std::string::npos) << overlay;
 }
 
+// Reasons once ran past the 80th column and were cut ("now: the last tri").
+TEST(Help, OverlayLinesFitEightyColumnsWithTheirReasons) {
+  TrialsScreen trials;
+  CollectScreen collect;
+  StationSnapshot s = Idle();
+  for (bool stopped : {false, true}) {
+    s.estopped = stopped;
+    for (const auto& [id, refusal] :
+         {std::pair<ScreenId, RefusalFn>{ScreenId::kTrials,
+                                         [&](Action a) { return trials.Refusal(a, s); }},
+          std::pair<ScreenId, RefusalFn>{ScreenId::kCollect,
+                                         [&](Action a) { return collect.Refusal(a, s); }}}) {
+      const std::vector<Line> overlay = HelpOverlay(id, refusal);
+      for (const Line& l : overlay) EXPECT_LE(DisplayWidth(l.Text()), kMinCols) << l.Text();
+      EXPECT_LE(overlay.size(), 21u) << ScreenName(id);  // still fits 80x24
+    }
+  }
+}
+
 TEST(KeyLine, EveryCollectKeyFitsTwoRowsOf80Columns) {
   CollectScreen c;
   for (RigJob job : {RigJob::kIdle, RigJob::kRecording}) {
