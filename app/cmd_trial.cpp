@@ -85,7 +85,7 @@ void RunReport(const ReportArgs& a) {
   const auto section = reports::ParseSection(a.section);
   if (!section) {
     throw CliError("--table '" + a.section +
-                   "': use all, table1, wilson, generalisation, behaviour, paper or trials");
+                   "': use all, table1, wilson, generalisation, behaviour, paper, seeds or trials");
   }
   const OutputPolicy policy{a.force, a.db};
   if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
@@ -126,7 +126,7 @@ void AddTrialCommands(CLI::App& app) {
   report->add_option("--format", r->format, "table, markdown, csv or latex")->default_val("table");
   report
       ->add_option("--table", r->section,
-                   "all, table1, wilson, generalisation, behaviour, paper, trials")
+                   "all, table1, wilson, generalisation, behaviour, paper, seeds, trials")
       ->default_val("all");
   report->add_option("-o,--output", r->output, "Write to FILE instead of standard output");
   report->add_flag("--force", r->force, "With -o: replace the file if it exists");

@@ -213,6 +213,34 @@ Grid BehaviourGrid(const std::vector<BehaviourRow>& rows) {
   return g;
 }
 
+/// "6.22 +- 0.10" (x1e-3 for MSE), "0.50 +- 0.12"; a lone value without sd.
+std::string MeanSd(const Spread& s, double scale, int digits) {
+  if (!s.mean) return "-";
+  return Fixed(*s.mean * scale, digits) + (s.sd ? " +- " + Fixed(*s.sd * scale, digits) : "");
+}
+std::string Range(const Spread& s, double scale, int digits) {
+  if (!s.min) return "-";
+  return Fixed(*s.min * scale, digits) + ".." + Fixed(*s.max * scale, digits);
+}
+
+Grid SeedGrid(const std::vector<SeedRow>& rows) {
+  Grid g{{"Demo Count", "Rep", "Seeds", "Train MSE", "Test MSE", "Test MSE range", "Success rate",
+          "Success range"},
+         {}};
+  for (const SeedRow& r : rows) {
+    const std::pair<const char*, const SeedCell*> reps[] = {{"delta", &r.delta},
+                                                            {"position", &r.position}};
+    for (const auto& [rep, c] : reps) {
+      if (c->seeds == 0) continue;
+      g.rows.push_back({std::to_string(r.demo_count), rep, std::to_string(c->seeds),
+                        MeanSd(c->train_mse, 1e3, 2), MeanSd(c->test_mse, 1e3, 2),
+                        Range(c->test_mse, 1e3, 2), MeanSd(c->success_rate, 1.0, 2),
+                        Range(c->success_rate, 1.0, 2)});
+    }
+  }
+  return g;
+}
+
 Grid PaperGrid(const std::vector<Table1Row>& rows) {
   Grid g{{"Demo Count", "Delta Test paper", "Delta Test here", "Delta Success paper",
           "Delta Success here (95% CI)", "Delta", "Position Test paper", "Position Test here",
@@ -325,6 +353,7 @@ std::optional<Section> ParseSection(std::string_view s) {
   if (s == "trials") return Section::kTrials;
   if (s == "behaviour" || s == "behavior") return Section::kBehaviour;
   if (s == "paper") return Section::kPaper;
+  if (s == "seeds") return Section::kSeeds;
   return std::nullopt;
 }
 
@@ -370,6 +399,16 @@ std::string RenderPaperComparison(const std::vector<Table1Row>& rows, Format f) 
     return LatexGrid(PaperGrid(rows), LatexText(what), "tab:paper_comparison");
   }
   std::string out = RenderGrid(PaperGrid(rows), f);
+  if (f == Format::kTable) out += what + "\n";
+  return out;
+}
+
+std::string RenderSeedSummary(const std::vector<SeedRow>& rows, Format f) {
+  const std::string what =
+      "Over the model seeds of each cell: MSE x1e-3 (rad^2) and each seed's success rate at the "
+      "demonstrated placements, mean +- sample standard deviation, and their range.";
+  if (f == Format::kLatex) return LatexGrid(SeedGrid(rows), LatexText(what), "tab:seeds");
+  std::string out = RenderGrid(SeedGrid(rows), f);
   if (f == Format::kTable) out += what + "\n";
   return out;
 }
@@ -429,6 +468,8 @@ std::string RenderReport(const ReportData& data, Format f, Section s) {
       return RenderBehaviour(BuildBehaviour(data), f);
     case Section::kPaper:
       return RenderPaperComparison(table1, f);
+    case Section::kSeeds:
+      return RenderSeedSummary(BuildSeedSummary(data), f);
     case Section::kTrials:
       return RenderTrials(data, f);
     case Section::kAll:

@@ -17,7 +17,16 @@ enum class Format { kTable, kMarkdown, kCsv, kLatex };
 std::optional<Format> ParseFormat(std::string_view s);
 
 /// Which part of the report to render.
-enum class Section { kAll, kTable1, kWilson, kGeneralisation, kBehaviour, kPaper, kTrials };
+enum class Section {
+  kAll,
+  kTable1,
+  kWilson,
+  kGeneralisation,
+  kBehaviour,
+  kPaper,
+  kSeeds,
+  kTrials
+};
 std::optional<Section> ParseSection(std::string_view s);
 
 /// The sentence under a Table I about the trials it left out of k/n:
@@ -36,6 +45,9 @@ std::string RenderGeneralisation(const std::vector<GeneralisationRow>& rows, For
 /// of both, the measured Wilson interval, and whether the paper's rate lies
 /// inside it ("agrees") or not ("differs").
 std::string RenderPaperComparison(const std::vector<Table1Row>& rows, Format f);
+/// Table I's cells over their model seeds: MSE and success rate, mean +-
+/// sample standard deviation and range per demo count and representation.
+std::string RenderSeedSummary(const std::vector<SeedRow>& rows, Format f);
 /// How the scored trials moved, per demo count, placement and representation:
 /// time to centre, base path, largest step, overshoots, and at intermediate
 /// placements where the arm ended between the demonstrated configurations.

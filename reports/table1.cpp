@@ -69,6 +69,54 @@ double SuccessCount::WilsonHigh() const {
   return std::min(1.0, centre + half);
 }
 
+Spread SpreadOf(const std::vector<double>& values) {
+  Spread s;
+  s.n = static_cast<int>(values.size());
+  if (values.empty()) return s;
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  const double mean = sum / s.n;
+  s.mean = mean;
+  s.min = *std::min_element(values.begin(), values.end());
+  s.max = *std::max_element(values.begin(), values.end());
+  if (s.n >= 2) {
+    double sq = 0.0;
+    for (double v : values) sq += (v - mean) * (v - mean);
+    s.sd = std::sqrt(sq / (s.n - 1));
+  }
+  return s;
+}
+
+std::vector<SeedRow> BuildSeedSummary(const ReportData& data) {
+  std::unordered_map<std::int64_t, SuccessCount> per_model;
+  for (const TrialInfo& t : data.trials) {
+    if (Demonstrated(t.offset)) per_model[t.model_id].Add(t.outcome);
+  }
+  struct Acc {
+    std::vector<double> train, test, rate;
+  };
+  std::map<int, std::array<Acc, 2>> cells;
+  for (const ModelRecord& m : data.models) {
+    Acc& a = cells[DemoCount(m)][static_cast<int>(m.rep)];
+    a.train.push_back(m.train_mse.overall);
+    a.test.push_back(m.test_mse.overall);
+    const SuccessCount& k = per_model[m.id];
+    if (k.trials > 0) a.rate.push_back(static_cast<double>(k.successes) / k.trials);
+  }
+  std::vector<SeedRow> rows;
+  for (const auto& [count, acc] : cells) {
+    SeedRow row;
+    row.demo_count = count;
+    SeedCell* out[2] = {&row.delta, &row.position};
+    for (int r = 0; r < 2; ++r) {
+      *out[r] = {static_cast<int>(acc[r].train.size()), SpreadOf(acc[r].train),
+                 SpreadOf(acc[r].test), SpreadOf(acc[r].rate)};
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 const PaperRow* PaperRowFor(int demo_count) {
   for (const PaperRow& r : kPaperTable1) {
     if (r.demo_count == demo_count) return &r;

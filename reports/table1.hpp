@@ -97,6 +97,27 @@ struct BehaviourRow {
 /// Only rows with measured trials.
 std::vector<BehaviourRow> BuildBehaviour(const ReportData& data);
 
+/// Mean and sample standard deviation of values over model seeds (sd
+/// absent below two values).
+struct Spread {
+  int n = 0;
+  std::optional<double> mean, sd, min, max;
+};
+Spread SpreadOf(const std::vector<double>& values);
+
+/// A Table I cell summarised over its model seeds: each seed's MSE and its
+/// own success rate at the demonstrated placements (seeds without scored
+/// trials are left out of the rate).
+struct SeedCell {
+  int seeds = 0;
+  Spread train_mse, test_mse, success_rate;
+};
+struct SeedRow {
+  int demo_count = 0;
+  SeedCell delta, position;
+};
+std::vector<SeedRow> BuildSeedSummary(const ReportData& data);
+
 /// One row of the paper's Table I (its Sec. IV), as published: MSE x1e-3 in
 /// joint-position space and success k/5. A reference to compare with, never
 /// a result of this station.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -244,6 +246,41 @@ TEST(PaperComparison, EveryDemoCountOfEitherTableSideBySide) {
   EXPECT_NE(csv.find("64,5.54,-,5/5,-,-,12.80,-,5/5,-,-\n"), std::string::npos) << csv;
   const std::string tex = RenderPaperComparison(rows, Format::kLatex);
   EXPECT_NE(tex.find("Wilson 95\\% interval"), std::string::npos) << tex;
+}
+
+TEST(SeedSummary, MeanSampleSdAndRangeOverTheSeedsOfACell) {
+  ReportData d = testing::ReportFixture();
+  // A second seed of position@4 that succeeds once at each placement.
+  ModelRecord extra = d.models[4];
+  extra.id = 6;
+  extra.hyper.seed = 1;
+  extra.test_mse.overall = 191.08e-3;
+  d.models.push_back(extra);
+  for (double off : {-1.0, 1.0}) {
+    TrialInfo t;
+    t.id = 50 + static_cast<int>(off);
+    t.model_id = 6;
+    t.offset = off;
+    t.outcome = off < 0 ? TrialOutcome::kSuccess : TrialOutcome::kFailure;
+    d.trials.push_back(t);
+  }
+  const auto rows = BuildSeedSummary(d);
+  ASSERT_EQ(rows.size(), 2u);
+  const SeedCell& delta = rows[1].delta;
+  EXPECT_EQ(delta.seeds, 2);
+  EXPECT_NEAR(*delta.train_mse.mean, 5.23e-3, 1e-12);
+  EXPECT_NEAR(*delta.train_mse.sd, std::sqrt(2 * 0.03e-3 * 0.03e-3), 1e-12);
+  EXPECT_NEAR(*delta.success_rate.mean, 1.0, 1e-12);
+  const SeedCell& position = rows[1].position;
+  EXPECT_EQ(position.seeds, 2);
+  EXPECT_NEAR(*position.success_rate.mean, 0.25, 1e-12);  // 0/2 and 1/2
+  EXPECT_NEAR(*position.success_rate.sd, std::sqrt(2 * 0.25 * 0.25), 1e-12);
+  EXPECT_FALSE(rows[0].delta.test_mse.sd);  // one seed: no spread
+  const std::string csv = RenderSeedSummary(rows, Format::kCsv);
+  EXPECT_NE(csv.find("4,position,2,13.23 +- 0.00,190.08 +- 1.41,189.08..191.08,0.25 +- 0.35,"
+                     "0.00..0.50\n"),
+            std::string::npos)
+      << csv;
 }
 
 TEST(Generalisation, OnlyIntermediateOffsets) {
