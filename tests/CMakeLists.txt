@@ -32,3 +32,8 @@ foreach(t db_tests app_tests formats_tests)
     add_dependencies(${t} bcstation)
   endif()
 endforeach()
+
+# Contact sheets of the default bench for people to look at (not run by ctest).
+add_executable(bench_sheets drivers/sim/bench_sheets.cpp)
+target_link_libraries(bench_sheets PRIVATE bc_drivers)
+target_include_directories(bench_sheets PRIVATE ${CMAKE_SOURCE_DIR})

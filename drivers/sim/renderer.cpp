@@ -9,6 +9,11 @@ namespace {
 
 constexpr int kShift = 3;  // fixed-point sub-pixel bits for cv::fillConvexPoly
 constexpr int kNoiseBank = 1 << 16;
+// Rays per image side for the room's light field: it varies over hundreds of
+// mm (the lamp's falloff) or tens (the arm shadow's 25-35 mm penumbra, seen
+// from 300-500 mm), so a coarse grid bilinearly smoothed up is close enough
+// and costs little per frame.
+constexpr int kRoomGrid = 16;
 
 // Clips a polygon to z >= kNearMm (Sutherland-Hodgman, one plane).
 int ClipNear(const Vec3* in, int n, Vec3* out) {
@@ -54,9 +59,22 @@ Renderer::Renderer(const Scene& scene, const Intrinsics& k, const RenderOptions&
       cam_vertices_(scene.vertices.size()),
       depth_(scene.polygons.size()),
       order_(scene.polygons.size()),
+      room_lo_(kRoomGrid, kRoomGrid, CV_16UC3),
+      room_hi_(kFrameSide * std::max(1, opt.supersample), kFrameSide * std::max(1, opt.supersample),
+               CV_16UC3),
       gain_(kFrameBytes),
       noise_bank_(kNoiseBank),
       rng_(noise_seed) {
+  if (!scene.table_outline.empty()) {
+    table_x0_ = table_x1_ = scene.table_outline[0].x;
+    table_y0_ = table_y1_ = scene.table_outline[0].y;
+    for (const Vec3& p : scene.table_outline) {
+      table_x0_ = std::min(table_x0_, p.x);
+      table_x1_ = std::max(table_x1_, p.x);
+      table_y0_ = std::min(table_y0_, p.y);
+      table_y1_ = std::max(table_y1_, p.y);
+    }
+  }
   const Lighting& l = scene.lighting;
   for (int r = 0; r < kFrameSide; ++r) {
     for (int c = 0; c < kFrameSide; ++c) {
@@ -113,6 +131,47 @@ void Renderer::DrawFingers(double gripper) {
   }
 }
 
+void Renderer::ShadeRoom(const Pose& camera) {
+  // Each grid ray meets the table top or, past it, the backdrop's plane at
+  // the table's far edge (beyond the table's sides the room is the same white).
+  const RoomField& room = scene_.room;
+  const Vec3& o = camera.position;
+  const double cell = static_cast<double>(kFrameSide) / kRoomGrid;
+  for (int gy = 0; gy < kRoomGrid; ++gy) {
+    std::uint16_t* row = room_lo_.ptr<std::uint16_t>(gy);
+    for (int gx = 0; gx < kRoomGrid; ++gx) {
+      const double u = (gx + 0.5) * cell, v = (gy + 0.5) * cell;
+      const Vec3 d = camera.axis_x * ((u - k_.cx) / k_.focal_px) +
+                     camera.axis_y * ((v - k_.cy) / k_.focal_px) + camera.axis_z;
+      double shade = 1.0;
+      bool on_table = false;
+      if (d.z < 0) {
+        const Vec3 p = o + d * (-o.z / d.z);
+        if (p.x >= table_x0_ && p.x <= table_x1_ && p.y >= table_y0_ && p.y <= table_y1_) {
+          shade = room.At(p, {0, 0, 1}, true);
+          on_table = true;
+        }
+      }
+      if (!on_table && d.x > 0) {
+        shade = room.At(o + d * ((table_x1_ - o.x) / d.x), {-1, 0, 0}, false);
+      }
+      // Fixed point, 8 fractional bits: the gain stays within about 0.7..1.3.
+      const auto gain =
+          static_cast<std::uint16_t>(std::lround(std::clamp(shade, 0.0, 2.0) * 256.0));
+      row[3 * gx] = row[3 * gx + 1] = row[3 * gx + 2] = gain;
+    }
+  }
+  cv::resize(room_lo_, room_hi_, room_hi_.size(), 0, 0, cv::INTER_LINEAR);
+  // One flat loop over every byte (both buffers are continuous): vectorises.
+  std::uint8_t* px = hi_.ptr<std::uint8_t>(0);
+  const std::uint16_t* g = room_hi_.ptr<std::uint16_t>(0);
+  const int n = hi_.rows * hi_.cols * 3;
+  for (int i = 0; i < n; ++i) {
+    const unsigned v = (px[i] * static_cast<unsigned>(g[i]) + 128u) >> 8;
+    px[i] = static_cast<std::uint8_t>(v < 255u ? v : 255u);
+  }
+}
+
 void Renderer::FinishFrame(Frame& out) {
   cv::resize(hi_, lo_, lo_.size(), 0, 0, cv::INTER_AREA);
   const std::uint8_t* src = lo_.ptr<std::uint8_t>(0);
@@ -135,6 +194,7 @@ void Renderer::Render(const Pose& camera, double gripper, Frame& out) {
   const int outline_n = static_cast<int>(outline.size());
   for (int i = 0; i < outline_n; ++i) clip_b_[i] = camera.ToLocal(outline[i]);
   FillPolygon(clip_b_.data(), outline_n, scene_.table_rgb);
+  if (scene_.room.enabled) ShadeRoom(camera);
 
   const int nv = static_cast<int>(scene_.vertices.size());
   for (int i = 0; i < nv; ++i) cam_vertices_[i] = camera.ToLocal(scene_.vertices[i]);

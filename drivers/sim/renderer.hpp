@@ -2,8 +2,11 @@
 // Renders the wrist camera's 64x64 RGB view of a Scene: polygons projected
 // through a pinhole, filled in painter's order (far to near) into a
 // supersampled buffer, area-downscaled (anti-aliasing), then vignetting,
-// exposure, white balance and sensor noise. All buffers are allocated in the
-// constructor; Render() does not allocate. Not thread-safe (one per thread).
+// exposure, white balance and sensor noise. On a fixed bench the room's light
+// field (falloff and the arm's shadow, Scene::room) is traced for a coarse
+// grid of rays, smoothed up and multiplied into the table and backdrop before
+// the plant is drawn. All buffers are allocated in the constructor; Render()
+// does not allocate. Not thread-safe (one per thread).
 #include <array>
 #include <cstdint>
 #include <numbers>
@@ -52,6 +55,7 @@ class Renderer {
  private:
   void FillPolygon(const Vec3* cam_pts, int n, const Rgb& rgb);
   void DrawFingers(double gripper);
+  void ShadeRoom(const Pose& camera);
   void FinishFrame(Frame& out);
 
   const Scene& scene_;
@@ -65,6 +69,9 @@ class Renderer {
   std::vector<int> order_;          ///< polygon indices, far to near
   std::array<Vec3, kMaxPolygonVertices * 2> clip_a_{}, clip_b_{};
   std::array<cv::Point, kMaxPolygonVertices * 2> points_{};
+  cv::Mat room_lo_;  ///< room light per grid ray and channel, CV_16UC3, 1.0 = 256
+  cv::Mat room_hi_;  ///< the same at the supersampled size
+  double table_x0_ = 0, table_x1_ = 0, table_y0_ = 0, table_y1_ = 0;  ///< table extent, mm
   std::vector<float> gain_;        ///< per output byte: vignette x exposure x tint
   std::vector<float> noise_bank_;  ///< Gaussian noise, grey levels
   nn::Rng rng_;

@@ -13,7 +13,7 @@ Status SimCamera::Grab(Frame& out) {
 
 SimWorld::SimWorld(double offset, std::uint64_t seed, const Clock& clock, const SimOptions& opt)
     : opt_(opt),
-      scene_(MakeScene(offset, seed, opt.layout)),
+      scene_(MakeScene(opt.bench, offset, seed, opt.layout)),
       intrinsics_(Intrinsics::FromFov(opt.fov_rad)),
       arm_(clock, opt.start_pose),
       renderer_(scene_, intrinsics_, opt.render, seed ^ 0xc0ffee5eedULL),
@@ -59,6 +59,7 @@ std::string SimWorld::ConfigJson() const {
         {"supersample", opt_.render.supersample},
         {"noise", opt_.render.noise}}},
       {"start_pose", opt_.start_pose},
+      {"bench", opt_.bench},
       {"scene", SceneJson(scene_)},
   };
   return j.dump();

@@ -1,5 +1,5 @@
 #pragma once
-// One simulated episode: the scene for (offset, seed), the servo arm at the
+// One simulated episode: the scene for (bench, offset, seed), the servo arm at the
 // start pose and the wrist camera rendering it, plus the ground truth the
 // trial rule scores. Owns everything; the clock is the caller's.
 #include <cstdint>
@@ -23,6 +23,12 @@ inline constexpr Joints kStartPose = {0.0, -0.25, -0.25, 1.0, 0.0, 0.0};
 struct SimOptions {
   ArmGeometry geometry;
   SceneLayout layout;
+  /// The bench every episode runs on. Still Bench::Randomised() (a new
+  /// plant, light and table shade per episode) by default: the fixed bench
+  /// (Bench::FromSeed) becomes the default together with its `--bench`
+  /// selection, its storage and the regenerated results, so that a stored
+  /// experiment and the README's tables always name the scenes they ran on.
+  Bench bench = Bench::Randomised();
   double fov_rad = kDefaultFovRad;  ///< horizontal field of view
   RenderOptions render;
   Joints start_pose = kStartPose;
@@ -72,7 +78,7 @@ class SimWorld {
   double offset() const { return scene_.offset; }
   std::uint64_t seed() const { return scene_.seed; }
   /// Everything needed to rebuild this episode (geometry, layout, camera,
-  /// plant, lighting, seed), as JSON text.
+  /// bench, plant, placement, lighting, seed), as JSON text.
   std::string ConfigJson() const;
 
  private:

@@ -31,9 +31,10 @@ inline void DriveOneTick(SimWorld& world, const TeleopCommand& cmd) {
   world.arm().Write(CommandFor(a, cmd, world.arm().Limits()));
 }
 
-inline Episode RunExpertEpisode(double offset, std::uint64_t seed, int max_ticks = 200) {
+inline Episode RunExpertEpisode(double offset, std::uint64_t seed, int max_ticks = 200,
+                                const SimOptions& options = {}) {
   VirtualClock clock;
-  SimWorld world(offset, seed, clock);
+  SimWorld world(offset, seed, clock, options);
   ExpertTeleop expert(world, seed);
   Episode ep;
   clock.Restart();

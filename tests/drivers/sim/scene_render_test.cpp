@@ -7,32 +7,12 @@
 #include "drivers/sim/frame_images.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/trial_rules.hpp"
+#include "tests/drivers/sim/centring.hpp"
 
 namespace bc::sim {
 namespace {
 
-// The pose that centres the plant: base and wrist searched on a grid, then refined.
-Joints CentringPose(const SimWorld& w) {
-  Joints best = w.StartPose();
-  double best_err = 1e9;
-  for (double step : {0.02, 0.002}) {
-    const Joints around = best;
-    for (double db = -40 * step; db <= 40 * step; db += step) {
-      for (double dw = -40 * step; dw <= 40 * step; dw += step) {
-        Joints q = around;
-        q[0] += db;
-        q[3] += dw;
-        const GroundTruth g = w.TruthAt(q);
-        const double err = std::hypot(g.centre_x - kImageCentrePx, g.centre_y - kImageCentrePx);
-        if (err < best_err) {
-          best_err = err;
-          best = q;
-        }
-      }
-    }
-  }
-  return best;
-}
+using testing::CentringPose;
 
 struct Centroid {
   double x = 0, y = 0;
@@ -69,9 +49,14 @@ SimOptions NoNoise() {
 }
 
 TEST(SimScene, PlantProjectsToImageCentreWhenCameraLooksAtIt) {
+  // The plants of randomised seed 11: how far the pixel centroid may sit
+  // from the samples' centre depends on the plant's shape (a tall stem pulls
+  // the samples up, a wide pot the pixels down).
+  SimOptions opt = NoNoise();
+  opt.bench = Bench::Randomised();
   for (double offset : {-1.0, 0.0, 1.0}) {
     VirtualClock clock;
-    SimWorld w(offset, 11, clock, NoNoise());
+    SimWorld w(offset, 11, clock, opt);
     const Joints q = CentringPose(w);
     const GroundTruth g = w.TruthAt(q);
     EXPECT_NEAR(g.centre_x, kImageCentrePx, 0.3) << offset;
