@@ -1,9 +1,16 @@
 #include "drivers/ssc32/calibration.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -167,15 +174,41 @@ json Calibration::ToJson() const {
 }
 
 void Calibration::Save(const std::string& path) const {
-  // Write beside and rename, so a crash never leaves half a calibration.
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) Fail(path, "(file)", "cannot be written");
-    out << ToJson().dump(2) << "\n";
-    if (!out.flush()) Fail(path, "(file)", "write failed");
+  // Never through a link or onto anything but a regular file; written to a
+  // fresh temporary beside it, fsynced and renamed, then the folder fsynced:
+  // a crash or a full disk leaves the old calibration or the new, never half.
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    Fail(path, "(file)",
+         S_ISLNK(st.st_mode) ? "is a symlink; refusing to write through it"
+                             : "is not a regular file; refusing to replace it");
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) Fail(path, "(file)", "rename failed");
+  std::string tmp = path + ".XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) Fail(path, "(file)", std::string("cannot be written: ") + std::strerror(errno));
+  const std::string text = ToJson().dump(2) + "\n";
+  std::size_t done = 0;
+  bool ok = true;
+  while (ok && done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    ok = n > 0;
+    if (ok) done += static_cast<std::size_t>(n);
+  }
+  const int saved_errno = errno;
+  ok = ok && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int why = ok ? errno : saved_errno;
+    ::unlink(tmp.c_str());
+    Fail(path, "(file)", std::string("write failed: ") + std::strerror(why));
+  }
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  if (const int dir = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY);
+      dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
 }
 
 std::string Calibration::Hash() const {

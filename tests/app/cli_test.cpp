@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "db/store.hpp"
 #include "tests/app/cli_run.hpp"
 
 namespace {
@@ -20,6 +21,32 @@ class Cli : public bc::testing::CliFixture {
  protected:
   Cli() : CliFixture("cli-test") {}
 };
+
+// A seed names the same demos in any process: two separate runs of the
+// binary record byte-identical frames, joints, commands and scene configs.
+TEST_F(Cli, OneSeedGivesByteIdenticalDemosFromTwoProcesses) {
+  const std::string a = (dir_ / "a.db").string(), b = (dir_ / "b.db").string();
+  for (const std::string& db : {a, b}) {
+    const RunResult r = Bcstation("collect --sim --count 3 --seed 99 --quiet --db " + db);
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  const bc::db::Store sa = bc::db::Store::OpenReadOnly(a), sb = bc::db::Store::OpenReadOnly(b);
+  const auto da = sa.ListDemos(), db = sb.ListDemos();
+  ASSERT_EQ(da.size(), 3u);
+  ASSERT_EQ(db.size(), da.size());
+  for (std::size_t i = 0; i < da.size(); ++i) {
+    EXPECT_EQ(da[i].seed, db[i].seed);
+    EXPECT_EQ(da[i].config, db[i].config);
+    EXPECT_EQ(da[i].start_pose, db[i].start_pose);
+    const auto fa = sa.LoadFrames(da[i].id), fb = sb.LoadFrames(db[i].id);
+    ASSERT_EQ(fa.size(), fb.size()) << "demo " << i;
+    for (std::size_t k = 0; k < fa.size(); ++k) {
+      EXPECT_EQ(fa[k].frame, fb[k].frame) << "demo " << i << " frame " << k;
+      EXPECT_EQ(fa[k].joints, fb[k].joints) << "demo " << i << " frame " << k;
+      EXPECT_EQ(fa[k].command.velocity, fb[k].command.velocity) << "demo " << i << " frame " << k;
+    }
+  }
+}
 
 TEST_F(Cli, MissingStoreIsOneLineErrorAndNotCreated) {
   for (const char* cmd : {"db check", "demos list", "models list", "train --rep delta --demos 2",

@@ -54,6 +54,37 @@ TEST_F(CalibrationFile, SaveLoadRoundTrip) {
   EXPECT_EQ(back.Hash(), c.Hash());
 }
 
+// Save once wrote path + ".tmp" with no fsync and followed a symlink at the
+// target.
+TEST_F(CalibrationFile, SaveRefusesASymlinkAndLeavesNoTemporary) {
+  const std::string real = (dir_ / "elsewhere.txt").string();
+  { std::ofstream(real) << "not a calibration\n"; }
+  const std::string link = (dir_ / "arm.json").string();
+  std::filesystem::create_symlink(real, link);
+  try {
+    Custom().Save(link);
+    FAIL() << "saved through a symlink";
+  } catch (const CalibrationError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "calibration " + link + ": (file): is a symlink; refusing to write through it");
+  }
+  std::ifstream in(real);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first, "not a calibration");
+  // A second save over a regular file replaces it and leaves nothing beside it.
+  const std::string path = (dir_ / "cal.json").string();
+  Custom().Save(path);
+  Calibration::Default().Save(path);
+  EXPECT_EQ(Calibration::Load(path), Calibration::Default());
+  int entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir_)) {
+    ++entries;
+    EXPECT_EQ(e.path().filename().string().find(".json."), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(entries, 3);  // elsewhere.txt, the link arm.json, cal.json
+}
+
 TEST_F(CalibrationFile, HashIsStableAndIndependentOfLayout) {
   const Calibration c = Calibration::Default();
   EXPECT_EQ(c.Hash().size(), 16u);
