@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/bench_choice.hpp"
 #include "app/cli.hpp"
 #include "app/output_file.hpp"
 #include "app/services.hpp"
@@ -21,6 +22,7 @@ struct CollectArgs {
   int count = 1;
   std::string placement = "alternate";
   std::uint64_t seed = 0;
+  std::string bench = "randomised";
   bool quiet = false;
 };
 
@@ -31,18 +33,22 @@ void RunCollect(const CollectArgs& a) {
         "console (bcstation console --arm ssc32 ...)");
   }
   const PlacementPlan plan(a.placement);  // validate before touching the store
+  const sim::Bench bench = ParseBench(a.bench);
   if (a.count < 1) throw CliError("--count must be at least 1");
   db::Store store = db::Store::OpenForWriting(a.db);
   int complete = 0;
-  const auto demos = CollectSimDemos(store, a.count, plan, a.seed, [&](const CollectProgress& p) {
-    if (p.last.status == DemoStatus::kComplete) ++complete;
-    if (!a.quiet) {
-      std::fprintf(stderr, "\rcollect: %d/%d demos  (demo %lld %s, %d frames, %s)%s", p.done,
-                   p.total, static_cast<long long>(p.last.id), p.last.placement.c_str(),
-                   p.last.frame_count, std::string(ToString(p.last.status)).c_str(),
-                   p.done == p.total ? "\n" : "   ");
-    }
-  });
+  const auto demos = CollectSimDemos(
+      store, a.count, plan, a.seed,
+      [&](const CollectProgress& p) {
+        if (p.last.status == DemoStatus::kComplete) ++complete;
+        if (!a.quiet) {
+          std::fprintf(stderr, "\rcollect: %d/%d demos  (demo %lld %s, %d frames, %s)%s", p.done,
+                       p.total, static_cast<long long>(p.last.id), p.last.placement.c_str(),
+                       p.last.frame_count, std::string(ToString(p.last.status)).c_str(),
+                       p.done == p.total ? "\n" : "   ");
+        }
+      },
+      nullptr, bench);
   std::printf("recorded %zu demos (%d complete) into %s: ids %lld..%lld\n", demos.size(), complete,
               a.db.c_str(), demos.empty() ? 0LL : static_cast<long long>(demos.front().id),
               demos.empty() ? 0LL : static_cast<long long>(demos.back().id));
@@ -142,6 +148,11 @@ void AddCollectCommand(CLI::App& app) {
       ->default_val("alternate");
   collect->add_option("--seed", c->seed, "Base seed; demo i uses a seed derived from it")
       ->check(Seed());
+  collect
+      ->add_option("--bench", c->bench,
+                   "randomised (a new plant and light per episode) or bench:SEED (one fixed "
+                   "bench)")
+      ->default_val("randomised");
   collect->add_flag("--quiet", c->quiet, "No progress line");
   collect->callback([c] { RunCollect(*c); });
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "app/bench_choice.hpp"
 #include "app/cli.hpp"
 #include "app/interrupt.hpp"
 #include "app/output_file.hpp"
@@ -21,6 +22,7 @@ struct TrialArgs {
   int count = 1;
   std::uint64_t seed = 0;
   bool frames = false;
+  std::string bench;  ///< empty: the bench of the model's demos
 };
 
 std::string ClosureTimes(const TrialInfo& t) {
@@ -40,6 +42,8 @@ void RunTrials(const TrialArgs& a) {
         "the real arm from the console (bcstation console --arm ssc32 ...)");
   }
   const PlacementPlan plan(a.placement);
+  const std::optional<sim::Bench> bench =
+      a.bench.empty() ? std::nullopt : std::optional<sim::Bench>(ParseBench(a.bench));
   db::Store store = db::Store::OpenForWriting(a.db, db::Store::IfMissing::kRefuse);
   const ModelRecord model = store.GetModel(a.model);
   reports::SuccessCount tally;
@@ -50,6 +54,7 @@ void RunTrials(const TrialArgs& a) {
     req.offset = plan.OffsetFor(i);
     req.seed = DeriveSeed(a.seed ^ 0x7472696131ull, static_cast<std::uint64_t>(i));
     req.store_frames = a.frames;
+    req.bench = bench;
     const TrialResult r = RunSimTrialAndStore(store, model, req, &interrupted);
     const TrialInfo& t = r.info;
     tally.Add(t.outcome);
@@ -116,6 +121,8 @@ void AddTrialCommands(CLI::App& app) {
   trial->add_option("--count", t->count, "Number of trials")->check(IntIn(1, kMaxTrials));
   trial->add_option("--seed", t->seed, "Base seed of the trial scenes")->check(Seed());
   trial->add_flag("--frames", t->frames, "Store each step's frame with the trial");
+  trial->add_option("--bench", t->bench,
+                    "randomised or bench:SEED (default: the bench of the model's demos)");
   trial->callback([t] { RunTrials(*t); });
 
   auto r = std::make_shared<ReportArgs>();

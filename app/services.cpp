@@ -8,6 +8,7 @@
 #include <set>
 #include <tuple>
 
+#include "app/bench_choice.hpp"
 #include "app/cli.hpp"
 #include "app/experiment.hpp"
 #include "drivers/sim/expert_teleop.hpp"
@@ -49,16 +50,20 @@ double PlacementPlan::OffsetFor(int index) const {
 std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const PlacementPlan& plan,
                                       std::uint64_t seed,
                                       const std::function<void(const CollectProgress&)>& progress,
-                                      const std::atomic<bool>* stop) {
+                                      const std::atomic<bool>* stop, const sim::Bench& bench) {
   if (count < 1) throw CliError("--count must be at least 1");
+  const std::string bench_id = RecordBench(store, bench);
+  sim::SimOptions options;
+  options.bench = bench;
   std::vector<DemoInfo> out;
   for (int i = 0; i < count; ++i) {
     if (stop != nullptr && stop->load()) break;
     const std::uint64_t demo_seed = DeriveSeed(seed, static_cast<std::uint64_t>(i));
     VirtualClock clock;
-    sim::SimWorld world(plan.OffsetFor(i), demo_seed, clock);
+    sim::SimWorld world(plan.OffsetFor(i), demo_seed, clock, options);
     sim::ExpertTeleop expert(world, demo_seed);
     DemoInfo info;
+    info.bench = bench_id;
     info.offset = world.offset();
     info.placement = PlacementLabel(info.offset);
     info.start_pose = world.StartPose();
@@ -189,8 +194,11 @@ class LearnedPolicy final : public ControlPolicy {
 
 TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
                                 const SimTrialRequest& request, const std::atomic<bool>* abort) {
+  sim::SimOptions sim_options;
+  sim_options.bench = request.bench ? *request.bench : BenchOfModel(store, model);
+  const std::string bench_id = RecordBench(store, sim_options.bench);
   VirtualClock clock;
-  sim::SimWorld world(request.offset, request.seed, clock);
+  sim::SimWorld world(request.offset, request.seed, clock, sim_options);
   std::unique_ptr<LearnedPolicy> policy;
   try {
     policy = std::make_unique<LearnedPolicy>(model);
@@ -206,6 +214,7 @@ TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
   info.driver = "sim";
   info.started_ms = UnixMsNow();
   info.seed = request.seed;
+  info.bench = bench_id;
   info.notes = "code " + CodeVersion();
   auto writer = store.BeginTrial(info, db::FlushPolicy::kBatched);
   info.id = writer->id();

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "db/store.hpp"
+#include "drivers/sim/bench.hpp"
 #include "engine/nn/trainer.hpp"
 #include "engine/recorder.hpp"
 #include "engine/records.hpp"
@@ -43,11 +44,13 @@ struct CollectProgress {
 };
 
 /// Records `count` scripted-expert demos in the simulator on a virtual clock.
-/// Demo i uses seed DeriveSeed(seed, i) and placement plan.OffsetFor(i).
+/// Demo i uses seed DeriveSeed(seed, i) and placement plan.OffsetFor(i), on
+/// `bench` (stored, and named by every demo).
 std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const PlacementPlan& plan,
                                       std::uint64_t seed,
                                       const std::function<void(const CollectProgress&)>& progress,
-                                      const std::atomic<bool>* stop = nullptr);
+                                      const std::atomic<bool>* stop = nullptr,
+                                      const sim::Bench& bench = sim::Bench::Randomised());
 
 struct TrainRequest {
   ActionRep rep = ActionRep::kDelta;
@@ -84,6 +87,8 @@ struct SimTrialRequest {
   std::optional<std::int64_t> experiment_id;
   bool store_frames = false;
   TrialOptions options;  ///< steps, live-view callback
+  /// The bench of the trial; empty: the bench of the model's training demos.
+  std::optional<sim::Bench> bench;
 };
 
 /// Runs one closed-loop trial of `model` in the simulator (virtual clock),

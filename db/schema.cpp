@@ -206,6 +206,18 @@ CREATE INDEX trials_by_model ON trials(model_id);
 CREATE INDEX trials_by_experiment ON trials(experiment_id);
 )sql",
      true},
+    // Benches: the simulated bench every demo and trial ran on, by id
+    // ("bench:1", "randomised"), with its full JSON so a stored record
+    // rebuilds its scenes exactly. NULL: hardware, or stored before (the
+    // simulator then always ran the randomised scenes).
+    {4, R"sql(
+CREATE TABLE benches (
+  id TEXT PRIMARY KEY,
+  json TEXT NOT NULL
+);
+ALTER TABLE demos ADD COLUMN bench TEXT REFERENCES benches(id) ON DELETE RESTRICT;
+ALTER TABLE trials ADD COLUMN bench TEXT REFERENCES benches(id) ON DELETE RESTRICT;
+)sql"},
 };
 
 static_assert(

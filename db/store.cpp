@@ -26,13 +26,13 @@ constexpr const char* kDemoColumns =
     "d.id, d.placement, d.offset, d.start_j0, d.start_j1, d.start_j2, d.start_j3, d.start_j4,"
     " d.start_j5, d.operator_name, d.driver, d.started_ms, d.ended_ms, d.status,"
     " (SELECT count(*) FROM frames f WHERE f.demo_id = d.id), d.achieved_hz, d.late_ticks,"
-    " d.seed, d.config, d.fault, d.notes, d.writer_pid FROM demos d";
+    " d.seed, d.config, d.fault, d.notes, d.writer_pid, d.bench FROM demos d";
 
 constexpr const char* kTrialColumns =
     "t.id, t.model_id, t.experiment_id, t.placement, t.offset, t.driver, t.started_ms,"
     " t.ended_ms, (SELECT count(*) FROM trial_steps s WHERE s.trial_id = t.id), t.outcome,"
     " t.reason, t.scorer, t.seed, t.fault, t.notes, t.writer_pid, t.time_to_centre_s,"
-    " t.base_path, t.max_base_step, t.base_overshoots, t.final_base FROM trials t";
+    " t.base_path, t.max_base_step, t.base_overshoots, t.final_base, t.bench FROM trials t";
 
 // Everything but the weights blob, which GetModel reads on its own.
 constexpr const char* kModelColumns =
@@ -58,6 +58,11 @@ std::uint64_t Checksum(std::span<const std::uint8_t> bytes) {
     h *= 1099511628211ull;
   }
   return h;
+}
+
+/// Empty text is stored as NULL (a record with no bench).
+std::optional<std::string> OptionalText(const std::string& s) {
+  return s.empty() ? std::nullopt : std::optional<std::string>(s);
 }
 
 std::span<const std::uint8_t> WeightBytes(const std::vector<float>& w) {
@@ -91,6 +96,7 @@ DemoInfo ReadDemo(const Connection& db, const Statement& st) {
   d.fault = st.Text(c++);
   d.notes = st.Text(c++);
   d.writer_pid = st.Int(c++);
+  if (!st.IsNull(c)) d.bench = st.Text(c);
   return d;
 }
 
@@ -124,6 +130,7 @@ TrialInfo ReadTrial(const Connection& db, const Statement& st) {
     b.final_base_rad = st.Double(c + 4);
     t.behaviour = b;
   }
+  if (!st.IsNull(c + 5)) t.bench = st.Text(c + 5);
   return t;
 }
 
@@ -381,13 +388,13 @@ std::unique_ptr<DemoWriter> Store::BeginDemo(const DemoInfo& info, FlushPolicy f
   Statement st(*db_,
                "INSERT INTO demos (placement, offset, start_j0, start_j1, start_j2, start_j3,"
                " start_j4, start_j5, operator_name, driver, started_ms, ended_ms, status,"
-               " achieved_hz, late_ticks, seed, config, fault, notes, writer_pid)"
-               " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'recording', ?, ?, ?, ?, ?, ?, ?)");
+               " achieved_hz, late_ticks, seed, config, fault, notes, writer_pid, bench)"
+               " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'recording', ?, ?, ?, ?, ?, ?, ?, ?)");
   st.AddAll(info.placement, info.offset);
   AddJoints(st, info.start_pose);
   st.AddAll(info.operator_name, info.driver, info.started_ms, info.ended_ms, info.achieved_hz,
             info.late_ticks, info.seed, info.config, info.fault, info.notes,
-            static_cast<std::int64_t>(getpid()));
+            static_cast<std::int64_t>(getpid()), OptionalText(info.bench));
   st.Run();
   return std::unique_ptr<DemoWriter>(new DemoWriter(*db_, db_->LastInsertId(), flush));
 }
@@ -404,6 +411,30 @@ DemoInfo Store::GetDemo(std::int64_t id) const {
   st.Add(id);
   if (!st.Step()) db_->Fail("no demo " + std::to_string(id));
   return ReadDemo(*db_, st);
+}
+
+void Store::RecordBench(const std::string& id, const std::string& json) {
+  Transaction tx(*db_);
+  Statement get(*db_, "SELECT json FROM benches WHERE id = ?");
+  get.Add(id);
+  if (get.Step()) {
+    if (get.Text(0) != json) {
+      db_->Fail("bench " + id +
+                " is stored with other values than this bcstation draws for it; record on a "
+                "new store or another bench");
+    }
+    return;  // the transaction ends unchanged
+  }
+  Statement put(*db_, "INSERT INTO benches (id, json) VALUES (?, ?)");
+  put.AddAll(id, json).Run();
+  tx.Commit();
+}
+
+std::optional<std::string> Store::BenchJson(const std::string& id) const {
+  Statement st(*db_, "SELECT json FROM benches WHERE id = ?");
+  st.Add(id);
+  if (!st.Step()) return std::nullopt;
+  return st.Text(0);
 }
 
 std::optional<Joints> Store::LastJoints(std::int64_t demo_id) const {
@@ -536,11 +567,11 @@ std::unique_ptr<TrialWriter> Store::BeginTrial(const TrialInfo& info, FlushPolic
   Transaction tx(*db_);
   Statement st(*db_,
                "INSERT INTO trials (model_id, experiment_id, placement, offset, driver,"
-               " started_ms, ended_ms, outcome, reason, scorer, seed, fault, notes, writer_pid)"
-               " VALUES (?, ?, ?, ?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?)");
+               " started_ms, ended_ms, outcome, reason, scorer, seed, fault, notes, writer_pid,"
+               " bench) VALUES (?, ?, ?, ?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?, ?)");
   st.AddAll(info.model_id, info.experiment_id, info.placement, info.offset, info.driver,
             info.started_ms, info.ended_ms, ToString(info.reason), info.scorer, info.seed,
-            info.fault, info.notes, static_cast<std::int64_t>(getpid()));
+            info.fault, info.notes, static_cast<std::int64_t>(getpid()), OptionalText(info.bench));
   st.Run();
   const std::int64_t id = db_->LastInsertId();
   InsertClosures(*db_, id, info.closures);

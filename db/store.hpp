@@ -65,6 +65,12 @@ class Store {
   /// StoreError "demo 3 frame 17: checksum mismatch" (frames stored under
   /// schema 1 have none and load unverified).
   std::vector<FrameRecord> LoadFrames(std::int64_t demo_id) const;
+  /// Stores a bench's JSON under its id once; a later call with the same id
+  /// must carry the same JSON (StoreError otherwise: the draws that make it
+  /// changed). Call before recording a demo or trial that names it.
+  void RecordBench(const std::string& id, const std::string& json);
+  /// The stored JSON of a bench, if any.
+  std::optional<std::string> BenchJson(const std::string& id) const;
   /// The joints of a demo's last frame (its end configuration), without
   /// reading any image; empty for a demo without frames.
   std::optional<Joints> LastJoints(std::int64_t demo_id) const;

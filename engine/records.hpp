@@ -43,6 +43,7 @@ struct DemoInfo {
   int late_ticks = 0;
   std::uint64_t seed = 0;  ///< sim scene/expert seed (0 on hardware)
   std::string config;      ///< sim config JSON or calibration hash
+  std::string bench;       ///< simulated bench id ("bench:1", "randomised"); empty on hardware
   std::string fault;       ///< why it was cut short
   std::string notes;
   std::int64_t writer_pid = 0;  ///< process that records it (liveness of `recording`)
@@ -193,6 +194,7 @@ struct TrialInfo {
   std::string fault;
   std::string notes;
   std::int64_t writer_pid = 0;
+  std::string bench;  ///< simulated bench id; empty on hardware
   /// Measured at the end of the trial; empty while running, for a trial
   /// without steps, and for trials stored before schema 3.
   std::optional<BehaviourMetrics> behaviour;

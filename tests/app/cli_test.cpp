@@ -48,6 +48,44 @@ TEST_F(Cli, OneSeedGivesByteIdenticalDemosFromTwoProcesses) {
   }
 }
 
+// Demos and trials name the bench they ran on; a trial runs on the bench of
+// its model's demos unless told otherwise; a bad --bench changes nothing.
+TEST_F(Cli, BenchIsStoredWithDemosAndTrialsFollowTheirModelsBench) {
+  const RunResult bad = Bcstation("collect --sim --count 1 --bench bench:x --db " + db_);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_EQ(Lines(bad.out), 1) << bad.out;
+  EXPECT_NE(bad.out.find("--bench 'bench:x': use randomised or bench:SEED"), std::string::npos)
+      << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(db_));
+  ASSERT_EQ(Bcstation("collect --sim --count 10 --quiet --bench bench:3 --db " + db_).code, 0);
+  ASSERT_EQ(
+      Bcstation("train --rep delta --demos 8 --epochs 1 --min-steps 1 --quiet --db " + db_).code,
+      0);
+  ASSERT_EQ(Bcstation("trial --model 1 --sim --db " + db_).code, 0);
+  ASSERT_EQ(Bcstation("trial --model 1 --sim --bench randomised --db " + db_).code, 0);
+  const bc::db::Store store = bc::db::Store::OpenReadOnly(db_);
+  for (const bc::DemoInfo& d : store.ListDemos()) EXPECT_EQ(d.bench, "bench:3");
+  const auto trials = store.ListTrials();
+  ASSERT_EQ(trials.size(), 2u);
+  EXPECT_EQ(trials[0].bench, "bench:3");
+  EXPECT_EQ(trials[1].bench, "randomised");
+  const auto json = store.BenchJson("bench:3");
+  ASSERT_TRUE(json);
+  EXPECT_NE(json->find("\"seed\":3"), std::string::npos) << *json;
+  // A model of demos from two benches needs to be told which.
+  ASSERT_EQ(Bcstation("collect --sim --count 10 --quiet --db " + db_).code, 0);  // randomised
+  ASSERT_EQ(
+      Bcstation("train --rep delta --demos 16 --epochs 1 --min-steps 1 --quiet --db " + db_).code,
+      0);
+  const RunResult mixed = Bcstation("trial --model 2 --sim --db " + db_);
+  EXPECT_NE(mixed.code, 0);
+  EXPECT_NE(mixed.out.find("model 2's demos ran on different benches (bench:3, randomised); "
+                           "choose one with --bench"),
+            std::string::npos)
+      << mixed.out;
+  EXPECT_EQ(Bcstation("trial --model 2 --sim --bench bench:3 --db " + db_).code, 0);
+}
+
 TEST_F(Cli, MissingStoreIsOneLineErrorAndNotCreated) {
   for (const char* cmd : {"db check", "demos list", "models list", "train --rep delta --demos 2",
                           "report --format table"}) {

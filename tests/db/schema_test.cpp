@@ -48,7 +48,7 @@ TEST_F(StoreTest, MigratesEmptyFileAndReopens) {
 }
 
 TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
-  static_assert(kSchemaVersion == 3, "a new migration needs its own test here");
+  static_assert(kSchemaVersion == 4, "a new migration needs its own test here");
   const std::string path = PathIn("v1.db");
   {
     Connection raw(path, true);
@@ -106,8 +106,9 @@ TEST_F(StoreTest, MigratesSchemaTwoToThreeMakingAbortedItsOwnOutcome) {
         "INSERT INTO trial_closures VALUES (2, 0, 0, 0);");
   }
   Store store(path);
-  EXPECT_EQ(UserVersion(path), 3);
+  EXPECT_EQ(UserVersion(path), kSchemaVersion);
   EXPECT_EQ(store.GetTrial(1).outcome, TrialOutcome::kAborted);
+  EXPECT_EQ(store.GetTrial(1).bench, "");  // schema 4: stored before benches were
   EXPECT_EQ(store.GetTrial(1).reason, FailureReason::kAborted);
   EXPECT_EQ(store.GetTrial(1).step_count, 2);
   EXPECT_EQ(store.GetTrial(2).outcome, TrialOutcome::kSuccess);
@@ -126,6 +127,30 @@ TEST_F(StoreTest, MigratesSchemaTwoToThreeMakingAbortedItsOwnOutcome) {
   EXPECT_THROW(raw.Exec("DELETE FROM models WHERE id = 1"), StoreError);  // still restricted
   EXPECT_THROW(raw.Exec("UPDATE trials SET outcome = 'lost' WHERE id = 2"), StoreError);
   EXPECT_NO_THROW(raw.Exec("UPDATE trials SET outcome = 'estopped' WHERE id = 2"));
+}
+
+// Schema 4: benches by id with their JSON, named by demos and trials.
+TEST_F(StoreTest, BenchIsStoredOnceAndOtherValuesUnderItsIdAreRefused) {
+  Store store(PathIn("bench.db"));
+  store.RecordBench("bench:1", "{\"seed\":1}");
+  store.RecordBench("bench:1", "{\"seed\":1}");  // idempotent
+  EXPECT_EQ(store.BenchJson("bench:1"), "{\"seed\":1}");
+  EXPECT_FALSE(store.BenchJson("bench:2"));
+  try {
+    store.RecordBench("bench:1", "{\"seed\":2}");
+    FAIL() << "stored other values under bench:1";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("bench bench:1 is stored with other values"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(store.BenchJson("bench:1"), "{\"seed\":1}");
+  DemoInfo d = SampleDemo();
+  d.bench = "bench:1";
+  const std::int64_t id = store.BeginDemo(d)->id();
+  EXPECT_EQ(store.GetDemo(id).bench, "bench:1");
+  d.bench = "bench:9";  // never stored: the foreign key refuses it
+  EXPECT_THROW(store.BeginDemo(d), StoreError);
 }
 
 TEST_F(StoreTest, RefusesNewerSchemaAndLeavesFileUnchanged) {
