@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "app/bench_choice.hpp"
 #include "app/cli.hpp"
 #include "app/services.hpp"
 #include "drivers/sim/expert_teleop.hpp"
@@ -47,9 +48,15 @@ bc::Status Refused(StatusCode code, std::string why) {
 /// allows. The clock is declared first: the world keeps a reference to it,
 /// and the arm component borrows the world's arm.
 struct RigWorker::SimScene {
-  SimScene(double offset, std::uint64_t seed, std::unique_ptr<Clock> c)
-      : clock(std::move(c)), world(offset, seed, *clock), arm(world.arm()) {
+  SimScene(double offset, std::uint64_t seed, std::unique_ptr<Clock> c,
+           const sim::Bench& bench = sim::Bench::Randomised())
+      : clock(std::move(c)), world(offset, seed, *clock, OnBench(bench)), arm(world.arm()) {
     arm.Configure();
+  }
+  static sim::SimOptions OnBench(const sim::Bench& bench) {
+    sim::SimOptions options;
+    options.bench = bench;
+    return options;
   }
   std::unique_ptr<Clock> clock;
   sim::SimWorld world;
@@ -424,6 +431,7 @@ void RigWorker::Record(const Job& job) {
     if (!Engage(scene->arm)) return;
     DemoInfo info = BaseDemo(job.offset, "sim");
     info.seed = seed;
+    info.bench = RecordBench(store_, sim::Bench::Randomised());  // the scene's bench
     info.config = scene->world.ConfigJson();
     info.notes = keyboard_.Describe();
     r = RecordDemoToStore(store_, scene->arm, scene->world.camera(), keyboard_, *scene->clock, info,
@@ -445,6 +453,7 @@ void RigWorker::Expert(const Job& job) {
   DemoInfo info = BaseDemo(job.offset, "sim");
   info.operator_name = "expert-sim";
   info.seed = seed;
+  info.bench = RecordBench(store_, sim::Bench::Randomised());  // the scene's bench
   info.config = scene->world.ConfigJson();
   info.notes = expert.Describe();
   RecordOptions options;
@@ -563,8 +572,11 @@ std::optional<TrialOutcome> RigWorker::Trial(const Job& job, bool& faulted) {
     // does) so that the stop reaches its arm through a component.
     info.seed = job.seed ? *job.seed : NextSeed();
     info.driver = "sim";
-    auto scene =
-        std::make_unique<SimScene>(job.offset, info.seed, std::make_unique<SharedVirtualClock>());
+    // On the bench the model was taught on, as `bcstation trial` does.
+    const sim::Bench bench = BenchOfModel(store_, model);
+    info.bench = RecordBench(store_, bench);
+    auto scene = std::make_unique<SimScene>(job.offset, info.seed,
+                                            std::make_unique<SharedVirtualClock>(), bench);
     if (!Engage(scene->arm)) return std::nullopt;
     GroundTruthJudge judge([&world = scene->world] { return world.Truth(); });
     r = RunTrialAndStore(store_, model, scene->arm, scene->world.camera(), *scene->clock, judge,

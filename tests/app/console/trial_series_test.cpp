@@ -95,6 +95,7 @@ TEST(TrialSeries, RunsNTrialsEachAFreshSceneWithItsOwnSeed) {
   for (const TrialInfo& t : trials) {
     EXPECT_EQ(t.step_count, 100);
     EXPECT_EQ(t.placement, "left");
+    EXPECT_EQ(t.bench, "randomised");  // the bench of the model's demos, stored
     seeds.insert(t.seed);
   }
   EXPECT_EQ(seeds.size(), 3u);
