@@ -16,29 +16,14 @@
 #include "app/cli.hpp"
 #include "app/experiment.hpp"
 #include "app/services.hpp"
+#include "tests/app/experiment_fixture.hpp"
 
 namespace bc::app {
 namespace {
 
-class ExperimentClaims : public ::testing::Test {
+class ExperimentClaims : public testing::ExperimentFixture {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("bc-claims-test-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string DbPath() const { return (dir_ / "store.db").string(); }
-
-  /// Counts {2, 4} x {delta, position}: four cells of three trials each.
-  static ExperimentConfig Tiny() {
-    ExperimentConfig c = ExperimentConfig::Quick();
-    c.epochs = 1;
-    c.min_steps = 5;
-    return c;
-  }
+  ExperimentClaims() : ExperimentFixture("claims-test") {}
   static int PerModel() {
     const ExperimentConfig c = Tiny();
     return c.trials + static_cast<int>(c.offsets.size()) * c.gen_trials;
@@ -79,8 +64,6 @@ class ExperimentClaims : public ::testing::Test {
     EXPECT_EQ(report.models.size(), 4u);
     EXPECT_EQ(report.trials.size(), static_cast<std::size_t>(4 * PerModel()));
   }
-
-  std::filesystem::path dir_;
 };
 
 TEST_F(ExperimentClaims, TwoConcurrentResumesShareCellsWithoutDuplicates) {

@@ -7,30 +7,14 @@
 
 #include "app/cli.hpp"
 #include "app/services.hpp"
+#include "tests/app/experiment_fixture.hpp"
 
 namespace bc::app {
 namespace {
 
-class ExperimentTest : public ::testing::Test {
+class ExperimentTest : public testing::ExperimentFixture {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("bc-exp-test-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string DbPath() const { return (dir_ / "store.db").string(); }
-
-  static ExperimentConfig Tiny() {
-    ExperimentConfig c = ExperimentConfig::Quick();
-    c.epochs = 1;
-    c.min_steps = 5;
-    return c;
-  }
-
-  std::filesystem::path dir_;
+  ExperimentTest() : ExperimentFixture("exp-test") {}
 };
 
 TEST_F(ExperimentTest, QuickSweepStoresOneModelPerCellAndAllTrials) {

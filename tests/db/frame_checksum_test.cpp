@@ -128,10 +128,7 @@ TEST_F(StoreTest, SchemaOneFramesMigrateUnverifiedAndStillLoad) {
   const std::string path = PathIn("v1.db");
   {
     Connection raw(path, true);
-    raw.Exec("PRAGMA journal_mode = WAL");
-    raw.Exec(MigrationSql(1));
-    raw.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
-    raw.Exec("PRAGMA user_version = 1");
+    MakeOlderStore(raw, 1);
     raw.Exec(
         "INSERT INTO demos (id, placement, operator_name, driver, started_ms, ended_ms, status,"
         " late_ticks, seed, config, fault, notes, writer_pid) VALUES (1, 'left', 'ada', 'sim',"

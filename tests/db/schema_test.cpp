@@ -52,10 +52,7 @@ TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
   const std::string path = PathIn("v1.db");
   {
     Connection raw(path, true);
-    raw.Exec("PRAGMA journal_mode = WAL");
-    raw.Exec(MigrationSql(1));
-    raw.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
-    raw.Exec("PRAGMA user_version = 1");
+    MakeOlderStore(raw, 1);
     raw.Exec(
         "INSERT INTO experiments VALUES (1, 'sweep', '{}', 'running', 5, 0, '');"
         "INSERT INTO models (id, arch, rep, hyper_json, split_seed, norm_json, weight_count,"
@@ -83,11 +80,7 @@ TEST_F(StoreTest, MigratesSchemaTwoToThreeMakingAbortedItsOwnOutcome) {
   const std::string path = PathIn("v2.db");
   {
     Connection raw(path, true);
-    raw.Exec("PRAGMA journal_mode = WAL");
-    raw.Exec(MigrationSql(1));
-    raw.Exec(MigrationSql(2));
-    raw.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
-    raw.Exec("PRAGMA user_version = 2");
+    MakeOlderStore(raw, 2);
     raw.Exec(
         "INSERT INTO models (id, arch, rep, hyper_json, split_seed, norm_json, weight_count,"
         " weight_checksum, curve_json, best_epoch, train_mse_joints, val_mse_joints,"

@@ -9,9 +9,19 @@
 #include <iterator>
 #include <string>
 
+#include "db/schema.hpp"
 #include "db/store.hpp"
 
 namespace bc::db {
+
+/// Makes `raw`'s empty file a store of the older schema `version` (its
+/// migrations 1..version, as that bcstation left them), for migration tests.
+inline void MakeOlderStore(Connection& raw, int version) {
+  raw.Exec("PRAGMA journal_mode = WAL");
+  for (int v = 1; v <= version; ++v) raw.Exec(MigrationSql(v));
+  raw.Exec("PRAGMA application_id = " + std::to_string(kApplicationId));
+  raw.Exec("PRAGMA user_version = " + std::to_string(version));
+}
 
 class StoreTest : public ::testing::Test {
  public:
