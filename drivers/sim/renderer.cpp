@@ -110,12 +110,26 @@ void Renderer::FillPolygon(const Vec3* cam_pts, int n, const Rgb& rgb) {
                      kShift);
 }
 
-void Renderer::DrawFingers(double gripper) {
-  // The AL5D's two jaws in the camera frame (mm): they sit camera_up below
-  // the optical axis and open sideways; only their tips reach into view.
+void Renderer::DrawFingers(const Pose& camera, double gripper) {
+  // The AL5D's two jaws, rigid with the wrist camera (mm, camera frame): they
+  // sit camera_up below the optical axis and open sideways; only their tips
+  // reach into view. They are lit by the room's lamp like everything else:
+  // each face's normal is taken to the world, so turning the arm toward or
+  // away from the lamp brightens or darkens them.
   const double closed = std::clamp(gripper / kGripperClosed, 0.0, 1.0);
   const double spread = 27.0 - 20.0 * closed;
   constexpr double kTop = 22.0, kBottom = 36.0, kNear = 38.0, kFar = 72.0;
+  constexpr double kMidShade = 0.8;  // the colours below are the jaws' at a mid shade
+  auto lit = [&](const Vec3& n_cam, const Rgb& rgb) {
+    const Vec3 n = camera.axis_x * n_cam.x + camera.axis_y * n_cam.y + camera.axis_z * n_cam.z;
+    const double shade =
+        (0.55 + 0.5 * std::max(0.0, Dot(n, scene_.lighting.light_dir))) / kMidShade;
+    Rgb out{};
+    for (int c = 0; c < 3; ++c) {
+      out[c] = static_cast<std::uint8_t>(std::clamp(std::lround(rgb[c] * shade), 0L, 255L));
+    }
+    return out;
+  };
   for (int side = -1; side <= 1; side += 2) {
     const double inner = side * spread;
     const double outer = side * (spread + 7.0);
@@ -125,9 +139,9 @@ void Renderer::DrawFingers(double gripper) {
                                       Vec3{inner, kBottom, kFar}, Vec3{inner, kBottom, kNear}};
     const std::array<Vec3, 4> tip = {Vec3{inner, kTop, kFar}, Vec3{outer, kTop, kFar},
                                      Vec3{outer, kBottom, kFar}, Vec3{inner, kBottom, kFar}};
-    FillPolygon(face.data(), 4, {38, 38, 42});
-    FillPolygon(top.data(), 4, {72, 73, 78});
-    FillPolygon(tip.data(), 4, {52, 52, 57});
+    FillPolygon(face.data(), 4, lit({-1.0 * side, 0, 0}, {38, 38, 42}));
+    FillPolygon(top.data(), 4, lit({0, -1, 0}, {72, 73, 78}));
+    FillPolygon(tip.data(), 4, lit({0, 0, 1}, {52, 52, 57}));
   }
 }
 
@@ -223,7 +237,7 @@ void Renderer::Render(const Pose& camera, double gripper, Frame& out) {
     const ScenePolygon& poly = scene_.polygons[order_[k]];
     FillPolygon(cam_vertices_.data() + poly.first, poly.count, poly.rgb);
   }
-  DrawFingers(gripper);
+  DrawFingers(camera, gripper);
   FinishFrame(out);
 }
 

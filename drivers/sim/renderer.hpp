@@ -54,7 +54,7 @@ class Renderer {
 
  private:
   void FillPolygon(const Vec3* cam_pts, int n, const Rgb& rgb);
-  void DrawFingers(double gripper);
+  void DrawFingers(const Pose& camera, double gripper);
   void ShadeRoom(const Pose& camera);
   void FinishFrame(Frame& out);
 

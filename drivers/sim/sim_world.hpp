@@ -23,22 +23,30 @@ inline constexpr Joints kStartPose = {0.0, -0.25, -0.25, 1.0, 0.0, 0.0};
 struct SimOptions {
   ArmGeometry geometry;
   SceneLayout layout;
-  /// The bench every episode runs on. Still Bench::Randomised() (a new
-  /// plant, light and table shade per episode) by default: the fixed bench
-  /// (Bench::FromSeed) becomes the default together with its `--bench`
-  /// selection, its storage and the regenerated results, so that a stored
-  /// experiment and the README's tables always name the scenes they ran on.
-  Bench bench = Bench::Randomised();
+  /// The bench every episode runs on: by default the fixed bench:1, as the
+  /// station records demos; Bench::Randomised() (a new plant, light and
+  /// table shade per episode) is asked for by name, and every demo and trial
+  /// stores the bench it ran on.
+  Bench bench = Bench::FromSeed(kDefaultBenchSeed);
   double fov_rad = kDefaultFovRad;  ///< horizontal field of view
   RenderOptions render;
   Joints start_pose = kStartPose;
+  ServoModel servo;  ///< the board's moves and the horns' lag, overshoot and deadband
+  /// A frame shows the arm this long before it is grabbed: 0, or up to one
+  /// tick (100) for a webcam's exposure and USB transfer (docs/simulator.md).
+  int camera_latency_ms = 0;
 };
 
 /// Renders the world's scene from the arm's current camera pose.
 class SimCamera final : public Camera {
  public:
-  SimCamera(const SimArm& arm, const ArmGeometry& geometry, Renderer& renderer)
-      : arm_(arm), geometry_(geometry), renderer_(renderer) {}
+  SimCamera(const SimArm& arm, const ArmGeometry& geometry, Renderer& renderer, const Clock& clock,
+            int latency_ms)
+      : arm_(arm),
+        geometry_(geometry),
+        renderer_(renderer),
+        clock_(clock),
+        latency_ms_(latency_ms) {}
   /// Never allocates.
   Status Grab(Frame& out) override;
   std::string Describe() const override { return "sim wrist camera 64x64"; }
@@ -47,6 +55,8 @@ class SimCamera final : public Camera {
   const SimArm& arm_;
   const ArmGeometry& geometry_;
   Renderer& renderer_;
+  const Clock& clock_;
+  int latency_ms_;
 };
 
 /// Ground truth plus what the scorer does not need but the expert and tests use.
@@ -57,7 +67,8 @@ struct SimTruth {
 
 class SimWorld {
  public:
-  /// offset in [-1, 1] (-1 left, +1 right); throws std::invalid_argument outside.
+  /// offset in [-1, 1] (-1 left, +1 right); throws std::invalid_argument
+  /// outside, or for a camera latency outside 0..100 ms.
   SimWorld(double offset, std::uint64_t seed, const Clock& clock, const SimOptions& opt = {});
   SimWorld(const SimWorld&) = delete;
   SimWorld& operator=(const SimWorld&) = delete;

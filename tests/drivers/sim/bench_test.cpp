@@ -180,7 +180,7 @@ TEST(Bench, LeftAndRightCentredViewsShowDifferentFaces) {
 }
 
 TEST(Bench, SimWorldRunsOnItsBenchAndStoresIt) {
-  EXPECT_EQ(SimOptions{}.bench, Bench::Randomised());  // until --bench and its storage land
+  EXPECT_EQ(SimOptions{}.bench, Bench::FromSeed(kDefaultBenchSeed));
   VirtualClock clock;
   SimOptions options;
   options.bench = Bench::FromSeed(kDefaultBenchSeed);

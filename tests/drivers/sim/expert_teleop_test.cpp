@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "engine/trial_rules.hpp"
 #include "tests/drivers/sim/episode.hpp"
@@ -28,10 +30,11 @@ TEST_P(ExpertPlacement, DemosCloseOnceEndCentredAndPassTheTrialRule) {
         << "seed " << seed << " reason " << ToString(score.reason);
     EXPECT_TRUE(IsCentred(*ep.steps.back().truth)) << "seed " << seed;
     EXPECT_GE(ep.steps.back().joints[kGripper], kGripperCloseAbove);
-    // Stop comes about a second after the closure.
+    // Stop comes one to two seconds after the closure: the jaws finish
+    // shutting, the operator sees it and presses Stop a little later.
     const int after = ep.steps.back().index - score.closures.front().step;
     EXPECT_GE(after, 8);
-    EXPECT_LE(after, 14);
+    EXPECT_LE(after, 22);
   }
 }
 
@@ -45,22 +48,115 @@ TEST(ExpertTeleop, TurnsTowardThePlantsSide) {
   EXPECT_LT(right.steps.back().joints[0], -0.3);
 }
 
-TEST(ExpertTeleop, BoundedStickSpeeds) {
-  VirtualClock clock;
-  SimWorld world(-1.0, 8, clock);
-  ExpertTeleop expert(world, 8);
-  TeleopCommand prev, cmd;
-  for (int t = 0; t < 60; ++t) {
-    expert.Poll(cmd);
-    EXPECT_LE(std::abs(cmd.velocity[0]), expert.style().base_max * 1.001);
-    EXPECT_LE(std::abs(cmd.velocity[3]), expert.style().wrist_max * 1.001);
-    // Ramped: no jump bigger than twice the stick acceleration per tick.
-    EXPECT_LE(std::abs(cmd.velocity[0] - prev.velocity[0]),
-              2 * expert.style().accel * kTickSeconds + 1e-9);
-    prev = cmd;
-    testing::DriveOneTick(world, cmd);
-    clock.WaitNextTick();
+TEST(ExpertTeleop, SticksStayWithinTheGamepadsFullDeflection) {
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const Episode ep = RunExpertEpisode(seed % 2 ? -1.0 : 1.0, seed);
+    for (std::size_t t = 0; t + 1 < ep.steps.size(); ++t) {
+      for (int j = 0; j < kJointCount; ++j) {
+        const double v = (ep.steps[t].command[j] - ep.steps[t].joints[j]) / kTickSeconds;
+        EXPECT_LE(std::abs(v), ExpertTeleop::FullStick()[j] + 1e-9)
+            << "seed " << seed << " tick " << t << " joint " << j;
+      }
+    }
   }
+}
+
+// Habits over many operators: how often each shows up is the rate
+// docs/simulator.md gives.
+TEST(ExpertTeleop, HabitsAppearAtTheirDocumentedRates) {
+  int wrong = 0, nudge = 0;
+  std::set<int> reaction, hold, stop;
+  std::vector<int> holds;
+  for (std::uint64_t seed = 0; seed < 1000; ++seed) {
+    const ExpertStyle s = ExpertStyle::FromSeed(seed);
+    wrong += s.wrong_start;
+    nudge += s.nudge_joint >= 0;
+    if (s.nudge_joint >= 0) {
+      EXPECT_TRUE(s.nudge_joint == 1 || s.nudge_joint == 2);
+      EXPECT_GE(std::abs(s.nudge_push), 0.3);
+    }
+    reaction.insert(s.reaction_ticks);
+    hold.insert(s.hold_ticks);
+    holds.push_back(s.hold_ticks);
+    stop.insert(s.stop_ticks);
+    EXPECT_GE(s.accept_px, 1.5);
+    EXPECT_LE(s.accept_px, 3.0);
+  }
+  EXPECT_NEAR(wrong / 1000.0, 0.10, 0.03);
+  EXPECT_NEAR(nudge / 1000.0, 0.30, 0.05);
+  EXPECT_EQ(reaction, (std::set<int>{2, 3}));
+  EXPECT_EQ(*hold.begin(), 1);
+  EXPECT_GE(*hold.rbegin(), 8);  // right-skewed: a few long hesitations
+  std::nth_element(holds.begin(), holds.begin() + 500, holds.end());
+  EXPECT_TRUE(holds[500] == 3 || holds[500] == 4) << holds[500];
+  EXPECT_EQ(*stop.begin(), 6);
+  EXPECT_EQ(*stop.rbegin(), 14);
+}
+
+std::uint64_t FirstSeedWhere(bool (*want)(const ExpertStyle&)) {
+  for (std::uint64_t seed = 1;; ++seed) {
+    if (want(ExpertStyle::FromSeed(seed))) return seed;
+  }
+}
+
+TEST(ExpertTeleop, AWrongStartTurnsAwayFirstThenCorrects) {
+  const std::uint64_t seed = FirstSeedWhere([](const ExpertStyle& s) { return s.wrong_start; });
+  const Episode ep = RunExpertEpisode(-1.0, seed);  // plant on the left: base +
+  ASSERT_TRUE(ep.stopped);
+  double first = 0.0;
+  for (const TrialStep& s : ep.steps) {
+    first = s.command[kBase] - s.joints[kBase];
+    if (first != 0.0) break;
+  }
+  EXPECT_LT(first, 0.0) << "seed " << seed;
+  EXPECT_GT(ep.steps.back().joints[kBase], 0.3);
+  EXPECT_EQ(ScoreTrial(ep.steps).outcome, TrialOutcome::kSuccess);
+}
+
+TEST(ExpertTeleop, ShoulderOrElbowMovesOnlyForOperatorsWithThatHabit) {
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    const ExpertStyle style = ExpertStyle::FromSeed(seed);
+    const Episode ep = RunExpertEpisode(1.0, seed);
+    int moved[kJointCount] = {};
+    for (const TrialStep& s : ep.steps) {
+      for (int j = 1; j <= 2; ++j) moved[j] += s.command[j] != s.joints[j];
+    }
+    for (int j = 1; j <= 2; ++j) {
+      if (style.nudge_joint == j) {
+        EXPECT_EQ(moved[j], style.nudge_ticks) << "seed " << seed << " joint " << j;
+      } else {
+        EXPECT_EQ(moved[j], 0) << "seed " << seed << " joint " << j;
+      }
+    }
+    EXPECT_EQ(ScoreTrial(ep.steps).outcome, TrialOutcome::kSuccess) << "seed " << seed;
+  }
+}
+
+// Stop-and-go: the base stick is let go and pushed again, not held at a
+// creeping speed; over left/right demos most have more than one base move.
+TEST(ExpertTeleop, BaseMovesInSeparatePushesAndTaps) {
+  int demos = 0, multi = 0, reversals = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const Episode ep = RunExpertEpisode(seed % 2 ? -1.0 : 1.0, seed);
+    int moves = 0;
+    bool moving = false;
+    double last = 0.0;
+    bool reversed = false;
+    for (const TrialStep& s : ep.steps) {
+      const double v = s.command[kBase] - s.joints[kBase];
+      if (v != 0.0 && !moving) ++moves;
+      if (v != 0.0 && last != 0.0 && (v > 0) != (last > 0)) reversed = true;
+      if (v != 0.0) last = v;
+      moving = v != 0.0;
+    }
+    ++demos;
+    multi += moves >= 2;
+    reversals += reversed;
+  }
+  EXPECT_GE(multi, demos * 2 / 3);  // 28 of 40 when written
+  // Some overshoot and come back; most do not (aiming movements mostly undershoot).
+  EXPECT_GT(reversals, demos / 5);
+  EXPECT_LT(reversals, demos * 4 / 5);
 }
 
 TEST(ExpertTeleop, SameSeedIsDeterministicDifferentSeedDiffers) {
@@ -78,34 +174,6 @@ TEST(ExpertTeleop, SameSeedIsDeterministicDifferentSeedDiffers) {
   }
   EXPECT_TRUE(differs);
   EXPECT_NE(a.frames[0], c.frames[0]);
-}
-
-// The expert's habits for a seed come from the project's own distributions
-// (engine/nn/rng.hpp), the same on every standard library.
-TEST(ExpertTeleop, GoldenStyleForSeed21) {
-  const ExpertStyle s = ExpertStyle::FromSeed(21);
-  EXPECT_EQ(s.reaction_ticks, 2);
-  EXPECT_DOUBLE_EQ(s.gain, 1.5373440871189219);
-  EXPECT_DOUBLE_EQ(s.base_max, 0.74451527814299234);
-  EXPECT_DOUBLE_EQ(s.wrist_max, 0.58958066373400009);
-  EXPECT_DOUBLE_EQ(s.accel, 3.0443200108542019);
-  EXPECT_DOUBLE_EQ(s.speed_jitter, 0.082759820370830073);
-  EXPECT_EQ(s.hold_ticks, 9);
-  EXPECT_DOUBLE_EQ(s.close_speed, 2.679280919146624);
-  EXPECT_EQ(s.stop_ticks, 9);
-}
-
-TEST(ExpertTeleop, StyleIntegersStayInRangeAndReachBothEnds) {
-  std::set<int> reaction, hold, stop;
-  for (std::uint64_t seed = 0; seed < 300; ++seed) {
-    const ExpertStyle s = ExpertStyle::FromSeed(seed);
-    reaction.insert(s.reaction_ticks);
-    hold.insert(s.hold_ticks);
-    stop.insert(s.stop_ticks);
-  }
-  EXPECT_EQ(reaction, (std::set<int>{1, 2, 3}));
-  EXPECT_EQ(hold, (std::set<int>{5, 6, 7, 8, 9, 10}));
-  EXPECT_EQ(stop, (std::set<int>{9, 10, 11, 12}));
 }
 
 // One seed, run twice: every recorded step (joints, command, ground truth)

@@ -42,9 +42,11 @@ Centroid PlantPixels(const Frame& f) {
   return c;
 }
 
+/// Geometry tests: no sensor noise, and horns that land exactly on their pulse.
 SimOptions NoNoise() {
   SimOptions o;
   o.render.noise = false;
+  o.servo = ServoModel::Ideal();
   return o;
 }
 
@@ -242,6 +244,49 @@ TEST(SimWorld, ConfigJsonReproducesTheEpisode) {
   EXPECT_DOUBLE_EQ(j["scene"]["offset"].get<double>(), -0.25);
   EXPECT_EQ(j["start_pose"].get<std::vector<double>>().size(), 6u);
   EXPECT_DOUBLE_EQ(j["arm"]["humerus_mm"].get<double>(), 146.0);
+  EXPECT_DOUBLE_EQ(j["servo"]["natural_hz"].get<double>(), ServoModel{}.natural_hz);
+  EXPECT_EQ(j["servo"]["frame_ms"].get<int>(), ServoModel{}.frame_ms);
+  EXPECT_EQ(j["camera"]["latency_ms"].get<int>(), 0);
+}
+
+// The station homes to one pulse; where each horn settles within its
+// deadband differs per episode, so the first frames differ a little.
+TEST(SimWorld, StartPoseJittersWithinTheDeadbandPerEpisode) {
+  VirtualClock clock;
+  SimWorld a(-1.0, 5, clock), b(-1.0, 6, clock);
+  Joints pa{}, pb{};
+  a.arm().Read(pa);
+  b.arm().Read(pb);
+  EXPECT_EQ(pa, kStartPose);  // the board holds exactly the start pulse
+  EXPECT_EQ(pb, kStartPose);
+  const double half = ServoModel{}.deadband_rad / 2.0;
+  bool differs = false;
+  for (int j = 0; j < kJointCount; ++j) {
+    EXPECT_LE(std::abs(a.arm().Current()[j] - kStartPose[j]), half);
+    differs |= a.arm().Current()[j] != b.arm().Current()[j];
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(SimWorld, CameraLatencyShowsTheArmOneTickLate) {
+  SimOptions late = NoNoise(), now = NoNoise();
+  late.camera_latency_ms = 100;
+  VirtualClock c1, c2;
+  SimWorld w_late(1.0, 9, c1, late), w_now(1.0, 9, c2, now);
+  Frame before, after, lagged;
+  for (SimWorld* w : {&w_late, &w_now}) w->arm().Write({-0.15, 0, 0, 0, 0, 0});
+  c1.Advance(100);
+  c2.Advance(100);
+  w_now.camera().Grab(before);  // where the arm was a tick after the command
+  for (SimWorld* w : {&w_late, &w_now}) w->arm().Write({-0.30, 0, 0, 0, 0, 0});
+  c1.Advance(100);
+  c2.Advance(100);
+  w_now.camera().Grab(after);
+  w_late.camera().Grab(lagged);
+  EXPECT_EQ(lagged.rgb, before.rgb);
+  EXPECT_NE(lagged.rgb, after.rgb);
+  late.camera_latency_ms = 101;
+  EXPECT_THROW(SimWorld(1.0, 9, c1, late), std::invalid_argument);
 }
 
 TEST(FrameImages, WritesPngAndContactSheet) {
