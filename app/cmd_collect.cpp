@@ -22,7 +22,7 @@ struct CollectArgs {
   int count = 1;
   std::string placement = "alternate";
   std::uint64_t seed = 0;
-  std::string bench = "randomised";
+  std::string bench = "bench:1";  ///< a fixed bench unless randomised scenes are asked for
   bool quiet = false;
 };
 
@@ -150,9 +150,9 @@ void AddCollectCommand(CLI::App& app) {
       ->check(Seed());
   collect
       ->add_option("--bench", c->bench,
-                   "randomised (a new plant and light per episode) or bench:SEED (one fixed "
-                   "bench)")
-      ->default_val("randomised");
+                   "bench:SEED (one fixed bench) or randomised (a new plant and light per "
+                   "episode)")
+      ->default_val("bench:1");
   collect->add_flag("--quiet", c->quiet, "No progress line");
   collect->callback([c] { RunCollect(*c); });
 

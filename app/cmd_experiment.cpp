@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "app/bench_choice.hpp"
 #include "app/cli.hpp"
 #include "app/experiment.hpp"
 #include "app/interrupt.hpp"
@@ -27,6 +28,8 @@ struct ExperimentArgs {
   std::optional<int> trials, gen_trials, pool, epochs, min_steps;
   std::uint64_t pool_seed = 0;
   std::optional<std::int64_t> resume;
+  /// Empty unless given: a new sweep's default, and with --resume the stored bench.
+  std::optional<std::string> bench;
   bool quiet = false;
 };
 
@@ -55,6 +58,7 @@ ExperimentConfig ConfigFrom(const ExperimentArgs& a) {
     c.pool = std::max(c.pool, static_cast<int>(std::ceil(max_count / 0.8)));
   }
   c.pool_seed = a.pool_seed;
+  if (a.bench) c.bench = ParseBench(*a.bench).Id();
   c.Validate();
   return c;
 }
@@ -68,7 +72,13 @@ void RunExperimentCommand(const ExperimentArgs& a) {
   const std::optional<std::int64_t>& resume = a.resume;
   const ExperimentConfig config = resume ? ExperimentConfig{} : ConfigFrom(a);
   db::Store store = db::Store::OpenForWriting(a.db);
-  if (resume) store.GetExperiment(*resume);  // "no experiment N" before anything else
+  if (resume) {
+    // "no experiment N", or a resume on another bench, before anything else.
+    const ExperimentRecord stored = store.GetExperiment(*resume);
+    if (a.bench) {
+      RequireSameBench(ExperimentConfig::FromJson(stored.config_json), *resume, *a.bench);
+    }
+  }
   const std::atomic<bool>& stop = InstallInterruptFlag();
   ProgressLine line(!a.quiet);
   const ExperimentOutcome out = RunExperiment(
@@ -82,7 +92,8 @@ void RunExperimentCommand(const ExperimentArgs& a) {
         }
         char buf[200];
         if (p.phase == "pool") {
-          std::snprintf(buf, sizeof buf, "experiment: recording the demo pool...");
+          std::snprintf(buf, sizeof buf, "experiment: recording the demo pool on %s...",
+                        p.bench.c_str());
         } else if (p.phase == "train") {
           const double frac = (p.train.epoch - 1 +
                                static_cast<double>(p.train.batch) / std::max(1, p.train.batches)) /
@@ -158,7 +169,7 @@ void AddExperimentCommand(CLI::App& app) {
           ->delimiter(',')
           ->check(Seed()));
   settings.push_back(
-      AddOptional(*cmd, "--trials", a->trials, "Trials per model at left/right (default 10)")
+      AddOptional(*cmd, "--trials", a->trials, "Trials per model at left/right (default 20)")
           ->check(IntIn(0, kMaxTrials)));
   settings.push_back(cmd->add_option("--offsets", a->offsets,
                                      "Intermediate placements (default -0.5,-0.25,0.25,0.5)")
@@ -178,6 +189,10 @@ void AddExperimentCommand(CLI::App& app) {
   settings.push_back(
       AddOptional(*cmd, "--min-steps", a->min_steps, "Adam steps at least per model (default 300)")
           ->check(IntIn(0, kMaxMinSteps)));
+  // Not among `settings`: a resume may name its bench, and is refused when it differs.
+  AddOptional(*cmd, "--bench", a->bench,
+              "randomised or bench:SEED, of the pool and every trial (default bench:1; with "
+              "--resume only the stored one)");
   CLI::Option* resume =
       AddOptional(*cmd, "--resume", a->resume,
                   "Resume experiment ID where it stopped, with the settings it was started with")

@@ -8,6 +8,7 @@
 #include <set>
 #include <tuple>
 
+#include "app/bench_choice.hpp"
 #include "app/cli.hpp"
 #include "app/progress.hpp"
 #include "app/services.hpp"
@@ -55,13 +56,18 @@ std::vector<TrialPlanItem> TrialPlan(const ExperimentConfig& c, std::uint64_t mo
 }
 
 /// Fixes the experiment's demo pool: reuses the store's complete sim demos at
-/// the demonstrated placements, balanced, and records the missing ones.
+/// the demonstrated placements on the experiment's bench, balanced, and
+/// records the missing ones there. A demo that names no bench ran on the
+/// randomised scenes (as BenchOfModel reads it).
 std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
                                     const std::atomic<bool>* stop) {
+  const sim::Bench bench = ParseBench(c.bench);
+  const std::string randomised = sim::Bench::Randomised().Id();
   const int want_each = c.pool / 2;
   std::vector<std::int64_t> left, right;
   for (const DemoInfo& d : store.ListDemos()) {
     if (d.status != DemoStatus::kComplete || d.driver != "sim") continue;
+    if ((d.bench.empty() ? randomised : d.bench) != bench.Id()) continue;  // never mix benches
     if (d.offset <= -1.0 && static_cast<int>(left.size()) < want_each) left.push_back(d.id);
     if (d.offset >= 1.0 && static_cast<int>(right.size()) < c.pool - want_each) {
       right.push_back(d.id);
@@ -74,7 +80,7 @@ std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
     for (int attempt = 0; static_cast<int>(ids.size()) < want && attempt < 3; ++attempt) {
       const int missing = want - static_cast<int>(ids.size());
       const auto demos = CollectSimDemos(store, missing, PlacementPlan(placement),
-                                         DeriveSeed(base, salt + attempt), {}, stop);
+                                         DeriveSeed(base, salt + attempt), {}, stop, bench);
       for (const DemoInfo& d : demos) {
         if (d.status == DemoStatus::kComplete) ids.push_back(d.id);
       }
@@ -154,6 +160,7 @@ std::string ExperimentConfig::ToJson() const {
   j["epochs"] = epochs;
   j["min_steps"] = min_steps;
   j["demo_ids"] = demo_ids;
+  j["bench"] = bench;
   j["driver"] = "sim";
   return j.dump();
 }
@@ -178,6 +185,8 @@ ExperimentConfig ExperimentConfig::FromJson(const std::string& text) {
     c.epochs = j.at("epochs").get<int>();
     c.min_steps = j.at("min_steps").get<int>();
     c.demo_ids = j.at("demo_ids").get<std::vector<std::int64_t>>();
+    // Experiments stored before benches were chosen all ran on the randomised scenes.
+    c.bench = j.value("bench", sim::Bench::Randomised().Id());
   } catch (const nlohmann::json::exception& e) {
     throw CliError(std::string("stored experiment config is malformed: ") + e.what());
   }
@@ -197,6 +206,7 @@ void ExperimentConfig::Validate() const {
   RequireIntIn("--pool", pool, kMinPool, kMaxDemos, kMaxDemosWhy);
   RequireIntIn("--epochs", epochs, 1, kMaxEpochs);
   RequireIntIn("--min-steps", min_steps, 0, kMaxMinSteps);
+  ParseBench(bench);  // throws naming --bench
   for (double o : offsets) {
     if (!(o > -1.0 && o < 1.0)) {
       throw CliError("--offsets: intermediate offsets lie strictly between -1 and 1");
@@ -208,6 +218,15 @@ void ExperimentConfig::Validate() const {
   if (pool - held_out < max_count) {
     throw CliError("--pool " + std::to_string(pool) + " leaves " + std::to_string(pool - held_out) +
                    " training demos, fewer than --counts " + std::to_string(max_count) + " needs");
+  }
+}
+
+void RequireSameBench(const ExperimentConfig& stored, std::int64_t id, const std::string& bench) {
+  const std::string asked = ParseBench(bench).Id();
+  const std::string own = ParseBench(stored.bench).Id();
+  if (asked != own) {
+    throw CliError("--bench " + asked + ": experiment " + std::to_string(id) + " runs on " + own +
+                   "; resume it on its own bench (leave out --bench)");
   }
 }
 
@@ -245,6 +264,7 @@ class ProgressView {
   }
   void Report(const std::string& phase) {
     p_.phase = phase;
+    p_.bench = config_.bench;
     p_.elapsed_seconds = Elapsed();
     if (fn_) fn_(p_);
     p_.message.clear();
@@ -320,6 +340,7 @@ ExperimentRecord OpenOrCreate(db::Store& store, ExperimentConfig& config,
     return record;
   }
   config.Validate();
+  config.bench = ParseBench(config.bench).Id();  // "1" and "bench:1" are one bench
   view.Report("pool");
   config.demo_ids = BuildPool(store, config, stop);
   if (static_cast<int>(config.demo_ids.size()) < config.pool) {
@@ -387,6 +408,7 @@ CellEnd RunCell(db::Store& store, const ExperimentConfig& config, std::int64_t e
 
   const std::vector<TrialInfo> existing = store.ListTrials(experiment_id);
   const auto plan = TrialPlan(config, cell.seed);
+  const sim::Bench bench = ParseBench(config.bench);  // every trial on the experiment's bench
   reports::SuccessCount success;
   for (std::size_t k = 0; k < plan.size(); ++k) {
     if (Stopped(stop)) return CellEnd::kStopped;
@@ -407,6 +429,7 @@ CellEnd RunCell(db::Store& store, const ExperimentConfig& config, std::int64_t e
       req.offset = plan[k].offset;
       req.seed = plan[k].seed;
       req.experiment_id = experiment_id;
+      req.bench = bench;
       result = RunSimTrialAndStore(store, *model, req, stop).info.outcome;
       ++outcome.trials_run;
       view.Passed(1.0, view.Elapsed() - start);

@@ -22,7 +22,7 @@ struct ExperimentConfig {
   std::vector<int> counts{2, 4, 8, 16, 32, 64};
   std::vector<ActionRep> reps{ActionRep::kDelta, ActionRep::kPosition};
   std::vector<std::uint64_t> seeds{0};  ///< model seeds; one model per seed and cell
-  int trials = 10;  ///< per model at the demonstrated placements, alternating left/right
+  int trials = 20;  ///< per model at the demonstrated placements, alternating left/right
   std::vector<double> offsets{-0.5, -0.25, 0.25, 0.5};  ///< never demonstrated
   int gen_trials = 2;                                   ///< per model and intermediate offset
   int pool = 80;                ///< demos in the pool: 80/10/10 leaves 64 to train on
@@ -30,6 +30,9 @@ struct ExperimentConfig {
   int epochs = 30;
   int min_steps = 300;
   std::vector<std::int64_t> demo_ids;  ///< the pool, fixed when the experiment starts
+  /// Where the pool is recorded and every trial runs ("randomised" or
+  /// "bench:SEED"): one bench per experiment, so its cells compare alike.
+  std::string bench = "bench:1";
 
   /// The `--quick` sweep: demo counts 2 and 4, short training, few trials.
   static ExperimentConfig Quick();
@@ -47,6 +50,7 @@ struct ExperimentProgress {
   ActionRep rep = ActionRep::kDelta;
   std::uint64_t seed = 0;
   std::string phase;          ///< "pool", "train", "trials", "done"
+  std::string bench;          ///< the experiment's bench id
   nn::TrainProgress train;    ///< while training
   int trial = 0, trials = 0;  ///< trial k of n of this cell
   double elapsed_seconds = 0.0;
@@ -77,6 +81,10 @@ ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config
                                 std::optional<std::int64_t> resume_id,
                                 const ExperimentProgressFn& progress,
                                 const std::atomic<bool>* stop = nullptr);
+
+/// Refuses (CliError) resuming experiment `id`, stored with `stored`, on a
+/// bench other than its own: `bench` is the --bench text asked for.
+void RequireSameBench(const ExperimentConfig& stored, std::int64_t id, const std::string& bench);
 
 /// Trials of one experiment to report: per (model, seed, placement) the
 /// newest scored one; a trial left aborted or e-stopped by an interrupted run

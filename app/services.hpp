@@ -45,12 +45,12 @@ struct CollectProgress {
 
 /// Records `count` scripted-expert demos in the simulator on a virtual clock.
 /// Demo i uses seed DeriveSeed(seed, i) and placement plan.OffsetFor(i), on
-/// `bench` (stored, and named by every demo).
-std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const PlacementPlan& plan,
-                                      std::uint64_t seed,
-                                      const std::function<void(const CollectProgress&)>& progress,
-                                      const std::atomic<bool>* stop = nullptr,
-                                      const sim::Bench& bench = sim::Bench::Randomised());
+/// `bench` (stored, and named by every demo; bench:1 as `collect` records).
+std::vector<DemoInfo> CollectSimDemos(
+    db::Store& store, int count, const PlacementPlan& plan, std::uint64_t seed,
+    const std::function<void(const CollectProgress&)>& progress,
+    const std::atomic<bool>* stop = nullptr,
+    const sim::Bench& bench = sim::Bench::FromSeed(sim::kDefaultBenchSeed));
 
 struct TrainRequest {
   ActionRep rep = ActionRep::kDelta;

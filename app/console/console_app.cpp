@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <map>
 
+#include "app/bench_choice.hpp"
 #include "app/output_file.hpp"
 #include "app/services.hpp"
 #include "reports/format.hpp"
@@ -24,6 +25,7 @@ ConsoleApp::ConsoleApp(ConsoleOptions options)
   snapshot_.db_path = std::filesystem::absolute(db_path_).string();
   snapshot_.export_name = std::filesystem::path(db_path_).stem().string();
   rig_.SetPlacement(collect_->offset());
+  rig_.SetBench(ParseBench(collect_->bench()));
   Refresh();
 }
 
@@ -118,6 +120,8 @@ void ConsoleApp::Execute(const Command& c) {
           snapshot_.notice = x.question;
         } else if constexpr (std::is_same_v<T, cmd::SetPlacement>) {
           rig_.SetPlacement(x.offset);
+        } else if constexpr (std::is_same_v<T, cmd::SetBench>) {
+          rig_.SetBench(ParseBench(x.id));
         } else if constexpr (std::is_same_v<T, cmd::StartRecording>) {
           if (const bc::Status s = rig_.StartRecording(x.offset, x.expert); !s) {
             snapshot_.notice = s.what();

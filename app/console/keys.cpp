@@ -50,6 +50,9 @@ std::vector<KeyBinding> Own(ScreenId screen) {
           {'e', Action::kExpertDemo, "e", "expert", "the scripted expert records one (sim)"},
           {'n', Action::kNextPlacement, "n", "side", "placement: toggle left / right"},
           {'p', Action::kPickOffset, "p", "offset", "placement: next intermediate offset"},
+          // Unlabelled: the key rows and the help overlay are full; the
+          // screen's header shows the bench and "b bench".
+          {'b', Action::kNextBench, nullptr, nullptr},
           {kKeyLeft, Action::kBaseLeft, "\u2190\u2192", "base", "Left/Right: base (turn)"},
           {kKeyRight, Action::kBaseRight, nullptr, nullptr},
           {kKeyUp, Action::kWristUp, "\u2191\u2193", "wrist", "Up/Down: wrist (tilt)"},

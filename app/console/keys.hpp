@@ -60,6 +60,7 @@ enum class Action {
   kDiscardRerecord,
   kNextPlacement,  ///< toggles left/right
   kPickOffset,     ///< cycles the intermediate offsets
+  kNextBench,      ///< cycles the benches sim demos are recorded on
   kExpertDemo,
   kHome,
   kHalt,

@@ -48,8 +48,7 @@ bc::Status Refused(StatusCode code, std::string why) {
 /// allows. The clock is declared first: the world keeps a reference to it,
 /// and the arm component borrows the world's arm.
 struct RigWorker::SimScene {
-  SimScene(double offset, std::uint64_t seed, std::unique_ptr<Clock> c,
-           const sim::Bench& bench = sim::Bench::Randomised())
+  SimScene(double offset, std::uint64_t seed, std::unique_ptr<Clock> c, const sim::Bench& bench)
       : clock(std::move(c)), world(offset, seed, *clock, OnBench(bench)), arm(world.arm()) {
     arm.Configure();
   }
@@ -118,6 +117,12 @@ void RigWorker::SetPlacement(double offset) {
   placement_changed_ = true;
 }
 
+void RigWorker::SetBench(const sim::Bench& bench) {
+  std::lock_guard lock(mutex_);
+  bench_ = bench;
+  placement_changed_ = true;  // the preview shows the new bench
+}
+
 bc::Status RigWorker::Submit(const Job& job) {
   {
     std::lock_guard lock(mutex_);
@@ -137,7 +142,12 @@ bc::Status RigWorker::StartRecording(double offset, bool expert) {
   if (expert && hardware_) {
     return Refused(StatusCode::kInactive, "the scripted expert records in the simulator only");
   }
-  return Submit({expert ? Job::kExpert : Job::kRecord, offset, 0, true, 1, std::nullopt});
+  Job job{expert ? Job::kExpert : Job::kRecord, offset, 0, true, 1, std::nullopt, std::nullopt};
+  {
+    std::lock_guard lock(mutex_);
+    job.bench = bench_;
+  }
+  return Submit(job);
 }
 
 void RigWorker::StopRecording(bool keep, bool rerecord) {
@@ -151,7 +161,7 @@ void RigWorker::StopRecording(bool keep, bool rerecord) {
 
 bc::Status RigWorker::StartTrial(std::int64_t model_id, double offset, bool paced, int count,
                                  std::optional<std::uint64_t> seed) {
-  return Submit({Job::kTrial, offset, model_id, paced, std::max(1, count), seed});
+  return Submit({Job::kTrial, offset, model_id, paced, std::max(1, count), seed, std::nullopt});
 }
 
 void RigWorker::AbortTrial() {
@@ -182,7 +192,7 @@ bc::Status RigWorker::Home() {
     std::lock_guard lock(mutex_);
     offset = placement_;
   }
-  return Submit({Job::kHome, offset, 0, true, 1, std::nullopt});
+  return Submit({Job::kHome, offset, 0, true, 1, std::nullopt, std::nullopt});
 }
 
 void RigWorker::EmergencyStop() {
@@ -338,17 +348,19 @@ void RigWorker::PreviewTick() {
   }
   bool rebuild;
   double offset;
+  sim::Bench bench;
   {
     std::lock_guard lock(mutex_);
     // A fresh scene puts the sim arm back at the start pose: not under a stop.
     rebuild = preview_ == nullptr || (placement_changed_ && !latched_);
     if (rebuild) placement_changed_ = false;
     offset = placement_;
+    bench = bench_;
   }
   if (rebuild) {
     SetArm(nullptr);
     preview_ = std::make_unique<SimScene>(offset, DeriveSeed(seed_, 0xfeedull),
-                                          std::make_unique<WallClock>());
+                                          std::make_unique<WallClock>(), bench);
     std::lock_guard lock(arm_mutex_);
     current_arm_ = &preview_->arm;
     if (latched_) preview_->arm.Latch();
@@ -427,11 +439,12 @@ void RigWorker::Record(const Job& job) {
                           &stop_);
   } else {
     const std::uint64_t seed = NextSeed();
-    auto scene = std::make_unique<SimScene>(job.offset, seed, std::make_unique<WallClock>());
+    auto scene = std::make_unique<SimScene>(job.offset, seed, std::make_unique<WallClock>(),
+                                            job.bench.value());
     if (!Engage(scene->arm)) return;
     DemoInfo info = BaseDemo(job.offset, "sim");
     info.seed = seed;
-    info.bench = RecordBench(store_, sim::Bench::Randomised());  // the scene's bench
+    info.bench = RecordBench(store_, scene->world.options().bench);  // the scene's bench
     info.config = scene->world.ConfigJson();
     info.notes = keyboard_.Describe();
     r = RecordDemoToStore(store_, scene->arm, scene->world.camera(), keyboard_, *scene->clock, info,
@@ -447,13 +460,14 @@ void RigWorker::Record(const Job& job) {
 
 void RigWorker::Expert(const Job& job) {
   const std::uint64_t seed = NextSeed();
-  auto scene = std::make_unique<SimScene>(job.offset, seed, std::make_unique<SharedVirtualClock>());
+  auto scene = std::make_unique<SimScene>(job.offset, seed, std::make_unique<SharedVirtualClock>(),
+                                          job.bench.value());
   if (!Engage(scene->arm)) return;
   sim::ExpertTeleop expert(scene->world, seed);
   DemoInfo info = BaseDemo(job.offset, "sim");
   info.operator_name = "expert-sim";
   info.seed = seed;
-  info.bench = RecordBench(store_, sim::Bench::Randomised());  // the scene's bench
+  info.bench = RecordBench(store_, scene->world.options().bench);  // the scene's bench
   info.config = scene->world.ConfigJson();
   info.notes = expert.Describe();
   RecordOptions options;

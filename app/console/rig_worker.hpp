@@ -24,6 +24,7 @@
 #include "app/console/keyboard_teleop.hpp"
 #include "app/console/snapshot.hpp"
 #include "db/store.hpp"
+#include "drivers/sim/bench.hpp"
 #include "engine/arm.hpp"
 #include "engine/arm_component.hpp"
 #include "engine/camera.hpp"
@@ -94,6 +95,9 @@ class RigWorker {
 
   /// The scene the idle preview shows (sim) and the next demo's placement.
   void SetPlacement(double offset);
+  /// The bench the preview shows and sim demos are recorded on (and store);
+  /// bench:1 until set. Trials run on the bench of their model's demos.
+  void SetBench(const sim::Bench& bench);
   /// Refused (kEstop) under a latched stop, (kBusy) while busy, (kInactive)
   /// for the expert on hardware. `expert`: the sim's scripted expert records it.
   bc::Status StartRecording(double offset, bool expert);
@@ -137,6 +141,7 @@ class RigWorker {
     bool paced = true;
     int count = 1;                      ///< trials in the series
     std::optional<std::uint64_t> seed;  ///< a sim rerun's scene
+    std::optional<sim::Bench> bench;    ///< a sim demo's bench (set by StartRecording)
   };
   struct SimScene;
 
@@ -171,13 +176,14 @@ class RigWorker {
   std::uint64_t seed_index_ = 0;
   KeyboardTeleop keyboard_;
 
-  mutable std::mutex mutex_;  // guards status_, frame_, job_, placement_, score_
+  mutable std::mutex mutex_;  // guards status_, frame_, job_, placement_, bench_, score_
   std::condition_variable wake_;
   RigStatus status_;
   Frame frame_;
   bool have_frame_ = false;
   std::optional<Job> job_;
   double placement_ = -1.0;
+  sim::Bench bench_ = sim::Bench::FromSeed(sim::kDefaultBenchSeed);
   bool placement_changed_ = true;
   std::optional<bool> score_;
   bool continue_ = false;  // ContinueSeries was asked

@@ -181,6 +181,11 @@ const std::vector<double>& PlacementChoices() {
   return p;
 }
 
+const std::vector<std::string>& BenchChoices() {
+  static const std::vector<std::string> b = {"bench:1", "bench:2", "bench:3", "randomised"};
+  return b;
+}
+
 std::string ProgressBar(double fraction, int width) {
   fraction = std::clamp(std::isfinite(fraction) ? fraction : 0.0, 0.0, 1.0);
   const int full = static_cast<int>(std::lround(fraction * width));
@@ -384,6 +389,9 @@ std::string CollectScreen::Refusal(Action action, const StationSnapshot& s) cons
     case Action::kNextPlacement:
     case Action::kPickOffset:
       return recording ? "recording: the placement changes after Enter or d" : "";
+    case Action::kNextBench:
+      if (!s.sim) return "the bench is the simulator's: the real arm records its own";
+      return recording ? "recording: the bench changes after Enter or d" : "";
     case Action::kHome:
       return Busy(s);
     default:
@@ -429,6 +437,10 @@ KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
       placement_ = placement_ < kSides || placement_ + 1 >= choices ? kSides : placement_ + 1;
       out.push_back(cmd::SetPlacement{offset()});
       return KeyResult::Changed();
+    case Action::kNextBench:
+      bench_ = (bench_ + 1) % static_cast<int>(BenchChoices().size());
+      out.push_back(cmd::SetBench{bench()});
+      return KeyResult::Changed();
     case Action::kHome:
       out.push_back(cmd::Home{});
       return KeyResult::Changed();
@@ -448,12 +460,14 @@ KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
 View CollectScreen::Draw(const StationSnapshot& s) const {
   View v;
   const std::string label = PlacementLabel(offset());
-  v.lines.push_back(
-      Line("Collect", Style::kHeading).Add("   placement ").Add(label, Style::kSelected));
+  Line heading("Collect", Style::kHeading);
+  heading.Add("   placement ").Add(label, Style::kSelected);
+  if (s.sim) heading.Add("   bench ").Add(bench(), Style::kSelected);  // what sim demos store
+  v.lines.push_back(heading);
   v.lines.push_back(
       Line("        ", Style::kDim)
           .Add(placement_ < kSides ? "after keep: next side" : "after keep: stays", Style::kDim)
-          .Add("  n side  p offset", Style::kDim));
+          .Add(s.sim ? "  n side  p offset  b bench" : "  n side  p offset", Style::kDim));
   Line state("state   ", Style::kDim);
   if (s.estopped) {
     state.Add(kEstopRefusal, Style::kBad);  // never "ready" under a stop

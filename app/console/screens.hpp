@@ -61,6 +61,10 @@ std::string EstopBanner(const StationSnapshot& s, int width);
 /// never-demonstrated offsets.
 const std::vector<double>& PlacementChoices();
 
+/// Benches offered for sim demos: the default fixed bench first (bench:1),
+/// two other fixed ones, then the randomised scenes.
+const std::vector<std::string>& BenchChoices();
+
 std::unique_ptr<Screen> MakeStationScreen();
 std::unique_ptr<Screen> MakeCollectScreen();
 std::unique_ptr<Screen> MakeTrainScreen();
@@ -75,7 +79,8 @@ std::string Sparkline(const std::deque<double>& values, int width);
 /// Collect. The placement follows one rule, shown on the screen: n toggles
 /// left/right, p steps through the intermediate offsets, and after a demo is
 /// kept at left or right (keyboard or expert alike) the next goes to the other
-/// side; discarded or cut-short demos are redone at the same placement.
+/// side; discarded or cut-short demos are redone at the same placement. The
+/// bench (sim) is chosen with b and shown beside the placement.
 class CollectScreen : public Screen {
  public:
   ScreenId id() const override { return ScreenId::kCollect; }
@@ -84,9 +89,11 @@ class CollectScreen : public Screen {
   std::string Refusal(Action action, const StationSnapshot& s) const override;
   bool Observe(const StationSnapshot& s) override;
   double offset() const { return PlacementChoices()[placement_]; }
+  const std::string& bench() const { return BenchChoices()[bench_]; }
 
  private:
   int placement_ = 0;
+  int bench_ = 0;                          // index into BenchChoices()
   std::optional<std::int64_t> seen_demo_;  ///< last_demo id already followed
   bool seen_any_ = false;
 };

@@ -108,6 +108,9 @@ namespace cmd {
 struct SetPlacement {
   double offset;
 };
+struct SetBench {
+  std::string id;  ///< "bench:SEED" or "randomised": the sim demos' bench from now on
+};
 struct StartRecording {
   double offset;
   bool expert;
@@ -155,9 +158,9 @@ struct AskQuit {
 }  // namespace cmd
 
 using Command =
-    std::variant<cmd::SetPlacement, cmd::StartRecording, cmd::StopRecording, cmd::Teleop, cmd::Halt,
-                 cmd::Home, cmd::StartTraining, cmd::CancelTraining, cmd::StartTrial,
-                 cmd::ContinueSeries, cmd::AbortTrial, cmd::Score, cmd::Export, cmd::EmergencyStop,
-                 cmd::AskRelease, cmd::ReleaseStop, cmd::Notice, cmd::AskQuit>;
+    std::variant<cmd::SetPlacement, cmd::SetBench, cmd::StartRecording, cmd::StopRecording,
+                 cmd::Teleop, cmd::Halt, cmd::Home, cmd::StartTraining, cmd::CancelTraining,
+                 cmd::StartTrial, cmd::ContinueSeries, cmd::AbortTrial, cmd::Score, cmd::Export,
+                 cmd::EmergencyStop, cmd::AskRelease, cmd::ReleaseStop, cmd::Notice, cmd::AskQuit>;
 
 }  // namespace bc::app::console

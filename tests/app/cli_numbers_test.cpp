@@ -55,6 +55,7 @@ TEST_F(CliNumbers, OutOfRangeValuesAreOneLineNamingFlagAndRangeAndStoreNothing) 
       {"experiment --sim --offsets nan", {"--offsets", "(-1, 1)"}},
       {"experiment --sim --trials 1e3", {"--trials", "'1e3'", "[0, 1000]"}},
       {"experiment --sim --resume 1 --counts 2", {"--resume", "excludes", "--counts"}},
+      {"experiment --sim --bench bench:-1", {"--bench 'bench:-1'", "bench:SEED"}},
       // collect, demos
       {"collect --sim --count 0", {"--count", "[1, 1000]"}},
       {"collect --sim --count 1000000", {"--count", "[1, 1000]"}},

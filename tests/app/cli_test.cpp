@@ -73,7 +73,7 @@ TEST_F(Cli, BenchIsStoredWithDemosAndTrialsFollowTheirModelsBench) {
   ASSERT_TRUE(json);
   EXPECT_NE(json->find("\"seed\":3"), std::string::npos) << *json;
   // A model of demos from two benches needs to be told which.
-  ASSERT_EQ(Bcstation("collect --sim --count 10 --quiet --db " + db_).code, 0);  // randomised
+  ASSERT_EQ(Bcstation("collect --sim --count 10 --quiet --bench randomised --db " + db_).code, 0);
   ASSERT_EQ(
       Bcstation("train --rep delta --demos 16 --epochs 1 --min-steps 1 --quiet --db " + db_).code,
       0);
@@ -84,6 +84,20 @@ TEST_F(Cli, BenchIsStoredWithDemosAndTrialsFollowTheirModelsBench) {
             std::string::npos)
       << mixed.out;
   EXPECT_EQ(Bcstation("trial --model 2 --sim --bench bench:3 --db " + db_).code, 0);
+}
+
+// Demos are recorded on the fixed bench:1 unless a bench is named; the
+// experiment's help names its bench and 20 trials a model by default.
+TEST_F(Cli, CollectRecordsOnBench1UnlessToldOtherwise) {
+  ASSERT_EQ(Bcstation("collect --sim --count 1 --quiet --db " + db_).code, 0);
+  const bc::db::Store store = bc::db::Store::OpenReadOnly(db_);
+  ASSERT_EQ(store.ListDemos().size(), 1u);
+  EXPECT_EQ(store.ListDemos()[0].bench, "bench:1");
+  EXPECT_TRUE(store.BenchJson("bench:1").has_value());
+  const RunResult help = Bcstation("experiment --help");
+  EXPECT_NE(help.out.find("--bench"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("(default bench:1;"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("left/right (default 20)"), std::string::npos) << help.out;
 }
 
 TEST_F(Cli, MissingStoreIsOneLineErrorAndNotCreated) {

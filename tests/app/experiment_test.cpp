@@ -4,9 +4,12 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
 
 #include "app/cli.hpp"
 #include "app/services.hpp"
+#include "tests/app/cli_run.hpp"
 #include "tests/app/experiment_fixture.hpp"
 
 namespace bc::app {
@@ -15,7 +18,128 @@ namespace {
 class ExperimentTest : public testing::ExperimentFixture {
  protected:
   ExperimentTest() : ExperimentFixture("exp-test") {}
+
+  /// One cell (2 demos, delta) on a pool of 6 demos on `bench`, 3 trials.
+  static ExperimentConfig OneCell(const std::string& bench) {
+    ExperimentConfig c = Tiny();
+    c.counts = {2};
+    c.reps = {ActionRep::kDelta};
+    c.pool = 6;
+    c.bench = bench;
+    return c;
+  }
 };
+
+TEST_F(ExperimentTest, DefaultsAreBench1And20TrialsAtTheDemonstratedPlacements) {
+  const ExperimentConfig c;
+  EXPECT_EQ(c.bench, "bench:1");
+  EXPECT_EQ(c.trials, 20);
+  EXPECT_LT(ExperimentConfig::Quick().trials, c.trials);  // --quick keeps its few trials
+}
+
+// The bench is stored with the config; one stored before benches were chosen
+// ran on the randomised scenes; a bad bench is refused naming the flag.
+TEST_F(ExperimentTest, ConfigJsonRoundTripsTheBenchAndALegacyConfigIsRandomised) {
+  ExperimentConfig c = Tiny();
+  c.bench = "bench:7";
+  c.demo_ids = {1, 2, 3};
+  EXPECT_EQ(ExperimentConfig::FromJson(c.ToJson()).bench, "bench:7");
+  c.bench = "randomised";
+  EXPECT_EQ(ExperimentConfig::FromJson(c.ToJson()).bench, "randomised");
+
+  nlohmann::json legacy = nlohmann::json::parse(Tiny().ToJson());
+  legacy.erase("bench");
+  const ExperimentConfig old = ExperimentConfig::FromJson(legacy.dump());
+  EXPECT_EQ(old.bench, "randomised");
+  EXPECT_EQ(old.trials, Tiny().trials);
+
+  c.bench = "bench:x";
+  try {
+    c.Validate();
+    ADD_FAILURE() << "bench:x accepted";
+  } catch (const CliError& e) {
+    EXPECT_NE(std::string(e.what()).find("--bench 'bench:x'"), std::string::npos) << e.what();
+  }
+  legacy["bench"] = "nowhere";
+  EXPECT_THROW(ExperimentConfig::FromJson(legacy.dump()), CliError);
+}
+
+// A pool never mixes benches: demos of another bench are left alone, the
+// missing ones are recorded on the experiment's bench, and every trial runs
+// on it and stores it.
+TEST_F(ExperimentTest, PoolReusesOnlyDemosOfItsBenchAndTrialsStoreIt) {
+  db::Store store(DbPath());
+  const auto randomised = CollectSimDemos(store, 4, PlacementPlan("alternate"), 5, {}, nullptr,
+                                          sim::Bench::Randomised());
+  const auto on_two = CollectSimDemos(store, 2, PlacementPlan("alternate"), 6, {}, nullptr,
+                                      sim::Bench::FromSeed(2));
+  std::set<std::int64_t> other;
+  for (const DemoInfo& d : randomised) other.insert(d.id);
+  std::set<std::int64_t> reusable;
+  for (const DemoInfo& d : on_two) {
+    if (d.status == DemoStatus::kComplete) reusable.insert(d.id);
+  }
+
+  const ExperimentOutcome out = RunExperiment(store, OneCell("2"), std::nullopt, {});
+  ASSERT_TRUE(out.complete);
+  const ExperimentConfig stored =
+      ExperimentConfig::FromJson(store.GetExperiment(out.id).config_json);
+  EXPECT_EQ(stored.bench, "bench:2");  // "2" is stored as its id
+  ASSERT_EQ(stored.demo_ids.size(), 6u);
+  int reused = 0;
+  for (const std::int64_t id : stored.demo_ids) {
+    EXPECT_EQ(other.count(id), 0u) << "demo " << id << " of another bench in the pool";
+    EXPECT_EQ(store.GetDemo(id).bench, "bench:2");
+    reused += static_cast<int>(reusable.count(id));
+  }
+  EXPECT_EQ(reused, static_cast<int>(reusable.size()));
+  const std::vector<TrialInfo> trials = store.ListTrials(out.id);
+  ASSERT_FALSE(trials.empty());
+  for (const TrialInfo& t : trials) EXPECT_EQ(t.bench, "bench:2");
+}
+
+// A resume on another bench than the stored one is refused with one line,
+// before anything is recorded or claimed; a legacy sweep is a randomised one.
+TEST_F(ExperimentTest, ResumeOnAnotherBenchIsRefusedAndChangesNothing) {
+  std::int64_t id = 0;
+  {
+    db::Store store(DbPath());
+    std::atomic<bool> stop{false};
+    const ExperimentOutcome out = RunExperiment(
+        store, OneCell("bench:1"), std::nullopt,
+        [&](const ExperimentProgress& p) {
+          EXPECT_EQ(p.bench, "bench:1");
+          if (p.phase == "train") stop = true;
+        },
+        &stop);
+    ASSERT_FALSE(out.complete);
+    id = out.id;
+    const ExperimentConfig stored = ExperimentConfig::FromJson(store.GetExperiment(id).config_json);
+    EXPECT_THROW(RequireSameBench(stored, id, "randomised"), CliError);
+    EXPECT_NO_THROW(RequireSameBench(stored, id, "1"));  // the same bench, spelt short
+  }
+  const auto count = [&] {
+    const db::Store store = db::Store::OpenReadOnly(DbPath());
+    int pending = 0;
+    for (const db::ExperimentCell& c : store.ListExperimentCells(id)) {
+      pending += c.status == db::CellStatus::kPending ? 1 : 0;
+    }
+    return std::make_tuple(store.ListDemos().size(), store.ListModels().size(),
+                           store.ListTrials().size(), pending);
+  };
+  const auto before = count();
+  const bc::testing::RunResult r =
+      bc::testing::Bcstation("experiment --sim --quiet --resume " + std::to_string(id) +
+                             " --bench randomised --db " + DbPath());
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(bc::testing::Lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("--bench randomised: experiment " + std::to_string(id) +
+                       " runs on bench:1; resume it on its own bench"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(count(), before);
+  EXPECT_EQ(std::get<3>(before), 1);  // its one cell still pending
+}
 
 TEST_F(ExperimentTest, QuickSweepStoresOneModelPerCellAndAllTrials) {
   db::Store store(DbPath());

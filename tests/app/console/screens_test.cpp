@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace bc::app::console {
 namespace {
 
@@ -131,6 +133,35 @@ TEST(Collect, DiscardRerecordKeepsPlacementAndExpertIsSimOnly) {
   c.HandleKey(Action::kExpertDemo, s, out);
   ASSERT_NE(Find<cmd::StartRecording>(out), nullptr);
   EXPECT_TRUE(Find<cmd::StartRecording>(out)->expert);
+}
+
+// b steps the sim demos' bench (bench:1 first), shown in the header; not
+// while recording, and not on hardware, where the bench is the real one.
+TEST(Collect, BenchStepsFromBench1AndIsSimOnly) {
+  CollectScreen c;
+  StationSnapshot s = Idle();
+  s.sim = true;
+  EXPECT_EQ(c.bench(), "bench:1");
+  EXPECT_NE(c.Draw(s).Text().find("bench bench:1"), std::string::npos);
+  EXPECT_EQ(MapKey(ScreenId::kCollect, 'b'), Action::kNextBench);
+  EXPECT_NE(c.Draw(s).Text().find("b bench"), std::string::npos);  // the key's only label
+  std::vector<Command> out;
+  c.HandleKey(Action::kNextBench, s, out);
+  ASSERT_NE(Find<cmd::SetBench>(out), nullptr);
+  EXPECT_EQ(Find<cmd::SetBench>(out)->id, "bench:2");
+  EXPECT_NE(c.Draw(s).Text().find("bench bench:2"), std::string::npos);
+  for (std::size_t i = 1; i < BenchChoices().size(); ++i) c.HandleKey(Action::kNextBench, s, out);
+  EXPECT_EQ(c.bench(), "bench:1");  // wraps round through randomised
+  EXPECT_NE(std::find(BenchChoices().begin(), BenchChoices().end(), "randomised"),
+            BenchChoices().end());
+  out.clear();
+  s.job = RigJob::kRecording;
+  EXPECT_EQ(c.HandleKey(Action::kNextBench, s, out).kind, KeyResult::kUnchanged);
+  s.job = RigJob::kIdle;
+  s.sim = false;
+  EXPECT_EQ(c.HandleKey(Action::kNextBench, s, out).kind, KeyResult::kUnchanged);
+  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(c.Draw(s).Text().find("bench bench:"), std::string::npos);
 }
 
 TEST(Collect, ViewShowsCountsTimerAndBothPanels) {

@@ -15,8 +15,8 @@
 
 #include "app/console/console_app.hpp"
 #include "app/console/rig_worker.hpp"
-#include "tests/app/console/rig_fixture.hpp"
 #include "app/services.hpp"
+#include "tests/app/console/rig_fixture.hpp"
 
 namespace bc::app::console {
 namespace {
@@ -56,6 +56,7 @@ std::int64_t StoreModel(const std::string& db) {
     options.db_path = db;
     options.seed = 3;
     RigWorker rig(std::move(options));
+    rig.SetBench(sim::Bench::Randomised());  // the trials below follow the demos' bench
     for (int i = 0; i < 3; ++i) {
       EXPECT_TRUE(WaitUntil([&] { return rig.StartRecording(i == 1 ? 1.0 : -1.0, true).ok(); }));
       EXPECT_TRUE(WaitUntil([&] {
@@ -108,6 +109,32 @@ TEST(TrialSeries, RunsNTrialsEachAFreshSceneWithItsOwnSeed) {
   }));
   EXPECT_EQ(rig.Status().last_trial->seed, trials[1].seed);
   EXPECT_EQ(rig.Status().series_total, 1);
+}
+
+// Sim demos store the Collect bench: bench:1 unless another is set, and the
+// scene they ran on is that bench.
+TEST(TrialSeries, ExpertDemosStoreTheCollectBench) {
+  TempDb db("bench");
+  RigOptions options;
+  options.db_path = db.path();
+  RigWorker rig(std::move(options));
+  for (int i = 0; i < 2; ++i) {
+    if (i == 1) rig.SetBench(sim::Bench::FromSeed(2));
+    EXPECT_TRUE(WaitUntil([&] { return rig.StartRecording(-1.0, true).ok(); }));
+    EXPECT_TRUE(WaitUntil([&] {
+      const RigStatus s = rig.Status();
+      return s.last_demo && s.last_demo->id == i + 1 && s.job == RigJob::kIdle;
+    }));
+  }
+  db::Store store(db.path());
+  const std::vector<DemoInfo> demos = store.ListDemos();
+  ASSERT_EQ(demos.size(), 2u);
+  EXPECT_EQ(demos[0].bench, "bench:1");
+  EXPECT_EQ(demos[1].bench, "bench:2");
+  for (const DemoInfo& d : demos) {
+    EXPECT_NE(d.config.find("\"" + d.bench + "\""), std::string::npos) << d.config;
+    EXPECT_TRUE(store.BenchJson(d.bench).has_value());
+  }
 }
 
 TEST(TrialSeries, AbortEndsTheSeriesWithItsTrial) {
