@@ -232,6 +232,12 @@ void RigWorker::EmergencyStop() {
   wake_.notify_all();
 }
 
+void RigWorker::SetFaultLocked(const bc::Status& s) {
+  status_.fault = s.what();
+  status_.fault_is_stop =
+      s.code() == StatusCode::kEstop && status_.estopped && !status_.stop_failed;
+}
+
 bc::Status RigWorker::ReleaseStop() {
   {
     std::lock_guard lock(mutex_);
@@ -246,6 +252,9 @@ bc::Status RigWorker::ReleaseStop() {
     status_.held_ok = false;
     status_.stop_failed = false;
     status_.estop_fault.clear();
+    // A job's fault that only says the stop ended it goes with the stop.
+    if (status_.fault_is_stop) status_.fault.clear();
+    status_.fault_is_stop = false;
   }
   keyboard_.Reset();  // the e-stop button and anything pressed under the stop
   std::lock_guard arm_lock(arm_mutex_);
@@ -265,7 +274,7 @@ bc::Status RigWorker::Engage(ArmComponent& arm) {
   }
   if (!s) {
     std::lock_guard lock(mutex_);
-    status_.fault = s.what();
+    SetFaultLocked(s);
   }
   return s;
 }
@@ -454,7 +463,7 @@ void RigWorker::Record(const Job& job) {
   std::lock_guard lock(mutex_);
   status_.last_demo = r.info;
   status_.last_demo_end = std::chrono::steady_clock::now();
-  if (!r.status) status_.fault = r.status.what();
+  if (!r.status) SetFaultLocked(r.status);
   ++status_.store_version;
 }
 
@@ -483,7 +492,7 @@ void RigWorker::Expert(const Job& job) {
   std::lock_guard lock(mutex_);
   status_.last_demo = r.info;
   status_.last_demo_end = std::chrono::steady_clock::now();
-  if (!r.status) status_.fault = r.status.what();
+  if (!r.status) SetFaultLocked(r.status);
   ++status_.store_version;
 }
 
@@ -599,7 +608,7 @@ std::optional<TrialOutcome> RigWorker::Trial(const Job& job, bool& faulted) {
   }
   std::lock_guard lock(mutex_);
   status_.last_trial = r.info;
-  if (!r.status) status_.fault = r.status.what();
+  if (!r.status) SetFaultLocked(r.status);
   ++status_.store_version;
   if (r.info.id == 0) return std::nullopt;  // nothing stored: the trial never ran
   faulted = !r.status;

@@ -65,6 +65,7 @@ struct RigStatus {
   Joints joints{};
   bool joints_ok = false;
   std::string fault;
+  bool fault_is_stop = false;  ///< `fault` only says the emergency stop ended the job
   std::string notice;
   std::optional<DemoInfo> last_demo;
   std::optional<std::chrono::steady_clock::time_point> last_demo_end;
@@ -134,6 +135,9 @@ class RigWorker {
   void Shutdown();
 
  private:
+  /// Records a job's fault (mutex_ held); one that only reports the latched
+  /// emergency stop is cleared when the stop is released.
+  void SetFaultLocked(const bc::Status& s);
   struct Job {
     enum Kind { kRecord, kExpert, kTrial, kHome } kind = kRecord;
     double offset = -1.0;

@@ -13,8 +13,8 @@
 
 #include "app/console/console_app.hpp"
 #include "app/console/rig_worker.hpp"
-#include "tests/app/console/rig_fixture.hpp"
 #include "drivers/mock/mock_camera.hpp"
+#include "tests/app/console/rig_fixture.hpp"
 
 namespace bc::app::console {
 namespace {
@@ -143,6 +143,7 @@ TEST(RigWorkerStop, NoCommandAfterTheStopAndReleaseMovesNothing) {
   Sleep(300);
   EXPECT_FALSE(raw->wrote_after_stop.load());
   const int writes = raw->writes.load(), estops = raw->estops.load();
+  EXPECT_EQ(rig.Status().fault, "emergency stop");  // the demo says what ended it
 
   ASSERT_TRUE(rig.ReleaseStop());
   Sleep(300);
@@ -152,6 +153,7 @@ TEST(RigWorkerStop, NoCommandAfterTheStopAndReleaseMovesNothing) {
   const RigStatus after = rig.Status();
   EXPECT_FALSE(after.estopped);
   EXPECT_EQ(after.joints, at_stop.held);
+  EXPECT_EQ(after.fault, "");  // and that goes with the stop: no stale "last fault"
 }
 
 // ---------------------------------------------------------------- by keys
