@@ -17,4 +17,9 @@ nlohmann::json BenchRender(int frames);
 /// latency p50/p99.                                            (bench_train.cpp)
 nlohmann::json BenchTraining(int seconds_budget);
 
+/// Datasets: `dataset export` of `demos` x `frames` frames from a fresh
+/// store in `dir` to a robomimic HDF5 file there; ms per 1000 frames.
+///                                                             (bench_export.cpp)
+nlohmann::json BenchExport(int demos, int frames, const std::string& dir);
+
 }  // namespace bc::app

@@ -115,6 +115,7 @@ int RunCli(int argc, char** argv) {
   AddTrialCommands(app);
   AddTrialsCommands(app);
   AddExperimentCommand(app);
+  AddDatasetCommands(app);
   AddBenchCommand(app);
   AddHwCommands(app);
   // The top-level command is the console: `bcstation [console flags]` runs

@@ -1,4 +1,4 @@
-// `bcstation bench [--json] [--only store,render,train]`: speed figures of the
+// `bcstation bench [--json] [--only store,render,train,export]`: speed figures of the
 // station's hot paths. Benchmarks measure; they assert nothing.
 #include <unistd.h>
 
@@ -22,6 +22,7 @@ struct BenchArgs {
   int train_seconds = 10;
   int render_frames = 20000;
   int store_demos = 64;
+  int export_demos = 80;
 };
 
 void RunBench(const BenchArgs& a) {
@@ -29,8 +30,8 @@ void RunBench(const BenchArgs& a) {
     return a.only.empty() || std::find(a.only.begin(), a.only.end(), name) != a.only.end();
   };
   for (const auto& n : a.only) {
-    if (n != "store" && n != "render" && n != "train") {
-      throw CliError("--only: unknown benchmark '" + n + "' (use store, render, train)");
+    if (n != "store" && n != "render" && n != "train" && n != "export") {
+      throw CliError("--only: unknown benchmark '" + n + "' (use store, render, train, export)");
     }
   }
   nlohmann::json out = nlohmann::json::object();
@@ -41,6 +42,18 @@ void RunBench(const BenchArgs& a) {
     std::filesystem::create_directories(dir);
     try {
       out["store"] = BenchStore(a.store_demos, 100, dir.string());
+    } catch (...) {
+      std::filesystem::remove_all(dir);
+      throw;
+    }
+    std::filesystem::remove_all(dir);
+  }
+  if (wanted("export")) {
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("bcstation-bench-export-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    try {
+      out["export"] = BenchExport(a.export_demos, 100, dir.string());
     } catch (...) {
       std::filesystem::remove_all(dir);
       throw;
@@ -69,15 +82,19 @@ void AddBenchCommand(CLI::App& app) {
   // Shared with the callback, which CLI11 keeps by value until parsing is done.
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "bench", "Measure training windows/s, control-step latency, render and store speed");
+      "bench", "Measure training windows/s, control-step latency, render, store and export speed");
   cmd->add_flag("--json", args->json, "One JSON line instead of a listing");
-  cmd->add_option("--only", args->only, "Run only these: store, render, train")->delimiter(',');
+  cmd->add_option("--only", args->only, "Run only these: store, render, train, export")
+      ->delimiter(',');
   cmd->add_option("--train-seconds", args->train_seconds, "Time budget of the training benchmark")
       ->check(IntIn(1, 600));
   cmd->add_option("--render-frames", args->render_frames, "Frames rendered")
       ->check(IntIn(100, 10000000));
   cmd->add_option("--store-demos", args->store_demos, "Demos of 100 frames appended")
       ->check(IntIn(1, 10000));
+  cmd->add_option("--export-demos", args->export_demos,
+                  "Demos of 100 frames exported to robomimic HDF5")
+      ->check(IntIn(1, 1000));
   cmd->callback([args] { RunBench(*args); });
 }
 

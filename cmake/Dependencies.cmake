@@ -31,6 +31,12 @@ bc_require(CLI11_FOUND "CLI11" libcli11-dev)
 find_package(nlohmann_json 3 QUIET CONFIG)
 bc_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
 
+# robomimic datasets (formats/robomimic_hdf5): Debian's serial HDF5, C API.
+# FindHDF5 probes its C component with a C compiler.
+enable_language(C)
+find_package(HDF5 QUIET COMPONENTS C)
+bc_require(HDF5_FOUND "HDF5 (C library)" libhdf5-dev)
+
 if(BCSTATION_TESTS)
   find_package(GTest QUIET CONFIG)
   bc_require(GTest_FOUND "GoogleTest" libgtest-dev)

@@ -1,0 +1,724 @@
+#include "formats/robomimic_hdf5.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <utility>
+
+namespace bc::formats {
+namespace {
+
+/// Owns one hid_t and closes it with its own H5*close.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer close) : id_(id), close_(close) {}
+  ~Handle() { Reset(); }
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      Reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      close_ = o.close_;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  explicit operator bool() const { return id_ >= 0; }
+  void Reset() {
+    if (id_ >= 0 && close_ != nullptr) close_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer close_ = nullptr;
+};
+
+/// Throws FormatError "<file>: <what>" unless `id` is valid; else owns it.
+Handle Own(hid_t id, Handle::Closer close, const std::string& file, const std::string& what) {
+  if (id < 0) throw FormatError(file + ": HDF5 could not " + what);
+  return Handle(id, close);
+}
+
+void Ok(herr_t status, const std::string& file, const std::string& what) {
+  if (status < 0) throw FormatError(file + ": HDF5 could not " + what);
+}
+
+Handle Space(const std::vector<hsize_t>& dims, const std::string& file) {
+  if (dims.empty()) return Own(H5Screate(H5S_SCALAR), H5Sclose, file, "make a dataspace");
+  return Own(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, file,
+             "make a dataspace");
+}
+
+Handle VlenString(const std::string& file) {
+  Handle t = Own(H5Tcopy(H5T_C_S1), H5Tclose, file, "make a string type");
+  Ok(H5Tset_size(t.get(), H5T_VARIABLE), file, "make a string type");
+  Ok(H5Tset_cset(t.get(), H5T_CSET_UTF8), file, "make a string type");
+  return t;
+}
+
+void WriteAttr(hid_t obj, const std::string& name, const nlohmann::json& v,
+               const std::string& file) {
+  const std::string what = "write attribute " + name;
+  Handle space = Space({}, file);
+  if (v.is_string()) {
+    const std::string s = v.get<std::string>();
+    Handle type = VlenString(file);
+    Handle a = Own(H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose, file, what);
+    const char* p = s.c_str();
+    Ok(H5Awrite(a.get(), type.get(), &p), file, what);
+  } else if (v.is_number_unsigned()) {
+    const std::uint64_t x = v.get<std::uint64_t>();
+    Handle a =
+        Own(H5Acreate2(obj, name.c_str(), H5T_STD_U64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+            H5Aclose, file, what);
+    Ok(H5Awrite(a.get(), H5T_NATIVE_UINT64, &x), file, what);
+  } else if (v.is_number_integer() || v.is_boolean()) {
+    const std::int64_t x = v.is_boolean() ? std::int64_t{v.get<bool>()} : v.get<std::int64_t>();
+    Handle a =
+        Own(H5Acreate2(obj, name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+            H5Aclose, file, what);
+    Ok(H5Awrite(a.get(), H5T_NATIVE_INT64, &x), file, what);
+  } else if (v.is_number_float()) {
+    const double x = v.get<double>();
+    Handle a =
+        Own(H5Acreate2(obj, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+            H5Aclose, file, what);
+    Ok(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &x), file, what);
+  } else {
+    throw FormatError(file + ": attribute " + name + " is neither a string nor a number");
+  }
+}
+
+Handle Group(hid_t parent, const std::string& name, const std::string& file) {
+  return Own(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+             file, "create group " + name);
+}
+
+/// A new dataset; `chunk` non-empty makes it chunked with shuffle + gzip.
+Handle Dataset(hid_t parent, const std::string& name, hid_t file_type,
+               const std::vector<hsize_t>& dims, const std::vector<hsize_t>& chunk, int gzip,
+               const std::string& file) {
+  const std::string what = "create dataset " + name;
+  Handle space = Space(dims, file);
+  Handle dcpl = Own(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, file, what);
+  if (!chunk.empty()) {
+    Ok(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), file, what);
+    Ok(H5Pset_shuffle(dcpl.get()), file, what);
+    Ok(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(gzip)), file, what);
+  }
+  return Own(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(),
+                        H5P_DEFAULT),
+             H5Dclose, file, what);
+}
+
+/// Writes `rows` rows of `row_bytes`-sized elements at row `first` of `ds`.
+void WriteRows(hid_t ds, hid_t mem_type, hsize_t first, hsize_t rows, const void* data,
+               const std::string& file, const std::string& what) {
+  Handle fspace = Own(H5Dget_space(ds), H5Sclose, file, what);
+  const int rank = H5Sget_simple_extent_ndims(fspace.get());
+  std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
+  H5Sget_simple_extent_dims(fspace.get(), dims.data(), nullptr);
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = first;
+  count[0] = rows;
+  Ok(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                         nullptr),
+     file, what);
+  Handle mspace = Space(count, file);
+  Ok(H5Dwrite(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, data), file, what);
+}
+
+/// next_obs frames from obs's stored chunks: chunk t of next_obs is chunk
+/// min(t+1, T-1) of obs, already shuffled and compressed, so each frame is
+/// compressed once (H5Dread_chunk / H5Dwrite_chunk; the filters are the same).
+/// False when the library refuses, and the caller writes the frames instead.
+bool CopyShiftedChunks(hid_t src, hid_t dst, hsize_t t) {
+  if (H5Dflush(src) < 0) return false;
+  std::vector<unsigned char> buf;
+  for (hsize_t i = 0; i < t; ++i) {
+    const hsize_t from[4] = {std::min(i + 1, t - 1), 0, 0, 0};
+    const hsize_t to[4] = {i, 0, 0, 0};
+    hsize_t size = 0;
+    if (H5Dget_chunk_storage_size(src, from, &size) < 0 || size == 0) return false;
+    buf.resize(size);
+    std::uint32_t filters = 0;
+    if (H5Dread_chunk(src, H5P_DEFAULT, from, &filters, buf.data()) < 0) return false;
+    if (H5Dwrite_chunk(dst, H5P_DEFAULT, filters, to, size, buf.data()) < 0) return false;
+  }
+  return true;
+}
+
+/// obs (shift 0) or next_obs (shift 1: rows 1..T-1, then the last again).
+/// With `obs_images`, next_obs's frames are copied from its chunks. Returns
+/// the image dataset.
+Handle WriteObs(hid_t group, const RobomimicDemo& d, int shift, int gzip, const std::string& file,
+                hid_t obs_images = H5I_INVALID_HID) {
+  const hsize_t t = d.frames.size();
+  const hsize_t head = t - static_cast<hsize_t>(shift);
+  const std::string what = "write " + d.name + (shift ? "/next_obs" : "/obs");
+  Handle images = Dataset(group, "wrist_rgb", H5T_STD_U8LE, {t, kFrameSide, kFrameSide, 3},
+                          {1, kFrameSide, kFrameSide, 3}, gzip, file);
+  if (!(shift && obs_images >= 0 && CopyShiftedChunks(obs_images, images.get(), t))) {
+    if (head > 0) {
+      WriteRows(images.get(), H5T_NATIVE_UINT8, 0, head, d.frames[shift].rgb.data(), file, what);
+    }
+    if (shift) {
+      WriteRows(images.get(), H5T_NATIVE_UINT8, t - 1, 1, d.frames.back().rgb.data(), file, what);
+    }
+  }
+  Handle ds = Dataset(group, "joint_pos", H5T_IEEE_F64LE, {t, kJointCount}, {}, gzip, file);
+  if (head > 0) WriteRows(ds.get(), H5T_NATIVE_DOUBLE, 0, head, d.joints[shift].data(), file, what);
+  if (shift) WriteRows(ds.get(), H5T_NATIVE_DOUBLE, t - 1, 1, d.joints.back().data(), file, what);
+  return images;
+}
+
+bool Exists(hid_t parent, const std::string& path) {
+  // Each component must exist for H5Lexists not to fail.
+  std::size_t pos = 0;
+  while (true) {
+    const std::size_t slash = path.find('/', pos);
+    const std::string prefix = path.substr(0, slash);
+    if (H5Lexists(parent, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (slash == std::string::npos) return true;
+    pos = slash + 1;
+  }
+}
+
+H5I_type_t KindOf(hid_t parent, const std::string& path) {
+  if (!Exists(parent, path)) return H5I_BADID;
+  const Handle o(H5Oopen(parent, path.c_str(), H5P_DEFAULT), H5Oclose);
+  return o ? H5Iget_type(o.get()) : H5I_BADID;
+}
+
+std::vector<std::string> Children(hid_t group, const std::string& file) {
+  H5G_info_t info;
+  Ok(H5Gget_info(group, &info), file, "list a group");
+  std::vector<std::string> out;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t n =
+        H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (n < 0) throw FormatError(file + ": HDF5 could not list a group");
+    std::string name(static_cast<std::size_t>(n) + 1, '\0');
+    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(),
+                       H5P_DEFAULT);
+    name.resize(static_cast<std::size_t>(n));
+    out.push_back(name);
+  }
+  return out;
+}
+
+std::string DtypeName(hid_t type) {
+  const H5T_class_t c = H5Tget_class(type);
+  const std::size_t size = H5Tget_size(type);
+  if (c == H5T_INTEGER) {
+    return std::string(H5Tget_sign(type) == H5T_SGN_NONE ? "uint" : "int") +
+           std::to_string(size * 8);
+  }
+  if (c == H5T_FLOAT) return "float" + std::to_string(size * 8);
+  if (c == H5T_STRING) return H5Tis_variable_str(type) > 0 ? "object" : "|S" + std::to_string(size);
+  if (c == H5T_ENUM) return "enum";
+  if (c == H5T_COMPOUND) return "compound";
+  return "other";
+}
+
+struct DatasetShape {
+  std::vector<hsize_t> dims;
+  H5T_class_t cls = H5T_NO_CLASS;
+  std::size_t size = 0;
+  bool is_signed = false;
+  std::string dtype;
+};
+
+DatasetShape ShapeOf(hid_t parent, const std::string& path, const std::string& file) {
+  Handle ds = Own(H5Dopen2(parent, path.c_str(), H5P_DEFAULT), H5Dclose, file, "open " + path);
+  Handle space = Own(H5Dget_space(ds.get()), H5Sclose, file, "read the shape of " + path);
+  Handle type = Own(H5Dget_type(ds.get()), H5Tclose, file, "read the type of " + path);
+  DatasetShape s;
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) throw FormatError(file + ": HDF5 could not read the shape of " + path);
+  s.dims.resize(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), s.dims.data(), nullptr);
+  s.cls = H5Tget_class(type.get());
+  s.size = H5Tget_size(type.get());
+  s.is_signed = s.cls == H5T_INTEGER && H5Tget_sign(type.get()) != H5T_SGN_NONE;
+  s.dtype = DtypeName(type.get());
+  return s;
+}
+
+std::string Dims(const std::vector<hsize_t>& dims, const char* sep) {
+  std::string s;
+  for (std::size_t i = 0; i < dims.size(); ++i) s += (i ? sep : "") + std::to_string(dims[i]);
+  return s;
+}
+
+/// A string read from an attribute or dataset element of string type.
+std::string FixedString(const char* p, std::size_t n) {
+  std::size_t len = 0;
+  while (len < n && p[len] != '\0') ++len;
+  std::string s(p, len);
+  while (!s.empty() && s.back() == ' ') s.pop_back();  // H5T_STR_SPACEPAD
+  return s;
+}
+
+/// An attribute as JSON: a string, an integer or a real scalar; null otherwise.
+nlohmann::json ReadAttr(hid_t obj, const std::string& name, const std::string& file) {
+  const std::string what = "read attribute " + name;
+  Handle a = Own(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, file, what);
+  Handle type = Own(H5Aget_type(a.get()), H5Tclose, file, what);
+  Handle space = Own(H5Aget_space(a.get()), H5Sclose, file, what);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) return nullptr;
+  const H5T_class_t c = H5Tget_class(type.get());
+  if (c == H5T_STRING) {
+    if (H5Tis_variable_str(type.get()) > 0) {
+      Handle mem = VlenString(file);
+      char* p = nullptr;
+      Ok(H5Aread(a.get(), mem.get(), &p), file, what);
+      std::string s = p != nullptr ? p : "";
+      H5free_memory(p);
+      return s;
+    }
+    const std::size_t n = H5Tget_size(type.get());
+    std::string buf(n, '\0');
+    Handle mem = Own(H5Tcopy(type.get()), H5Tclose, file, what);
+    Ok(H5Aread(a.get(), mem.get(), buf.data()), file, what);
+    return FixedString(buf.data(), n);
+  }
+  if (c == H5T_INTEGER) {
+    if (H5Tget_sign(type.get()) == H5T_SGN_NONE) {
+      std::uint64_t x = 0;
+      Ok(H5Aread(a.get(), H5T_NATIVE_UINT64, &x), file, what);
+      return x;
+    }
+    std::int64_t x = 0;
+    Ok(H5Aread(a.get(), H5T_NATIVE_INT64, &x), file, what);
+    return x;
+  }
+  if (c == H5T_FLOAT) {
+    double x = 0;
+    Ok(H5Aread(a.get(), H5T_NATIVE_DOUBLE, &x), file, what);
+    return x;
+  }
+  return nullptr;
+}
+
+herr_t CollectName(hid_t, const char* name, const H5A_info_t*, void* names) {
+  static_cast<std::vector<std::string>*>(names)->emplace_back(name);
+  return 0;
+}
+
+nlohmann::json ReadAttrs(hid_t obj, const std::string& file) {
+  std::vector<std::string> names;
+  hsize_t at = 0;
+  Ok(H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &at, CollectName, &names), file,
+     "list attributes");
+  nlohmann::json out = nlohmann::json::object();
+  for (const std::string& name : names) {
+    nlohmann::json v = ReadAttr(obj, name, file);
+    if (!v.is_null()) out[name] = std::move(v);
+  }
+  return out;
+}
+
+/// A 1-D dataset of strings (fixed-length or variable-length).
+std::vector<std::string> ReadStrings(hid_t parent, const std::string& path,
+                                     const std::string& file) {
+  const std::string what = "read " + path;
+  Handle ds = Own(H5Dopen2(parent, path.c_str(), H5P_DEFAULT), H5Dclose, file, what);
+  Handle type = Own(H5Dget_type(ds.get()), H5Tclose, file, what);
+  Handle space = Own(H5Dget_space(ds.get()), H5Sclose, file, what);
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Sget_simple_extent_ndims(space.get()) != 1) {
+    throw FormatError(file + ": " + path + " is not a 1-D list of demo names");
+  }
+  const auto n = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get()));
+  std::vector<std::string> out;
+  if (n == 0) return out;
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Handle mem = VlenString(file);
+    std::vector<char*> p(n, nullptr);
+    Ok(H5Dread(ds.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), file, what);
+    for (char* s : p) out.emplace_back(s != nullptr ? s : "");
+    H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, p.data());
+    return out;
+  }
+  const std::size_t size = H5Tget_size(type.get());
+  std::vector<char> buf(n * size);
+  Handle mem = Own(H5Tcopy(type.get()), H5Tclose, file, what);
+  Ok(H5Dread(ds.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), file, what);
+  for (std::size_t i = 0; i < n; ++i) out.push_back(FixedString(buf.data() + i * size, size));
+  return out;
+}
+
+std::optional<long> DemoNumber(const std::string& name) {
+  if (name.rfind("demo_", 0) != 0 || name.size() == 5 || name.size() > 15) return std::nullopt;
+  if (name.find_first_not_of("0123456789", 5) != std::string::npos) return std::nullopt;
+  return std::stol(name.substr(5));
+}
+
+void ReadDoubles(hid_t parent, const std::string& path, std::size_t count, void* out,
+                 const std::string& file) {
+  Handle ds = Own(H5Dopen2(parent, path.c_str(), H5P_DEFAULT), H5Dclose, file, "open " + path);
+  Ok(H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out), file,
+     "read " + path);
+  const auto* v = static_cast<const double*>(out);
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!std::isfinite(v[i])) {
+      throw FormatError(file + ": " + path + " has a non-finite value at step " +
+                        std::to_string(i / kJointCount));
+    }
+  }
+}
+
+}  // namespace
+
+void SilenceHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+// ---------------------------------------------------------------- writer
+
+struct RobomimicWriter::Impl {
+  std::string path;
+  Handle file;
+  Handle data;
+  int gzip = 4;
+  std::int64_t total = 0;
+};
+
+RobomimicWriter::RobomimicWriter(const std::string& path, const nlohmann::json& data_attrs,
+                                 int gzip_level)
+    : impl_(new Impl) {
+  SilenceHdf5Errors();
+  impl_->path = path;
+  impl_->gzip = gzip_level;
+  try {
+    impl_->file = Own(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+                      path, "create the file");
+    impl_->data = Group(impl_->file.get(), "data", path);
+    for (const auto& [k, v] : data_attrs.items()) WriteAttr(impl_->data.get(), k, v, path);
+  } catch (...) {
+    delete impl_;
+    throw;
+  }
+}
+
+RobomimicWriter::~RobomimicWriter() { delete impl_; }
+
+void RobomimicWriter::Add(const RobomimicDemo& d) {
+  const std::string& file = impl_->path;
+  const std::size_t t = d.frames.size();
+  if (t == 0 || d.joints.size() != t || d.actions.size() != t) {
+    throw FormatError(file + ": " + d.name + " needs as many frames, joints and actions (>= 1)");
+  }
+  Handle g = Group(impl_->data.get(), d.name, file);
+  WriteAttr(g.get(), "num_samples", static_cast<std::int64_t>(t), file);
+  for (const auto& [k, v] : d.attrs.items()) WriteAttr(g.get(), k, v, file);
+  {
+    Handle obs = Group(g.get(), "obs", file);
+    const Handle images = WriteObs(obs.get(), d, 0, impl_->gzip, file);
+    Handle next = Group(g.get(), "next_obs", file);
+    WriteObs(next.get(), d, 1, impl_->gzip, file, images.get());
+  }
+  const hsize_t n = t;
+  {
+    Handle ds = Dataset(g.get(), "actions", H5T_IEEE_F64LE, {n, kJointCount}, {}, 0, file);
+    WriteRows(ds.get(), H5T_NATIVE_DOUBLE, 0, n, d.actions.front().data(), file,
+              "write " + d.name + "/actions");
+  }
+  std::vector<double> rewards(t, 0.0);
+  std::vector<std::int64_t> dones(t, 0);
+  if (d.success) rewards.back() = 1.0;
+  dones.back() = 1;
+  {
+    Handle ds = Dataset(g.get(), "rewards", H5T_IEEE_F64LE, {n}, {}, 0, file);
+    WriteRows(ds.get(), H5T_NATIVE_DOUBLE, 0, n, rewards.data(), file, "write rewards");
+  }
+  Handle ds = Dataset(g.get(), "dones", H5T_STD_I64LE, {n}, {}, 0, file);
+  WriteRows(ds.get(), H5T_NATIVE_INT64, 0, n, dones.data(), file, "write dones");
+  impl_->total += static_cast<std::int64_t>(t);
+}
+
+void RobomimicWriter::Finish(const std::map<std::string, std::vector<std::string>>& masks) {
+  const std::string& file = impl_->path;
+  WriteAttr(impl_->data.get(), "total", impl_->total, file);
+  impl_->data.Reset();
+  if (!masks.empty()) {
+    Handle mask = Group(impl_->file.get(), "mask", file);
+    for (const auto& [key, names] : masks) {
+      std::size_t width = 1;
+      for (const std::string& s : names) width = std::max(width, s.size());
+      Handle type = Own(H5Tcopy(H5T_C_S1), H5Tclose, file, "make a string type");
+      Ok(H5Tset_size(type.get(), width), file, "make a string type");
+      Ok(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), file, "make a string type");
+      std::vector<char> buf(std::max<std::size_t>(1, names.size() * width), '\0');
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        std::memcpy(buf.data() + i * width, names[i].data(), names[i].size());
+      }
+      Handle ds = Dataset(mask.get(), key, type.get(), {names.size()}, {}, 0, file);
+      if (!names.empty()) {
+        Ok(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), file,
+           "write mask/" + key);
+      }
+    }
+  }
+  Ok(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), file, "flush the file");
+  const herr_t closed = H5Fclose(impl_->file.get());
+  impl_->file = Handle();
+  Ok(closed, file, "close the file");
+}
+
+// ---------------------------------------------------------------- reader
+
+struct RobomimicReader::Impl {
+  std::string path;
+  Handle file;
+  Handle data;
+  RobomimicSummary summary;
+};
+
+RobomimicReader::RobomimicReader(const std::string& path) : impl_(new Impl) {
+  SilenceHdf5Errors();
+  try {
+    impl_->path = path;
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw FormatError(path + ": no such file");
+    if (H5Fis_hdf5(path.c_str()) <= 0) {
+      throw FormatError(path + ": not an HDF5 file, or it cannot be read");
+    }
+    impl_->file =
+        Own(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, path, "open the file");
+    if (KindOf(impl_->file.get(), "data") != H5I_GROUP) {
+      throw FormatError(path + ": no group /data (not a robomimic dataset)");
+    }
+    impl_->data =
+        Own(H5Gopen2(impl_->file.get(), "data", H5P_DEFAULT), H5Gclose, path, "open /data");
+    RobomimicSummary& s = impl_->summary;
+    s.data_attrs = ReadAttrs(impl_->data.get(), path);
+    if (s.data_attrs.contains("env_args") && s.data_attrs["env_args"].is_string()) {
+      s.env_args = s.data_attrs["env_args"].get<std::string>();
+    }
+    std::vector<std::pair<long, std::string>> demos;
+    for (const std::string& name : Children(impl_->data.get(), path)) {
+      const auto n = DemoNumber(name);
+      if (n && KindOf(impl_->data.get(), name) == H5I_GROUP) demos.emplace_back(*n, name);
+    }
+    if (demos.empty()) throw FormatError(path + ": /data holds no demo_N groups");
+    std::sort(demos.begin(), demos.end());
+    std::int64_t sum = 0;
+    for (const auto& [n, name] : demos) {
+      s.demos.push_back(name);
+      Handle g = Own(H5Gopen2(impl_->data.get(), name.c_str(), H5P_DEFAULT), H5Gclose, path,
+                     "open data/" + name);
+      const nlohmann::json attrs = ReadAttrs(g.get(), path);
+      std::int64_t samples = 0;
+      if (attrs.contains("num_samples") && attrs["num_samples"].is_number_integer()) {
+        samples = attrs["num_samples"].get<std::int64_t>();
+      } else if (KindOf(g.get(), "actions") == H5I_DATASET) {
+        const DatasetShape a = ShapeOf(g.get(), "actions", path);
+        samples = a.dims.empty() ? 0 : static_cast<std::int64_t>(a.dims[0]);
+      }
+      s.samples[name] = samples;
+      sum += samples;
+    }
+    s.total = s.data_attrs.contains("total") && s.data_attrs["total"].is_number_integer()
+                  ? s.data_attrs["total"].get<std::int64_t>()
+                  : sum;
+    if (KindOf(impl_->file.get(), "mask") == H5I_GROUP) {
+      Handle mask =
+          Own(H5Gopen2(impl_->file.get(), "mask", H5P_DEFAULT), H5Gclose, path, "open /mask");
+      for (const std::string& key : Children(mask.get(), path)) {
+        if (KindOf(mask.get(), key) != H5I_DATASET) continue;
+        s.masks[key] = ReadStrings(mask.get(), key, path);
+      }
+    }
+  } catch (...) {
+    delete impl_;
+    throw;
+  }
+}
+
+RobomimicReader::~RobomimicReader() { delete impl_; }
+
+const RobomimicSummary& RobomimicReader::summary() const { return impl_->summary; }
+
+std::vector<KeyShape> RobomimicReader::Shapes(const std::string& demo) const {
+  const std::string& file = impl_->path;
+  Handle g = Own(H5Gopen2(impl_->data.get(), demo.c_str(), H5P_DEFAULT), H5Gclose, file,
+                 "open data/" + demo);
+  std::vector<KeyShape> out;
+  for (const std::string& k : Children(g.get(), file)) {
+    const H5I_type_t kind = KindOf(g.get(), k);
+    if (kind == H5I_DATASET) {
+      const DatasetShape s = ShapeOf(g.get(), k, file);
+      out.push_back({k, {s.dims.begin(), s.dims.end()}, s.dtype});
+    } else if (kind == H5I_GROUP) {
+      Handle sub = Own(H5Gopen2(g.get(), k.c_str(), H5P_DEFAULT), H5Gclose, file, "open " + k);
+      for (const std::string& m : Children(sub.get(), file)) {
+        if (KindOf(sub.get(), m) != H5I_DATASET) continue;
+        const DatasetShape s = ShapeOf(sub.get(), m, file);
+        out.push_back({k + "/" + m, {s.dims.begin(), s.dims.end()}, s.dtype});
+      }
+    }
+  }
+  return out;
+}
+
+DemoLayout RobomimicReader::Check(const std::string& demo, const ImportKeys& keys) const {
+  const std::string& file = impl_->path;
+  const auto fail = [&](const std::string& what) { throw FormatError(file + ": " + what); };
+  if (KindOf(impl_->data.get(), demo) != H5I_GROUP) fail("no group data/" + demo);
+  Handle g = Own(H5Gopen2(impl_->data.get(), demo.c_str(), H5P_DEFAULT), H5Gclose, file,
+                 "open data/" + demo);
+  if (KindOf(g.get(), "obs") != H5I_GROUP) fail(demo + " has no obs group");
+  Handle obs = Own(H5Gopen2(g.get(), "obs", H5P_DEFAULT), H5Gclose, file, "open " + demo + "/obs");
+  std::map<std::string, DatasetShape> shapes;
+  for (const std::string& k : Children(obs.get(), file)) {
+    if (KindOf(obs.get(), k) == H5I_DATASET) shapes[k] = ShapeOf(obs.get(), k, file);
+  }
+  const auto is_image = [](const DatasetShape& s) {
+    return s.dims.size() == 4 && s.dims[1] == kFrameSide && s.dims[2] == kFrameSide &&
+           s.dims[3] == 3 && s.cls == H5T_INTEGER && s.size == 1 && !s.is_signed;
+  };
+  const auto is_joints = [](const DatasetShape& s) {
+    return s.dims.size() == 2 && s.dims[1] == kJointCount && s.cls == H5T_FLOAT;
+  };
+  // Picks `wanted`, else `preferred`, else the only key `fits`; a 4-D /
+  // 2-D key that does not fit is named when nothing fits.
+  const auto pick = [&](const std::string& wanted, const std::string& preferred, auto fits,
+                        std::size_t rank, const std::string& need,
+                        const std::string& flag) -> std::string {
+    if (!wanted.empty()) {
+      if (!shapes.count(wanted)) fail(demo + "/obs has no key " + wanted);
+      return wanted;
+    }
+    if (shapes.count(preferred)) return preferred;
+    std::vector<std::string> fitting, near;
+    for (const auto& [k, s] : shapes) {
+      if (fits(s)) fitting.push_back(k);
+      if (s.dims.size() == rank) near.push_back(k);
+    }
+    if (fitting.size() == 1) return fitting.front();
+    if (fitting.size() > 1) {
+      std::string names;
+      for (const auto& k : fitting) names += (names.empty() ? "" : ", ") + k;
+      fail(demo + "/obs has several " + need + " keys (" + names + "): choose one with " + flag);
+    }
+    if (near.size() == 1) return near.front();  // checked below, with the reason
+    fail(demo + "/obs has no " + need + " key (e.g. " + preferred + ")");
+    return {};
+  };
+  DemoLayout layout;
+  layout.image_key =
+      pick(keys.image, "wrist_rgb", is_image, 4, "(T,64,64,3) uint8 image", "--image-key");
+  layout.joint_key = pick(keys.joints, "joint_pos", is_joints, 2, "(T,6) joint", "--joint-key");
+  const DatasetShape& img = shapes[layout.image_key];
+  const std::string img_name = demo + "/obs/" + layout.image_key;
+  if (img.dims.size() != 4) {
+    fail(img_name + " has shape (" + Dims(img.dims, ",") + "), need (T,64,64,3)");
+  }
+  if (img.dims[1] != kFrameSide || img.dims[2] != kFrameSide || img.dims[3] != 3) {
+    fail(img_name + " is " + Dims({img.dims.begin() + 1, img.dims.end()}, "x") + ", need 64x64x3");
+  }
+  if (!is_image(img)) fail(img_name + " is " + img.dtype + ", need uint8");
+  const DatasetShape& jnt = shapes[layout.joint_key];
+  const std::string jnt_name = demo + "/obs/" + layout.joint_key;
+  if (jnt.dims.size() != 2) {
+    fail(jnt_name + " has shape (" + Dims(jnt.dims, ",") + "), need (T,6) joint positions");
+  }
+  if (jnt.dims[1] != kJointCount) {
+    fail(jnt_name + " is " + std::to_string(jnt.dims[1]) + " wide, need 6 joints");
+  }
+  if (jnt.cls != H5T_FLOAT) fail(jnt_name + " is " + jnt.dtype + ", need float32 or float64");
+  if (KindOf(g.get(), "actions") != H5I_DATASET) fail(demo + " has no actions");
+  const DatasetShape act = ShapeOf(g.get(), "actions", file);
+  if (act.dims.size() != 2) {
+    fail(demo + "/actions has shape (" + Dims(act.dims, ",") + "), need (T,6)");
+  }
+  if (act.dims[1] != kJointCount) {
+    fail(demo + "/actions is " + std::to_string(act.dims[1]) + " wide, need 6 (one per joint)");
+  }
+  if (act.cls != H5T_FLOAT) fail(demo + "/actions is " + act.dtype + ", need float32 or float64");
+  const hsize_t t = img.dims[0];
+  if (t == 0) fail(demo + " has no samples");
+  if (jnt.dims[0] != t || act.dims[0] != t) {
+    fail(demo + ": obs/" + layout.image_key + " has " + std::to_string(t) + " steps, obs/" +
+         layout.joint_key + " " + std::to_string(jnt.dims[0]) + ", actions " +
+         std::to_string(act.dims[0]));
+  }
+  constexpr hsize_t kMaxSteps = 1000000;  // 12 GB of frames: no demo of this station
+  if (t > kMaxSteps) fail(demo + " has " + std::to_string(t) + " steps, at most 1000000");
+  const auto samples = impl_->summary.samples.find(demo);
+  if (samples != impl_->summary.samples.end() && samples->second != static_cast<std::int64_t>(t)) {
+    fail(demo + ": num_samples is " + std::to_string(samples->second) + " but it has " +
+         std::to_string(t) + " steps");
+  }
+  layout.samples = static_cast<int>(t);
+  return layout;
+}
+
+RobomimicDemo RobomimicReader::Read(const std::string& demo, const DemoLayout& layout) const {
+  const std::string& file = impl_->path;
+  Handle g = Own(H5Gopen2(impl_->data.get(), demo.c_str(), H5P_DEFAULT), H5Gclose, file,
+                 "open data/" + demo);
+  const auto t = static_cast<std::size_t>(layout.samples);
+  RobomimicDemo d;
+  d.name = demo;
+  d.frames.resize(t);
+  d.joints.resize(t);
+  d.actions.resize(t);
+  {
+    const std::string path = "obs/" + layout.image_key;
+    Handle ds = Own(H5Dopen2(g.get(), path.c_str(), H5P_DEFAULT), H5Dclose, file,
+                    "open " + demo + "/" + path);
+    Ok(H5Dread(ds.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.frames.data()), file,
+       "read " + demo + "/" + path);
+  }
+  ReadDoubles(g.get(), "obs/" + layout.joint_key, t * kJointCount, d.joints.data(), file);
+  ReadDoubles(g.get(), "actions", t * kJointCount, d.actions.data(), file);
+  if (KindOf(g.get(), "rewards") == H5I_DATASET) {
+    const DatasetShape r = ShapeOf(g.get(), "rewards", file);
+    if (r.dims.size() == 1 && r.dims[0] == t && (r.cls == H5T_FLOAT || r.cls == H5T_INTEGER)) {
+      std::vector<double> rewards(t);
+      Handle ds = Own(H5Dopen2(g.get(), "rewards", H5P_DEFAULT), H5Dclose, file, "open rewards");
+      Ok(H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, rewards.data()), file,
+         "read " + demo + "/rewards");
+      d.success = rewards.back() > 0.5;
+    }
+  }
+  d.attrs = ReadAttrs(g.get(), file);
+  d.attrs.erase("num_samples");
+  return d;
+}
+
+std::pair<double, double> RobomimicReader::ActionRange() const {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  const std::string& file = impl_->path;
+  for (const std::string& demo : impl_->summary.demos) {
+    Handle g = Own(H5Gopen2(impl_->data.get(), demo.c_str(), H5P_DEFAULT), H5Gclose, file,
+                   "open data/" + demo);
+    if (KindOf(g.get(), "actions") != H5I_DATASET) continue;
+    const DatasetShape s = ShapeOf(g.get(), "actions", file);
+    if (s.cls != H5T_FLOAT && s.cls != H5T_INTEGER) continue;
+    std::size_t n = 1;
+    for (hsize_t dim : s.dims) n *= dim;
+    std::vector<double> v(n);
+    Handle ds = Own(H5Dopen2(g.get(), "actions", H5P_DEFAULT), H5Dclose, file, "open actions");
+    Ok(H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), file,
+       "read " + demo + "/actions");
+    for (double x : v) {
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+  }
+  return {lo, hi};
+}
+
+}  // namespace bc::formats

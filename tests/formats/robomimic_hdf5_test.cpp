@@ -1,0 +1,197 @@
+// formats/robomimic_hdf5: the writer's file read back with the HDF5 library
+// itself, and the reader on files written by hand as another tool would.
+#include "formats/robomimic_hdf5.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "tests/formats/hdf5_handmade.hpp"
+
+namespace bc::formats {
+namespace {
+
+using testing::DimsOf;
+using testing::DtypeOf;
+using testing::H5;
+
+class RobomimicHdf5 : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    SilenceHdf5Errors();
+    dir_ = std::filesystem::temp_directory_path() /
+           ("bc-robomimic-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::filesystem::path dir_;
+};
+
+RobomimicDemo MakeDemo(const std::string& name, int t, bool success) {
+  RobomimicDemo d;
+  d.name = name;
+  for (int i = 0; i < t; ++i) {
+    Frame f;
+    for (int p = 0; p < kFrameBytes; ++p) f.rgb[p] = static_cast<std::uint8_t>(p * 3 + i * 11);
+    d.frames.push_back(f);
+    Joints j;
+    for (int k = 0; k < kJointCount; ++k) j[k] = 0.1 * i + 0.01 * k;
+    d.joints.push_back(j);
+    d.actions.push_back(Joints{0.5, -0.5, 0.0, 0.0, 0.0, 0.25});
+  }
+  d.success = success;
+  d.attrs = {{"seed", 18446744073709551615ull}, {"bench", "bench:1"}, {"placement_offset", -1.0}};
+  return d;
+}
+
+TEST_F(RobomimicHdf5, WriterFileReadBackByTheHdf5LibraryHasRobomimicsLayout) {
+  const std::string path = Path("w.hdf5");
+  {
+    RobomimicWriter w(path, {{"env_args", R"({"env_name":"x"})"}, {"action_rep", "delta"}});
+    w.Add(MakeDemo("demo_0", 3, true));
+    w.Add(MakeDemo("demo_1", 1, false));
+    w.Finish({{"train", {"demo_0"}}, {"left", {"demo_0", "demo_1"}}, {"empty", {}}});
+  }
+  H5 f(testing::OpenH5(path), H5Fclose);
+  ASSERT_GE(f.id, 0);
+  EXPECT_EQ(testing::NumberAttrOf<std::int64_t>(f, "data", "total", H5T_NATIVE_INT64), 4);
+  EXPECT_EQ(testing::StringAttrOf(f, "data", "env_args"), R"({"env_name":"x"})");
+  EXPECT_EQ(testing::StringAttrOf(f, "data", "action_rep"), "delta");
+  EXPECT_EQ(testing::NumberAttrOf<std::uint64_t>(f, "data/demo_0", "seed", H5T_NATIVE_UINT64),
+            18446744073709551615ull);
+  EXPECT_EQ(testing::NumberAttrOf<std::int64_t>(f, "data/demo_0", "num_samples", H5T_NATIVE_INT64),
+            3);
+  EXPECT_EQ(DimsOf(f, "data/demo_0/obs/wrist_rgb"), (std::vector<hsize_t>{3, 64, 64, 3}));
+  EXPECT_EQ(DtypeOf(f, "data/demo_0/obs/wrist_rgb"), "uint8");
+  EXPECT_EQ(DimsOf(f, "data/demo_0/obs/joint_pos"), (std::vector<hsize_t>{3, 6}));
+  EXPECT_EQ(DtypeOf(f, "data/demo_0/obs/joint_pos"), "float64");
+  EXPECT_EQ(DtypeOf(f, "data/demo_0/actions"), "float64");
+  EXPECT_EQ(DtypeOf(f, "data/demo_0/rewards"), "float64");
+  EXPECT_EQ(DtypeOf(f, "data/demo_0/dones"), "int64");
+  // Frames chunked one step each, shuffled then gzipped.
+  {
+    H5 ds(H5Dopen2(f, "data/demo_0/next_obs/wrist_rgb", H5P_DEFAULT), H5Dclose);
+    H5 dcpl(H5Dget_create_plist(ds), H5Pclose);
+    ASSERT_EQ(H5Pget_layout(dcpl), H5D_CHUNKED);
+    hsize_t chunk[4] = {};
+    ASSERT_EQ(H5Pget_chunk(dcpl, 4, chunk), 4);
+    EXPECT_EQ((std::vector<hsize_t>(chunk, chunk + 4)), (std::vector<hsize_t>{1, 64, 64, 3}));
+    ASSERT_EQ(H5Pget_nfilters(dcpl), 2);
+    unsigned flags = 0;
+    std::size_t n = 0;
+    EXPECT_EQ(H5Pget_filter2(dcpl, 0, &flags, &n, nullptr, 0, nullptr, nullptr),
+              H5Z_FILTER_SHUFFLE);
+    n = 0;  // no cd_values buffer
+    EXPECT_EQ(H5Pget_filter2(dcpl, 1, &flags, &n, nullptr, 0, nullptr, nullptr),
+              H5Z_FILTER_DEFLATE);
+  }
+  const RobomimicDemo d0 = MakeDemo("demo_0", 3, true);
+  const auto obs = testing::ReadAll<std::uint8_t>(f, "data/demo_0/obs/wrist_rgb", H5T_NATIVE_UINT8);
+  const auto next =
+      testing::ReadAll<std::uint8_t>(f, "data/demo_0/next_obs/wrist_rgb", H5T_NATIVE_UINT8);
+  ASSERT_EQ(obs.size(), 3u * kFrameBytes);
+  ASSERT_EQ(next.size(), 3u * kFrameBytes);
+  for (int t = 0; t < 3; ++t) {
+    EXPECT_TRUE(std::equal(d0.frames[t].rgb.begin(), d0.frames[t].rgb.end(),
+                           obs.begin() + t * kFrameBytes));
+    const int n = std::min(t + 1, 2);  // the last repeats the final frame
+    EXPECT_TRUE(std::equal(d0.frames[n].rgb.begin(), d0.frames[n].rgb.end(),
+                           next.begin() + t * kFrameBytes));
+  }
+  const auto next_j =
+      testing::ReadAll<double>(f, "data/demo_0/next_obs/joint_pos", H5T_NATIVE_DOUBLE);
+  EXPECT_DOUBLE_EQ(next_j[0 * 6 + 2], d0.joints[1][2]);
+  EXPECT_DOUBLE_EQ(next_j[2 * 6 + 2], d0.joints[2][2]);
+  EXPECT_EQ(testing::ReadAll<double>(f, "data/demo_0/rewards", H5T_NATIVE_DOUBLE),
+            (std::vector<double>{0, 0, 1}));
+  EXPECT_EQ(testing::ReadAll<double>(f, "data/demo_1/rewards", H5T_NATIVE_DOUBLE),
+            (std::vector<double>{0}));
+  EXPECT_EQ(testing::ReadAll<std::int64_t>(f, "data/demo_0/dones", H5T_NATIVE_INT64),
+            (std::vector<std::int64_t>{0, 0, 1}));
+  EXPECT_EQ(testing::NamesOf(f, "mask/left"), (std::vector<std::string>{"demo_0", "demo_1"}));
+  EXPECT_EQ(DtypeOf(f, "mask/left"), "|S6");
+  EXPECT_TRUE(testing::NamesOf(f, "mask/empty").empty());
+}
+
+TEST_F(RobomimicHdf5, ReaderTakesAHandMadeFileIgnoringExtraKeys) {
+  const std::string path = Path("hand.hdf5");
+  testing::WriteHandMadeFile(path, {3, 5});
+  RobomimicReader r(path);
+  const RobomimicSummary& s = r.summary();
+  EXPECT_EQ(s.total, 8);
+  EXPECT_EQ(s.demos, (std::vector<std::string>{"demo_0", "demo_1"}));
+  EXPECT_EQ(s.masks.at("train"), (std::vector<std::string>{"demo_0"}));
+  EXPECT_EQ(s.masks.at("valid"), (std::vector<std::string>{"demo_1"}));
+  const DemoLayout layout = r.Check("demo_1");
+  EXPECT_EQ(layout.image_key, "agentview_image");
+  EXPECT_EQ(layout.joint_key, "robot0_joint_pos");
+  EXPECT_EQ(layout.samples, 5);
+  const RobomimicDemo d = r.Read("demo_1", layout);
+  ASSERT_EQ(d.frames.size(), 5u);
+  EXPECT_EQ(d.frames[2].rgb[5], static_cast<std::uint8_t>(2 * 7 + 2 * kFrameBytes + 5));
+  EXPECT_DOUBLE_EQ(d.joints[4][3], double(4.0f + 3.0f / 10.0f));  // float32 widened exactly
+  EXPECT_TRUE(d.success);
+}
+
+TEST_F(RobomimicHdf5, RefusesAWrongImageShapeAndAWrongActionWidthWithTheReason) {
+  {
+    const std::string path = Path("big.hdf5");
+    {
+      H5 f(testing::CreateH5(path), H5Fclose);
+      testing::PutDemo(f, "demo_3", 2, 84, 6, "wrist_rgb", "joint_pos");
+    }
+    RobomimicReader r(path);
+    try {
+      r.Check("demo_3");
+      FAIL() << "accepted an 84x84 image";
+    } catch (const FormatError& e) {
+      EXPECT_EQ(std::string(e.what()), path + ": demo_3/obs/wrist_rgb is 84x84x3, need 64x64x3");
+    }
+  }
+  const std::string path = Path("wide.hdf5");
+  {
+    H5 f(testing::CreateH5(path), H5Fclose);
+    testing::PutDemo(f, "demo_0", 2, 64, 7);
+  }
+  RobomimicReader r(path);
+  try {
+    r.Check("demo_0");
+    FAIL() << "accepted 7-wide actions";
+  } catch (const FormatError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": demo_0/actions is 7 wide, need 6 (one per joint)");
+  }
+}
+
+TEST_F(RobomimicHdf5, RefusesFilesThatAreNotRobomimicDatasets) {
+  const auto message = [](const std::string& p) {
+    try {
+      RobomimicReader r(p);
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message(Path("none.hdf5")), Path("none.hdf5") + ": no such file");
+  {
+    std::FILE* f = std::fopen(Path("text.hdf5").c_str(), "w");
+    std::fputs("not hdf5\n", f);
+    std::fclose(f);
+  }
+  EXPECT_EQ(message(Path("text.hdf5")),
+            Path("text.hdf5") + ": not an HDF5 file, or it cannot be read");
+  { H5 f(testing::CreateH5(Path("empty.hdf5")), H5Fclose); }
+  EXPECT_EQ(message(Path("empty.hdf5")),
+            Path("empty.hdf5") + ": no group /data (not a robomimic dataset)");
+  {
+    H5 f(testing::CreateH5(Path("nodemos.hdf5")), H5Fclose);
+    testing::PutGroup(f, "data/other");
+  }
+  EXPECT_EQ(message(Path("nodemos.hdf5")), Path("nodemos.hdf5") + ": /data holds no demo_N groups");
+}
+
+}  // namespace
+}  // namespace bc::formats
