@@ -1,12 +1,15 @@
 #include "reports/format.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 #include <vector>
 
+#include "engine/trial_rules.hpp"
 #include "reports/escape.hpp"
 
 namespace bc::reports {
@@ -136,14 +139,21 @@ std::string RenderGrid(const Grid& g, Format f) {
   return out.str();
 }
 
-std::string LatexTable1(const std::vector<Table1Row>& rows) {
+/// " " + the text, LaTeX-escaped, or nothing.
+std::string Sentence(const std::string& plain) {
+  return plain.empty() ? std::string() : " " + LatexText(plain);
+}
+
+std::string LatexTable1(const std::vector<Table1Row>& rows, const std::string& context) {
   const std::string not_counted = NotCountedNote(rows);
   std::ostringstream o;
   o << "\\begin{table}[t]\n\\centering\n"
-    << "\\caption{Mean squared error (MSE) of joint predictions (in joint position space) for "
-       "joint delta and absolute position prediction across different training set sizes (Demo "
-       "Count). MSE values are scaled by $10^{-3}$."
-    << (not_counted.empty() ? "" : " " + LatexText(not_counted)) << "}\n"
+    << "\\caption{Joint delta against absolute joint-position prediction by the number of "
+       "training demos (Demo Count): mean squared error of the predicted joint targets on the "
+       "training demos and on held-out test demos, in joint-position space (rad$^2$, "
+       "$\\times 10^{-3}$), and task success $k/n$ at the demonstrated left and right "
+       "placements."
+    << Sentence(context) << Sentence(not_counted) << "}\n"
     << "\\label{tab:delta_vs_position}\n"
     << "\\begin{tabular}{c rr c rr c}\n\\toprule\n"
     << "& \\multicolumn{3}{c}{Delta} & \\multicolumn{3}{c}{Position} \\\\\n"
@@ -357,8 +367,51 @@ std::optional<Section> ParseSection(std::string_view s) {
   return std::nullopt;
 }
 
-std::string RenderTable1(const std::vector<Table1Row>& rows, Format f) {
-  if (f == Format::kLatex) return LatexTable1(rows);
+std::string TrialContext(const ReportData& data) {
+  std::map<std::int64_t, int> per_model;
+  std::set<std::string> benches, scorers;
+  for (const TrialInfo& t : data.trials) {
+    if (!IsScored(t.outcome)) continue;
+    if (std::abs(t.offset) >= 1.0) ++per_model[t.model_id];
+    benches.insert(t.bench.empty() ? "an unnamed bench" : t.bench);
+    scorers.insert(t.scorer);
+  }
+  if (per_model.empty()) return {};
+  int lo = per_model.begin()->second, hi = lo;
+  for (const auto& [id, n] : per_model) {
+    lo = std::min(lo, n);
+    hi = std::max(hi, n);
+  }
+  std::map<std::pair<int, int>, int> seeds;  // (demo count, rep) -> models
+  for (const ModelRecord& m : data.models) {
+    if (per_model.count(m.id)) ++seeds[{DemoCount(m), static_cast<int>(m.rep)}];
+  }
+  int s_lo = seeds.empty() ? 0 : seeds.begin()->second, s_hi = s_lo;
+  for (const auto& [cell, n] : seeds) {
+    s_lo = std::min(s_lo, n);
+    s_hi = std::max(s_hi, n);
+  }
+  auto range = [](int a, int b) {
+    return a == b ? std::to_string(a) : std::to_string(a) + "-" + std::to_string(b);
+  };
+  std::string bench_list;
+  for (const std::string& b : benches) bench_list += (bench_list.empty() ? "" : ", ") + b;
+  const bool by_truth = scorers.size() == 1 && *scorers.begin() == "auto";
+  const SuccessRule rule;
+  return "Each model ran " + range(lo, hi) + " trials of 10 s at the demonstrated placements (" +
+         range(s_lo, s_hi) + " model seed" + (s_hi == 1 ? "" : "s") + " per cell), on " +
+         bench_list +
+         ". A trial succeeds with exactly one gripper closure made while the plant is centred "
+         "within " +
+         Fixed(rule.centre_tolerance_px, 0) + " px and the arm has moved under " +
+         Fixed(rule.settle_step_rad, 2) + " rad a tick for the " +
+         std::to_string(rule.settle_ticks) + " ticks before it, scored " +
+         (by_truth ? "from the simulator's ground truth" : "by the operator or from ground truth") +
+         ".";
+}
+
+std::string RenderTable1(const std::vector<Table1Row>& rows, Format f, const std::string& context) {
+  if (f == Format::kLatex) return LatexTable1(rows, context);
   std::string out = RenderGrid(Table1Grid(rows), f);
   if (f == Format::kTable)
     out +=
@@ -366,54 +419,61 @@ std::string RenderTable1(const std::vector<Table1Row>& rows, Format f) {
   return WithNote(std::move(out), NotCountedNote(rows), f);
 }
 
-std::string RenderWilson(const std::vector<Table1Row>& rows, Format f) {
+std::string RenderWilson(const std::vector<Table1Row>& rows, Format f, const std::string& context) {
   const std::string note = NotCountedNote(rows);
   if (f == Format::kLatex) {
     return LatexGrid(WilsonGrid(rows),
-                     "Task success with Wilson 95\\% intervals at the demonstrated placements." +
-                         (note.empty() ? "" : " " + LatexText(note)),
+                     "Task success $k/n$ with Wilson 95\\% intervals at the demonstrated "
+                     "placements, per demo count and representation." +
+                         Sentence(context) + Sentence(note),
                      "tab:success_wilson");
   }
   return WithNote(RenderGrid(WilsonGrid(rows), f), note, f);
 }
 
-std::string RenderGeneralisation(const std::vector<GeneralisationRow>& rows, Format f) {
+std::string RenderGeneralisation(const std::vector<GeneralisationRow>& rows, Format f,
+                                 const std::string& context) {
   const std::string note = NotCountedSentence(NotCounted(rows));
   if (f == Format::kLatex) {
     return LatexGrid(GeneralisationGrid(rows),
                      "Success at plant placements between the demonstrated left ($-1$) and right "
                      "($+1$) positions; $|dx|$: mean final horizontal distance of the plant from "
                      "the image centre (pixels)." +
-                         (note.empty() ? "" : " " + LatexText(note)),
+                         Sentence(context) + Sentence(note),
                      "tab:generalisation");
   }
   return WithNote(RenderGrid(GeneralisationGrid(rows), f), note, f);
 }
 
-std::string RenderPaperComparison(const std::vector<Table1Row>& rows, Format f) {
+std::string RenderPaperComparison(const std::vector<Table1Row>& rows, Format f,
+                                  const std::string& context) {
   const std::string what =
       "The paper's Table I beside this station's: test MSE x1e-3 (rad^2) and success at the "
       "demonstrated placements with this station's Wilson 95% interval; differs: Fisher's exact "
       "test rejects one common success rate at the 5% level (the paper ran 5 trials a cell).";
   if (f == Format::kLatex) {
-    return LatexGrid(PaperGrid(rows), LatexText(what), "tab:paper_comparison");
+    return LatexGrid(PaperGrid(rows), LatexText(what) + Sentence(context), "tab:paper_comparison");
   }
   std::string out = RenderGrid(PaperGrid(rows), f);
   if (f == Format::kTable) out += what + "\n";
   return out;
 }
 
-std::string RenderSeedSummary(const std::vector<SeedRow>& rows, Format f) {
+std::string RenderSeedSummary(const std::vector<SeedRow>& rows, Format f,
+                              const std::string& context) {
   const std::string what =
       "Over the model seeds of each cell: MSE x1e-3 (rad^2) and each seed's success rate at the "
       "demonstrated placements, mean +- sample standard deviation, and their range.";
-  if (f == Format::kLatex) return LatexGrid(SeedGrid(rows), LatexText(what), "tab:seeds");
+  if (f == Format::kLatex) {
+    return LatexGrid(SeedGrid(rows), LatexText(what) + Sentence(context), "tab:seeds");
+  }
   std::string out = RenderGrid(SeedGrid(rows), f);
   if (f == Format::kTable) out += what + "\n";
   return out;
 }
 
-std::string RenderBehaviour(const std::vector<BehaviourRow>& rows, Format f) {
+std::string RenderBehaviour(const std::vector<BehaviourRow>& rows, Format f,
+                            const std::string& context) {
   if (f == Format::kLatex) {
     return LatexGrid(BehaviourGrid(rows),
                      "How the scored trials moved: seconds until the plant was first centred "
@@ -421,7 +481,8 @@ std::string RenderBehaviour(const std::vector<BehaviourRow>& rows, Format f) {
                      "single-tick move (rad), changes of direction of the base, and at "
                      "intermediate placements where the base ended between the model's "
                      "demonstrated end configurations (0 left, 1 right) and the share of trials "
-                     "ending within 0.2 of one of them.",
+                     "ending within 0.2 of one of them." +
+                         Sentence(context),
                      "tab:behaviour");
   }
   return RenderGrid(BehaviourGrid(rows), f);
@@ -457,39 +518,41 @@ std::string RenderTrials(const ReportData& data, Format f) {
 
 std::string RenderReport(const ReportData& data, Format f, Section s) {
   const auto table1 = BuildTable1(data);
+  const std::string context = TrialContext(data);
   switch (s) {
     case Section::kTable1:
-      return RenderTable1(table1, f);
+      return RenderTable1(table1, f, context);
     case Section::kWilson:
-      return RenderWilson(table1, f);
+      return RenderWilson(table1, f, context);
     case Section::kGeneralisation:
-      return RenderGeneralisation(BuildGeneralisation(data), f);
+      return RenderGeneralisation(BuildGeneralisation(data), f, context);
     case Section::kBehaviour:
-      return RenderBehaviour(BuildBehaviour(data), f);
+      return RenderBehaviour(BuildBehaviour(data), f, context);
     case Section::kPaper:
-      return RenderPaperComparison(table1, f);
+      return RenderPaperComparison(table1, f, context);
     case Section::kSeeds:
-      return RenderSeedSummary(BuildSeedSummary(data), f);
+      return RenderSeedSummary(BuildSeedSummary(data), f, context);
     case Section::kTrials:
       return RenderTrials(data, f);
     case Section::kAll:
       break;
   }
-  if (f == Format::kCsv) return RenderTable1(table1, f);
+  if (f == Format::kCsv) return RenderTable1(table1, f, context);
   std::string out;
   if (!data.title.empty()) {
     out += Heading(Escaped(data.title, f), f) + (f == Format::kTable ? "\n" : "");
   }
-  out += Heading("Table I: delta vs position", f) + RenderTable1(table1, f) + "\n";
-  out += Heading("Success with Wilson 95% intervals", f) + RenderWilson(table1, f) + "\n";
+  out += Heading("Table I: delta vs position", f) + RenderTable1(table1, f, context) + "\n";
+  out += Heading("Success with Wilson 95% intervals", f) + RenderWilson(table1, f, context) + "\n";
   const auto gen = BuildGeneralisation(data);
   if (!gen.empty()) {
-    out +=
-        Heading("Generalisation: placements never demonstrated", f) + RenderGeneralisation(gen, f);
+    out += Heading("Generalisation: placements never demonstrated", f) +
+           RenderGeneralisation(gen, f, context);
   }
   const auto behaviour = BuildBehaviour(data);
   if (!behaviour.empty()) {
-    out += "\n" + Heading("Behaviour of the scored trials", f) + RenderBehaviour(behaviour, f);
+    out += "\n" + Heading("Behaviour of the scored trials", f) +
+           RenderBehaviour(behaviour, f, context);
   }
   return out;
 }

@@ -17,16 +17,7 @@ enum class Format { kTable, kMarkdown, kCsv, kLatex };
 std::optional<Format> ParseFormat(std::string_view s);
 
 /// Which part of the report to render.
-enum class Section {
-  kAll,
-  kTable1,
-  kWilson,
-  kGeneralisation,
-  kBehaviour,
-  kPaper,
-  kSeeds,
-  kTrials
-};
+enum class Section { kAll, kTable1, kWilson, kGeneralisation, kBehaviour, kPaper, kSeeds, kTrials };
 std::optional<Section> ParseSection(std::string_view s);
 
 /// The sentence under a Table I about the trials it left out of k/n:
@@ -34,24 +25,39 @@ std::optional<Section> ParseSection(std::string_view s);
 /// aborted, 1 e-stopped)." Plain text; empty when none were.
 std::string NotCountedNote(const std::vector<Table1Row>& rows);
 
+/// The station's account of the trials behind a report, for captions: how
+/// many trials a model ran at the demonstrated placements, over how many
+/// model seeds, on which bench, how success was scored. Plain text, one or
+/// two sentences; empty without trials.
+std::string TrialContext(const ReportData& data);
+
+// Each Render* below takes the TrialContext as `context`: LaTeX captions
+// end with it, so a table says what it shows without the store beside it.
+
 /// Table I: Demo Count | Delta Train, Test, Success | Position Train, Test,
 /// Success; MSE x1e-3 (radians^2 scaled by 1e3), success k/n.
-std::string RenderTable1(const std::vector<Table1Row>& rows, Format f);
+std::string RenderTable1(const std::vector<Table1Row>& rows, Format f,
+                         const std::string& context = {});
 /// Success k/n with Wilson 95% intervals per cell.
-std::string RenderWilson(const std::vector<Table1Row>& rows, Format f);
+std::string RenderWilson(const std::vector<Table1Row>& rows, Format f,
+                         const std::string& context = {});
 /// Success at never-demonstrated placements, per demo count and offset.
-std::string RenderGeneralisation(const std::vector<GeneralisationRow>& rows, Format f);
+std::string RenderGeneralisation(const std::vector<GeneralisationRow>& rows, Format f,
+                                 const std::string& context = {});
 /// The paper's Table I beside this one, cell by cell: test MSE and success
 /// of both, the measured Wilson interval, and whether the paper's rate lies
 /// inside it ("agrees") or not ("differs").
-std::string RenderPaperComparison(const std::vector<Table1Row>& rows, Format f);
+std::string RenderPaperComparison(const std::vector<Table1Row>& rows, Format f,
+                                  const std::string& context = {});
 /// Table I's cells over their model seeds: MSE and success rate, mean +-
 /// sample standard deviation and range per demo count and representation.
-std::string RenderSeedSummary(const std::vector<SeedRow>& rows, Format f);
+std::string RenderSeedSummary(const std::vector<SeedRow>& rows, Format f,
+                              const std::string& context = {});
 /// How the scored trials moved, per demo count, placement and representation:
 /// time to centre, base path, largest step, overshoots, and at intermediate
 /// placements where the arm ended between the demonstrated configurations.
-std::string RenderBehaviour(const std::vector<BehaviourRow>& rows, Format f);
+std::string RenderBehaviour(const std::vector<BehaviourRow>& rows, Format f,
+                            const std::string& context = {});
 /// One line per trial: model, rep, demos, placement, closures, closure times,
 /// outcome, reason, scorer, seed.
 std::string RenderTrials(const ReportData& data, Format f);

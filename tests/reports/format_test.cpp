@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -289,6 +288,39 @@ TEST(Generalisation, OnlyIntermediateOffsets) {
   EXPECT_DOUBLE_EQ(rows[0].offset, -0.5);
   EXPECT_EQ(rows[0].delta.success.successes, 1);
   EXPECT_NEAR(*rows[0].position.mean_abs_final_dx, 14.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace bc::reports
+
+namespace bc::reports {
+namespace {
+
+// Captions are the station's own: what is shown, the units, the trial count,
+// the bench and the success rule, all from the data, never the paper's words.
+TEST(Captions, SayHowManyTrialsOnWhichBenchAndHowScored) {
+  ReportData data = testing::ReportFixture();
+  for (TrialInfo& t : data.trials) {
+    t.bench = "bench:1";
+    t.scorer = "auto";
+  }
+  const std::string tex = RenderReport(data, Format::kLatex, Section::kTable1);
+  EXPECT_EQ(tex.find("Mean squared error (MSE) of joint predictions"), std::string::npos);
+  EXPECT_NE(tex.find("rad$^2$, $\\times 10^{-3}$"), std::string::npos);
+  EXPECT_NE(tex.find("Each model ran 2 trials of 10 s at the demonstrated placements"),
+            std::string::npos);
+  EXPECT_NE(tex.find("on bench:1."), std::string::npos);
+  EXPECT_NE(tex.find("centred within 5 px"), std::string::npos);
+  EXPECT_NE(tex.find("scored from the simulator's ground truth"), std::string::npos);
+  for (Section s : {Section::kWilson, Section::kGeneralisation, Section::kPaper, Section::kSeeds,
+                    Section::kBehaviour}) {
+    EXPECT_NE(RenderReport(data, Format::kLatex, s).find("on bench:1."), std::string::npos)
+        << static_cast<int>(s);
+  }
+  // Plain-text formats keep their one-line notes; the context is for captions.
+  EXPECT_EQ(RenderReport(data, Format::kTable, Section::kTable1).find("Each model ran"),
+            std::string::npos);
+  EXPECT_EQ(TrialContext(ReportData{}), "");
 }
 
 }  // namespace
