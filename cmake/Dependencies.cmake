@@ -37,6 +37,11 @@ enable_language(C)
 find_package(HDF5 QUIET COMPONENTS C)
 bc_require(HDF5_FOUND "HDF5 (C library)" libhdf5-dev)
 
+# Figures (reports/figure): PLplot's C API; its svg driver comes with the
+# library, pngcairo with plplot-driver-cairo (checked at run time).
+pkg_check_modules(PLPLOT QUIET IMPORTED_TARGET plplot)
+bc_require(PLPLOT_FOUND "PLplot (C library)" libplplot-dev)
+
 if(BCSTATION_TESTS)
   find_package(GTest QUIET CONFIG)
   bc_require(GTest_FOUND "GoogleTest" libgtest-dev)

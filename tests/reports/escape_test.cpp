@@ -10,6 +10,7 @@
 
 #include "reports/format.hpp"
 #include "tests/reports/fixture.hpp"
+#include "tests/reports/golden.hpp"
 
 namespace bc::reports {
 namespace {
@@ -99,16 +100,7 @@ ReportData HostileFixture() {
   return d;
 }
 
-std::string Golden(const std::string& name, const std::string& actual) {
-  const std::string path = std::string(BC_TEST_DATA_DIR) + "/reports/" + name;
-  if (std::getenv("BC_UPDATE_GOLDEN") != nullptr) {
-    std::ofstream(path, std::ios::binary) << actual;
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::Golden;
 
 struct HostileCase {
   const char* file;

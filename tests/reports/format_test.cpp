@@ -8,20 +8,12 @@
 #include <sstream>
 
 #include "tests/reports/fixture.hpp"
+#include "tests/reports/golden.hpp"
 
 namespace bc::reports {
 namespace {
 
-std::string Golden(const std::string& name, const std::string& actual) {
-  const std::string path = std::string(BC_TEST_DATA_DIR) + "/reports/" + name;
-  if (std::getenv("BC_UPDATE_GOLDEN") != nullptr) {
-    std::ofstream(path, std::ios::binary) << actual;
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::Golden;
 
 struct Case {
   const char* file;

@@ -1,0 +1,61 @@
+#pragma once
+// The dataset card of one experiment (`report --card`): one Markdown page a
+// reader can trust without the store, in the spirit of Hugging Face dataset
+// cards and robomimic's reproducibility notes. Rendered from plain data so
+// it is golden-testable; app/ fills the data from the store.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/records.hpp"
+
+namespace bc::reports {
+
+struct CardDemoCount {
+  std::string placement;  ///< "left", "right", "+0.50", ...
+  std::string status;     ///< complete, discarded, cut_short, recording
+  int count = 0;
+};
+
+struct CardModel {
+  std::int64_t id = 0;
+  ActionRep rep = ActionRep::kDelta;
+  int demos = 0;
+  std::uint64_t seed = 0;
+  int best_epoch = 0, epochs = 0;
+  double train_mse = 0, val_mse = 0, test_mse = 0;  ///< rad^2
+  std::string weights_xxh64;                        ///< hex, over the float32 weights
+  std::string code_version;
+};
+
+struct CardTrials {
+  int total = 0, success = 0, failure = 0, aborted = 0, estopped = 0, running = 0;
+  int demonstrated = 0, intermediate = 0;  ///< placements of the scored ones
+};
+
+struct CardData {
+  std::int64_t experiment_id = 0;
+  std::string name, status;
+  std::string created_utc, finished_utc;  ///< "2026-12-14 23:46 UTC" or empty
+  std::string reproduce;                  ///< the command line that reruns it
+  std::string software;                   ///< the version writing the card
+  std::vector<std::string> model_code_versions;
+  std::vector<std::string> benches;  ///< ids of the pool's demos and the trials
+  std::string bench_json;            ///< the experiment's bench, in full (may be empty)
+  std::string calibration;           ///< how the arm was calibrated, one line
+  int pool = 0;                      ///< demos in the pool
+  std::vector<CardDemoCount> pool_counts;
+  std::vector<CardDemoCount> other_counts;  ///< the same bench's demos outside the pool
+  std::uint64_t split_seed = 0;
+  int split_train = 0, split_val = 0, split_test = 0;
+  HyperParams hyper;
+  int min_steps = 0;
+  std::vector<CardModel> models;
+  CardTrials trials;
+  std::string results_markdown;  ///< the report's tables, Markdown
+};
+
+/// The card, Markdown. Deterministic: the same data gives the same bytes.
+std::string RenderCard(const CardData& card);
+
+}  // namespace bc::reports

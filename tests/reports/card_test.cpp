@@ -1,0 +1,75 @@
+#include "reports/card.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "reports/format.hpp"
+#include "tests/reports/fixture.hpp"
+#include "tests/reports/golden.hpp"
+
+namespace bc::reports {
+namespace {
+
+using testing::Golden;
+
+CardData FixtureCard() {
+  CardData c;
+  c.experiment_id = 3;
+  c.name = "sim sweep";
+  c.status = "complete";
+  c.created_utc = "2026-12-14 23:46 UTC";
+  c.finished_utc = "2026-12-14 23:54 UTC";
+  c.reproduce =
+      "bcstation experiment --sim --counts 2,4 --reps delta,position --seeds 0 --trials 2 "
+      "--offsets -0.5 --gen-trials 1 --pool 10 --pool-seed 0 --epochs 2 --min-steps 10 "
+      "--bench bench:1";
+  c.software = "v1-test";
+  c.model_code_versions = {"v1-test"};
+  c.benches = {"bench:1"};
+  c.bench_json = R"({"id":"bench:1","mode":"fixed"})";
+  c.calibration = "none: simulated arm";
+  c.pool = 10;
+  c.pool_counts = {{"left", "complete", 5}, {"right", "complete", 5}};
+  c.other_counts = {{"left", "discarded", 1}, {"right", "cut_short", 2}};
+  c.split_seed = 0;
+  c.split_train = 8;
+  c.split_val = 1;
+  c.split_test = 1;
+  c.min_steps = 10;
+  c.models = {{1, ActionRep::kDelta, 2, 0, 2, 2, 0.0001, 0.0002, 0.0003, "00112233aabbccdd", "v1"},
+              {2, ActionRep::kPosition, 4, 0, 1, 2, 0.001, 0.002, 0.003, "ffeeddccbbaa9988", "v1"}};
+  c.trials = {10, 4, 4, 1, 1, 0, 6, 2};
+  c.results_markdown = RenderReport(testing::ReportFixture(), Format::kMarkdown, Section::kTable1);
+  return c;
+}
+
+TEST(Card, MatchesGoldenFile) {
+  const std::string card = RenderCard(FixtureCard());
+  EXPECT_EQ(card, Golden("card.md", card));
+}
+
+TEST(Card, SaysEverythingAReaderNeedsWithoutTheStore) {
+  const std::string card = RenderCard(FixtureCard());
+  for (const char* want :
+       {"## How to reproduce", "--bench bench:1", "## Bench and calibration", "`bench:1`",
+        "| left | 0 | 1 |", "| right | 2 | 0 |", "8 train, 1 validation, 1 test",
+        "`00112233aabbccdd`", "10 trials: 4 success, 4 failure", "1 aborted and 1 e-stopped",
+        "## Results", "Demo Count"}) {
+    EXPECT_NE(card.find(want), std::string::npos) << want;
+  }
+}
+
+TEST(Card, StoredTextCannotBreakTheMarkdown) {
+  CardData c = FixtureCard();
+  c.name = "a|b\n# not a heading";
+  c.pool_counts = {{"le|ft", "complete", 1}};
+  const std::string card = RenderCard(c);
+  EXPECT_EQ(card.find("\n# not a heading"), std::string::npos);
+  EXPECT_EQ(card.find("| le|ft |"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bc::reports
