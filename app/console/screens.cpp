@@ -953,6 +953,142 @@ std::vector<Line> Table1Preview(const std::vector<reports::Table1Row>& rows, int
   return out;
 }
 
+namespace {
+
+/// A braille canvas: `cols` x `rows` cells of 2x4 dots, each dot owned by
+/// series 0 (delta), 1 (position) or both.
+class BrailleCanvas {
+ public:
+  BrailleCanvas(int cols, int rows) : cols_(cols), rows_(rows), dots_(cols * 2 * rows * 4, 0) {}
+  int width() const { return cols_ * 2; }
+  int height() const { return rows_ * 4; }
+  void Dot(int x, int y, int series) {
+    if (x < 0 || y < 0 || x >= width() || y >= height()) return;
+    dots_[y * width() + x] |= static_cast<unsigned char>(1 << series);
+  }
+  /// A straight run of dots from (x0, y0) to (x1, y1).
+  void Segment(int x0, int y0, int x1, int y1, int series) {
+    const int steps = std::max(std::abs(x1 - x0), std::abs(y1 - y0));
+    for (int i = 0; i <= steps; ++i) {
+      const double t = steps == 0 ? 0.0 : static_cast<double>(i) / steps;
+      Dot(static_cast<int>(std::lround(x0 + t * (x1 - x0))),
+          static_cast<int>(std::lround(y0 + t * (y1 - y0))), series);
+    }
+  }
+  /// Row `r` of cells as spans: braille characters in the owning series' style.
+  void AddRow(Line& line, int r, const Style styles[2]) const {
+    static constexpr int kBit[4][2] = {{0x01, 0x08}, {0x02, 0x10}, {0x04, 0x20}, {0x40, 0x80}};
+    for (int c = 0; c < cols_; ++c) {
+      int bits = 0, owners = 0;
+      for (int dy = 0; dy < 4; ++dy) {
+        for (int dx = 0; dx < 2; ++dx) {
+          const unsigned char d = dots_[(r * 4 + dy) * width() + c * 2 + dx];
+          if (d != 0) bits |= kBit[dy][dx];
+          owners |= d;
+        }
+      }
+      const int code = 0x2800 + bits;  // U+2800..U+28FF, three UTF-8 bytes
+      std::string glyph = {static_cast<char>(0xE0 | (code >> 12)),
+                           static_cast<char>(0x80 | ((code >> 6) & 0x3F)),
+                           static_cast<char>(0x80 | (code & 0x3F))};
+      const Style style = owners == 1 ? styles[0] : owners == 2 ? styles[1] : Style::kNormal;
+      line.AddEscaped(std::move(glyph), style);
+    }
+  }
+
+ private:
+  int cols_, rows_;
+  std::vector<unsigned char> dots_;
+};
+
+constexpr int kChartCols = 24, kChartRows = 5;
+
+/// Draws one series (values per row, absent skipped) on `canvas`: x at the
+/// row's log2 slot, y from `level` (0 bottom .. 1 top).
+template <typename Value, typename Level>
+void Plot(BrailleCanvas& canvas, const std::vector<reports::Table1Row>& rows, Value value,
+          Level level, int series) {
+  const int n = static_cast<int>(rows.size());
+  int px = -1, py = -1;
+  for (int i = 0; i < n; ++i) {
+    const std::optional<double> v = value(rows[i]);
+    if (!v) continue;
+    const int x = n == 1 ? canvas.width() / 2 : 1 + i * (canvas.width() - 3) / (n - 1);
+    const int y = static_cast<int>(
+        std::lround((1.0 - std::clamp(level(*v), 0.0, 1.0)) * (canvas.height() - 1)));
+    if (px >= 0) canvas.Segment(px, py, x, y, series);
+    canvas.Dot(x, y, series);
+    px = x;
+    py = y;
+  }
+}
+
+}  // namespace
+
+std::vector<Line> Table1Charts(const std::vector<reports::Table1Row>& rows) {
+  std::vector<Line> out;
+  const auto rate = [](const reports::SuccessCount& c) -> std::optional<double> {
+    if (c.trials == 0) return std::nullopt;
+    return static_cast<double>(c.successes) / c.trials;
+  };
+  double lo = 1e9, hi = 0.0;
+  bool any_rate = false;
+  for (const reports::Table1Row& r : rows) {
+    for (const auto* cell : {&r.delta, &r.position}) {
+      if (cell->test_mse && *cell->test_mse > 0) {
+        lo = std::min(lo, *cell->test_mse * 1e3);
+        hi = std::max(hi, *cell->test_mse * 1e3);
+      }
+      any_rate |= cell->success.trials > 0;
+    }
+  }
+  if (!any_rate && hi <= 0.0) return out;
+  if (hi <= 0.0) lo = 1.0, hi = 10.0;  // no MSE yet: an empty log axis
+  if (hi <= lo) hi = lo * 10.0;
+  const double llo = std::log10(lo), lhi = std::log10(hi);
+  BrailleCanvas success(kChartCols, kChartRows), mse(kChartCols, kChartRows);
+  Plot(
+      success, rows, [&](const reports::Table1Row& r) { return rate(r.delta.success); },
+      [](double v) { return v; }, 0);
+  Plot(
+      success, rows, [&](const reports::Table1Row& r) { return rate(r.position.success); },
+      [](double v) { return v; }, 1);
+  const auto mse_of = [](const std::optional<double>& v) -> std::optional<double> {
+    if (!v || *v <= 0) return std::nullopt;
+    return *v * 1e3;
+  };
+  const auto log_level = [&](double v) { return (std::log10(v) - llo) / (lhi - llo); };
+  Plot(
+      mse, rows, [&](const reports::Table1Row& r) { return mse_of(r.delta.test_mse); }, log_level,
+      0);
+  Plot(
+      mse, rows, [&](const reports::Table1Row& r) { return mse_of(r.position.test_mse); },
+      log_level, 1);
+  const Style styles[2] = {Style::kGood, Style::kWarn};
+  out.push_back(Line("success k/n                    test MSE x1e-3 (log)", Style::kBold));
+  for (int r = 0; r < kChartRows; ++r) {
+    Line line(r == 0 ? "  1 " : r == kChartRows - 1 ? "  0 " : "    ", Style::kDim);
+    success.AddRow(line, r, styles);
+    line.Add(r == 0                ? Fmt(" %6.2f ", hi)
+             : r == kChartRows - 1 ? Fmt(" %6.2f ", lo)
+                                   : "        ",
+             Style::kDim);
+    mse.AddRow(line, r, styles);
+    out.push_back(std::move(line));
+  }
+  const std::string first = rows.empty() ? "" : std::to_string(rows.front().demo_count);
+  const std::string last = rows.empty() ? "" : std::to_string(rows.back().demo_count);
+  auto axis = [&] {
+    std::string a = first;
+    a += std::string(std::max<std::size_t>(1, kChartCols - first.size() - last.size()), ' ');
+    return a + last;
+  };
+  out.push_back(Line("    " + axis() + "        " + axis() + "  demos (log2)", Style::kDim));
+  out.push_back(
+      Line("    ", Style::kDim).Add("delta", Style::kGood).Add("  ").Add("position", Style::kWarn));
+  return out;
+}
+
 std::string ReportsScreen::path(const StationSnapshot& s) const {
   return ExportPaths(s.export_name)[format_];
 }
@@ -1012,6 +1148,9 @@ View ReportsScreen::Draw(const StationSnapshot& s) const {
   }
   v.lines.emplace_back("");
   for (Line& l : Table1Preview(s.table1, kPreviewWidth)) v.lines.push_back(std::move(l));
+  const std::vector<Line> charts = Table1Charts(s.table1);
+  if (!charts.empty()) v.lines.emplace_back("");
+  for (const Line& l : charts) v.lines.push_back(l);
   AddFault(v, s);
   return v;
 }

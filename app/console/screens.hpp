@@ -156,6 +156,10 @@ std::vector<std::string> WrapWords(const std::string& text, int width);
 /// export's cells under two-level headers, and its note on the trials not
 /// counted in k/n, wrapped.
 std::vector<Line> Table1Preview(const std::vector<reports::Table1Row>& rows, int width);
+/// Success rate and test MSE against demo count as two braille charts side
+/// by side (2x4 dots a cell, log2 x axis, log y for MSE), delta and position
+/// in their own colours; nothing when no cell has a trial or an MSE.
+std::vector<Line> Table1Charts(const std::vector<reports::Table1Row>& rows);
 
 class ReportsScreen : public Screen {
  public:

@@ -401,6 +401,39 @@ TEST(Reports, ExportNamesTheFileAfterTheFormat) {
       << r.Draw(s).Text();
 }
 
+// The success and MSE curves beside Table I, as braille: a rising success
+// curve puts delta's dots at the top-right and the bottom-left, in its colour.
+TEST(Reports, ChartsDrawSuccessAndMseCurvesInBrailleWithinEightyColumns) {
+  std::vector<reports::Table1Row> rows;
+  for (int i = 0; i < 6; ++i) {
+    reports::Table1Row row;
+    row.demo_count = 2 << i;
+    row.delta.test_mse = 0.3e-3 / (i + 1);
+    row.position.test_mse = 12e-3 / (i + 1);
+    row.delta.success = {i == 0 ? 18 : 20, 20, 0, 0};
+    row.position.success = {i < 3 ? 0 : 11, 20, 0, 0};
+    rows.push_back(row);
+  }
+  const std::vector<Line> chart = Table1Charts(rows);
+  ASSERT_EQ(chart.size(), 8u);  // title, five rows of cells, the axis, the key
+  bool delta_dots = false, position_dots = false;
+  for (const Line& l : chart) {
+    EXPECT_LE(DisplayWidth(l.Text()), 80) << l.Text();
+    for (const Span& sp : l.spans) {
+      // A braille cell with at least one dot: U+2801..U+28FF.
+      const bool braille = sp.text.size() == 3 && sp.text[0] == '\xe2' && sp.text != "\u2800";
+      if (braille && sp.style == Style::kGood) delta_dots = true;
+      if (braille && sp.style == Style::kWarn) position_dots = true;
+    }
+  }
+  EXPECT_TRUE(delta_dots);
+  EXPECT_TRUE(position_dots);
+  EXPECT_NE(chart.front().Text().find("success k/n"), std::string::npos);
+  EXPECT_NE(chart[6].Text().find("demos (log2)"), std::string::npos);
+  EXPECT_NE(chart[1].Text().find("12.00"), std::string::npos);  // the MSE axis' top
+  EXPECT_TRUE(Table1Charts({}).empty());
+}
+
 TEST(Station, ShowsEmergencyStopAndFault) {
   StationScreen st;
   StationSnapshot s = Idle();
