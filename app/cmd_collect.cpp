@@ -23,6 +23,7 @@ struct CollectArgs {
   std::string placement = "alternate";
   std::uint64_t seed = 0;
   std::string bench = "bench:1";  ///< a fixed bench unless randomised scenes are asked for
+  int camera_latency_ms = 0;
   bool quiet = false;
 };
 
@@ -48,7 +49,7 @@ void RunCollect(const CollectArgs& a) {
                        p.done == p.total ? "\n" : "   ");
         }
       },
-      nullptr, bench);
+      nullptr, bench, a.camera_latency_ms);
   std::printf("recorded %zu demos (%d complete) into %s: ids %lld..%lld\n", demos.size(), complete,
               a.db.c_str(), demos.empty() ? 0LL : static_cast<long long>(demos.front().id),
               demos.empty() ? 0LL : static_cast<long long>(demos.back().id));
@@ -153,6 +154,10 @@ void AddCollectCommand(CLI::App& app) {
                    "bench:SEED (one fixed bench) or randomised (a new plant and light per "
                    "episode)")
       ->default_val("bench:1");
+  collect
+      ->add_option("--camera-latency", c->camera_latency_ms,
+                   "ms the sim camera's frame lags the arm, 0..100 (100: one tick; default 0)")
+      ->check(IntIn(0, 100));
   collect->add_flag("--quiet", c->quiet, "No progress line");
   collect->callback([c] { RunCollect(*c); });
 

@@ -27,6 +27,7 @@ struct TrialArgs {
   std::uint64_t seed = 0;
   bool frames = false;
   std::string bench;  ///< empty: the bench of the model's demos
+  int camera_latency_ms = 0;
 };
 
 std::string ClosureTimes(const TrialInfo& t) {
@@ -59,6 +60,7 @@ void RunTrials(const TrialArgs& a) {
     req.seed = DeriveSeed(a.seed ^ 0x7472696131ull, static_cast<std::uint64_t>(i));
     req.store_frames = a.frames;
     req.bench = bench;
+    req.camera_latency_ms = a.camera_latency_ms;
     const TrialResult r = RunSimTrialAndStore(store, model, req, &interrupted);
     const TrialInfo& t = r.info;
     tally.Add(t.outcome);
@@ -214,6 +216,10 @@ void AddTrialCommands(CLI::App& app) {
   trial->add_flag("--frames", t->frames, "Store each step's frame with the trial");
   trial->add_option("--bench", t->bench,
                     "randomised or bench:SEED (default: the bench of the model's demos)");
+  trial
+      ->add_option("--camera-latency", t->camera_latency_ms,
+                   "ms the sim camera's frame lags the arm, 0..100 (100: one tick; default 0)")
+      ->check(IntIn(0, 100));
   trial->callback([t] { RunTrials(*t); });
 
   auto r = std::make_shared<ReportArgs>();

@@ -50,11 +50,13 @@ double PlacementPlan::OffsetFor(int index) const {
 std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const PlacementPlan& plan,
                                       std::uint64_t seed,
                                       const std::function<void(const CollectProgress&)>& progress,
-                                      const std::atomic<bool>* stop, const sim::Bench& bench) {
+                                      const std::atomic<bool>* stop, const sim::Bench& bench,
+                                      int camera_latency_ms) {
   if (count < 1) throw CliError("--count must be at least 1");
   const std::string bench_id = RecordBench(store, bench);
   sim::SimOptions options;
   options.bench = bench;
+  options.camera_latency_ms = camera_latency_ms;
   std::vector<DemoInfo> out;
   for (int i = 0; i < count; ++i) {
     if (stop != nullptr && stop->load()) break;
@@ -196,6 +198,7 @@ TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
                                 const SimTrialRequest& request, const std::atomic<bool>* abort) {
   sim::SimOptions sim_options;
   sim_options.bench = request.bench ? *request.bench : BenchOfModel(store, model);
+  sim_options.camera_latency_ms = request.camera_latency_ms;
   const std::string bench_id = RecordBench(store, sim_options.bench);
   VirtualClock clock;
   sim::SimWorld world(request.offset, request.seed, clock, sim_options);
@@ -216,6 +219,9 @@ TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
   info.seed = request.seed;
   info.bench = bench_id;
   info.notes = "code " + CodeVersion();
+  if (request.camera_latency_ms > 0) {
+    info.notes += "; camera latency " + std::to_string(request.camera_latency_ms) + " ms";
+  }
   auto writer = store.BeginTrial(info, db::FlushPolicy::kBatched);
   info.id = writer->id();
   TrialOptions options = request.options;

@@ -50,7 +50,8 @@ std::vector<DemoInfo> CollectSimDemos(
     db::Store& store, int count, const PlacementPlan& plan, std::uint64_t seed,
     const std::function<void(const CollectProgress&)>& progress,
     const std::atomic<bool>* stop = nullptr,
-    const sim::Bench& bench = sim::Bench::FromSeed(sim::kDefaultBenchSeed));
+    const sim::Bench& bench = sim::Bench::FromSeed(sim::kDefaultBenchSeed),
+    int camera_latency_ms = 0);
 
 struct TrainRequest {
   ActionRep rep = ActionRep::kDelta;
@@ -89,6 +90,7 @@ struct SimTrialRequest {
   TrialOptions options;  ///< steps, live-view callback
   /// The bench of the trial; empty: the bench of the model's training demos.
   std::optional<sim::Bench> bench;
+  int camera_latency_ms = 0;  ///< the sim camera shows the arm this long before the grab
 };
 
 /// Runs one closed-loop trial of `model` in the simulator (virtual clock),

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "db/store.hpp"
@@ -98,6 +99,27 @@ TEST_F(Cli, CollectRecordsOnBench1UnlessToldOtherwise) {
   EXPECT_NE(help.out.find("--bench"), std::string::npos) << help.out;
   EXPECT_NE(help.out.find("(default bench:1;"), std::string::npos) << help.out;
   EXPECT_NE(help.out.find("left/right (default 20)"), std::string::npos) << help.out;
+}
+
+// The simulator's camera latency (docs/simulator.md) is a flag on collect
+// and trial, stored with what it recorded; out of range is refused unstored.
+TEST_F(Cli, CameraLatencyIsStoredWithTheDemoAndTheTrial) {
+  const RunResult bad =
+      Bcstation("collect --sim --count 1 --quiet --camera-latency 101 --db " + db_);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_EQ(Lines(bad.out), 1) << bad.out;
+  EXPECT_NE(bad.out.find("--camera-latency"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(db_));
+  ASSERT_EQ(Bcstation("collect --sim --count 4 --quiet --camera-latency 100 --db " + db_).code, 0);
+  ASSERT_EQ(
+      Bcstation("train --rep delta --demos 2 --epochs 1 --min-steps 1 --quiet --db " + db_).code,
+      0);
+  ASSERT_EQ(Bcstation("trial --sim --model 1 --camera-latency 100 --db " + db_).code, 0);
+  const bc::db::Store store = bc::db::Store::OpenReadOnly(db_);
+  const auto config = nlohmann::json::parse(store.ListDemos()[0].config);
+  EXPECT_EQ(config["camera"]["latency_ms"].get<int>(), 100);
+  EXPECT_NE(store.ListTrials()[0].notes.find("camera latency 100 ms"), std::string::npos)
+      << store.ListTrials()[0].notes;
 }
 
 TEST_F(Cli, MissingStoreIsOneLineErrorAndNotCreated) {
