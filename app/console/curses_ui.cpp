@@ -1,11 +1,13 @@
 #include "app/console/curses_ui.hpp"
 
 #include <curses.h>
+#include <langinfo.h>
 
 #include <chrono>
 #include <clocale>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <cwchar>
 #include <string>
 #include <vector>
@@ -121,6 +123,10 @@ class Terminal {
  public:
   Terminal() {
     std::setlocale(LC_ALL, "");
+    // The console draws UTF-8 (arrows, half blocks, braille). Under a
+    // non-UTF-8 locale (LANG unset: "C") every such character would take
+    // one column per byte and cut the line; take C.UTF-8's character set.
+    if (std::strcmp(nl_langinfo(CODESET), "UTF-8") != 0) std::setlocale(LC_CTYPE, "C.UTF-8");
     term_screen_ = OpenDirectColourScreen();
     if (term_screen_ != nullptr) {
       set_term(term_screen_);

@@ -65,7 +65,7 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   const std::string db = (dir / "station.db").string();
   Tmux tmux;
   Shell(tmux.Cmd() + " new-session -d -s bc -x 100 -y 32 -c " + dir.string() +
-        " 'TERM=xterm-256color " + BC_BINARY + " console --seed 5 --db " + db + "'");
+        " 'LC_ALL=C TERM=xterm-256color " + BC_BINARY + " console --seed 5 --db " + db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
 
   // Two demos with the keyboard: base and wrist keys, one closure, Enter keeps it.
@@ -114,6 +114,10 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   // Export Table I as CSV.
   tmux.Keys("5");
   ASSERT_TRUE(tmux.WaitFor("export as")) << tmux.last();
+  // The charts under Table I are braille, drawn whole even under LC_ALL=C.
+  ASSERT_TRUE(tmux.WaitFor("success k/n")) << tmux.last();
+  EXPECT_NE(tmux.last().find("\u2800"), std::string::npos) << tmux.last();
+  EXPECT_NE(tmux.last().find("demos (log2)"), std::string::npos) << tmux.last();
   tmux.Keys("Enter");
   ASSERT_TRUE(tmux.WaitFor("wrote ")) << tmux.last();
   ASSERT_TRUE(tmux.WaitFor("exports/station-table1.csv")) << tmux.last();
