@@ -2,13 +2,13 @@
 
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <span>
 
 #include "app/cli.hpp"
 #include "app/experiment.hpp"
+#include "app/progress.hpp"
 #include "app/services.hpp"
 #include "db/frame_checksum.hpp"
 #include "reports/format.hpp"
@@ -16,15 +16,7 @@
 namespace bc::app {
 namespace {
 
-std::string Utc(std::int64_t ms) {
-  if (ms <= 0) return {};
-  const std::time_t t = static_cast<std::time_t>(ms / 1000);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
-  return buf;
-}
+std::string Utc(std::int64_t ms) { return ms > 0 ? UtcTime(ms) : std::string(); }
 
 template <typename T, typename F>
 std::string Joined(const std::vector<T>& v, F&& text) {

@@ -24,14 +24,23 @@ std::string Duration(double seconds) {
   return buf;
 }
 
-std::string LocalTime(std::int64_t unix_ms) {
+namespace {
+std::string FormatTime(std::int64_t unix_ms, bool utc) {
   const std::time_t t = static_cast<std::time_t>(unix_ms / 1000);
   std::tm tm{};
-  localtime_r(&t, &tm);
+  if (utc) {
+    gmtime_r(&t, &tm);
+  } else {
+    localtime_r(&t, &tm);
+  }
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M", &tm);
   return buf;
 }
+}  // namespace
+
+std::string LocalTime(std::int64_t unix_ms) { return FormatTime(unix_ms, false); }
+std::string UtcTime(std::int64_t unix_ms) { return FormatTime(unix_ms, true) + " UTC"; }
 
 std::string MilliMse(double mse) {
   char buf[32];

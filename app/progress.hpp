@@ -40,6 +40,8 @@ std::string Bar(double fraction, int width = 20);
 std::string Duration(double seconds);
 /// Unix epoch ms as local "YYYY-MM-DD HH:MM".
 std::string LocalTime(std::int64_t unix_ms);
+/// The same in UTC, with " UTC" appended (what a card or a paper states).
+std::string UtcTime(std::int64_t unix_ms);
 /// An MSE in rad^2 in the reports' unit, x1e-3, two decimals ("5.16").
 std::string MilliMse(double mse);
 

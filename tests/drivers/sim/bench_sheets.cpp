@@ -19,17 +19,7 @@ namespace {
 using namespace bc;
 using namespace bc::sim;
 
-using testing::CentringPose;
-
-Frame CentredFrame(const SimOptions& opt, double offset, std::uint64_t seed) {
-  VirtualClock clock;
-  SimWorld w(offset, seed, clock, opt);
-  w.arm().Write(CentringPose(w));
-  clock.Advance(3000);
-  Frame f;
-  w.camera().Grab(f);
-  return f;
-}
+using testing::CentredFrame;
 
 }  // namespace
 

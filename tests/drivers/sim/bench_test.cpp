@@ -21,13 +21,7 @@ Frame CentredView(const Bench& bench, double offset, std::uint64_t seed) {
   SimOptions opt;
   opt.bench = bench;
   opt.render.noise = false;
-  VirtualClock clock;
-  SimWorld w(offset, seed, clock, opt);
-  w.arm().Write(CentringPose(w));
-  clock.Advance(3000);
-  Frame f;
-  w.camera().Grab(f);
-  return f;
+  return testing::CentredFrame(opt, offset, seed);
 }
 
 // Plant pixels: saturated colour (leaves, stem, pot); the table, backdrop

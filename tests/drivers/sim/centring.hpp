@@ -2,8 +2,10 @@
 // The pose that centres the plant in a simulated world, for tests and the
 // contact-sheet program: base and wrist searched on a grid, then refined.
 #include <cmath>
+#include <cstdint>
 
 #include "drivers/sim/sim_world.hpp"
+#include "engine/clock.hpp"
 #include "engine/trial_rules.hpp"
 
 namespace bc::sim::testing {
@@ -28,6 +30,18 @@ inline Joints CentringPose(const SimWorld& w) {
     }
   }
   return best;
+}
+
+/// The frame of episode (`offset`, `seed`) under `opt` with the arm at rest
+/// on the centring pose.
+inline Frame CentredFrame(const SimOptions& opt, double offset, std::uint64_t seed) {
+  VirtualClock clock;
+  SimWorld w(offset, seed, clock, opt);
+  w.arm().Write(CentringPose(w));
+  clock.Advance(3000);
+  Frame f;
+  w.camera().Grab(f);
+  return f;
 }
 
 }  // namespace bc::sim::testing
