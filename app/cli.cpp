@@ -115,6 +115,7 @@ int RunCli(int argc, char** argv) {
   AddTrialCommands(app);
   AddTrialsCommands(app);
   AddExperimentCommand(app);
+  AddClusterCommands(app);  // adds to experiment and db
   AddDatasetCommands(app);
   AddBenchCommand(app);
   AddHwCommands(app);

@@ -78,6 +78,7 @@ void AddConsoleCommand(CLI::App& app);  // console                (console/cmd_c
 /// `bcstation` with no arguments: the console on the simulated arm, ./bcstation.db.
 void RunDefaultConsole();
 void AddExperimentCommand(CLI::App& app);  // experiment                    (cmd_experiment.cpp)
+void AddClusterCommands(CLI::App& app);    // experiment work|slurm, db merge (cmd_cluster.cpp)
 void AddDatasetCommands(CLI::App& app);    // dataset export|import|info    (cmd_dataset.cpp)
 
 /// Parses and runs; returns the process exit code. Never throws.

@@ -116,6 +116,11 @@ void AddDbCommands(CLI::App& app) {
     const db::Store store = db::Store::OpenReadOnly(*check_db);
     const db::CheckReport report = store.Check();
     PrintCheck(store.path(), report);
+    if (const std::optional<db::ShardInfo> shard = store.GetShardInfo()) {
+      std::cout << "shard: of experiment " << shard->experiment_id << " of "
+                << reports::TerminalText(shard->main_path) << ", made on "
+                << reports::TerminalText(shard->host) << " (its demos' frames are there)\n";
+    }
     if (!report.healthy) ExitCode() = 1;
   });
   auto* migrate = db_cmd->add_subcommand(

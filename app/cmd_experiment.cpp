@@ -8,6 +8,8 @@
 #include "app/bench_choice.hpp"
 #include "app/cli.hpp"
 #include "app/experiment.hpp"
+#include "app/experiment_plan.hpp"
+#include "app/experiment_progress.hpp"
 #include "app/interrupt.hpp"
 #include "app/progress.hpp"
 #include "app/services.hpp"
@@ -82,36 +84,7 @@ void RunExperimentCommand(const ExperimentArgs& a) {
   const std::atomic<bool>& stop = InstallInterruptFlag();
   ProgressLine line(!a.quiet);
   const ExperimentOutcome out = RunExperiment(
-      store, config, resume,
-      [&](const ExperimentProgress& p) {
-        if (!p.message.empty()) {
-          line.Done();
-          std::printf("  %s\n", p.message.c_str());
-          std::fflush(stdout);
-          return;
-        }
-        char buf[200];
-        if (p.phase == "pool") {
-          std::snprintf(buf, sizeof buf, "experiment: recording the demo pool on %s...",
-                        p.bench.c_str());
-        } else if (p.phase == "train") {
-          const double frac = (p.train.epoch - 1 +
-                               static_cast<double>(p.train.batch) / std::max(1, p.train.batches)) /
-                              std::max(1, p.train.epochs);
-          std::snprintf(buf, sizeof buf, "cell %d/%d  %2d demos %-8s train %s ep %d/%d  %s  ETA %s",
-                        p.cell, p.cells, p.demo_count, std::string(ToString(p.rep)).c_str(),
-                        Bar(frac, 12).c_str(), p.train.epoch, p.train.epochs,
-                        Duration(p.elapsed_seconds).c_str(), Duration(p.eta_seconds).c_str());
-        } else if (p.phase == "trials") {
-          std::snprintf(buf, sizeof buf, "cell %d/%d  %2d demos %-8s trial %d/%d  %s  ETA %s",
-                        p.cell, p.cells, p.demo_count, std::string(ToString(p.rep)).c_str(),
-                        p.trial, p.trials, Duration(p.elapsed_seconds).c_str(),
-                        Duration(p.eta_seconds).c_str());
-        } else {
-          return;
-        }
-        line.Update(buf);
-      },
+      store, config, resume, [&](const ExperimentProgress& p) { ShowExperimentProgress(p, line); },
       &stop);
   line.Done();
   if (!out.complete && !out.stopped) {
@@ -147,48 +120,79 @@ CLI::Option* AddOptional(CLI::App& cmd, const std::string& name, std::optional<T
       name, [&target](const T& v) { target = v; }, help);
 }
 
+/// The sweep's settings, shared by `experiment` and `experiment plan`; returns them
+/// so `--resume` can exclude them.
+std::vector<CLI::Option*> AddSweepSettings(CLI::App& cmd, ExperimentArgs& a) {
+  std::vector<CLI::Option*> settings;
+  settings.push_back(
+      cmd.add_flag("--quick", a.quick, "Counts 2,4, short training, few trials (under a minute)"));
+  settings.push_back(cmd.add_option("--counts", a.counts, "Demo counts (default 2,4,8,16,32,64)")
+                         ->delimiter(',')
+                         ->check(IntIn(1, kMaxCount, kMaxCountWhy)));
+  settings.push_back(
+      cmd.add_option("--reps", a.reps, "Representations (default delta,position)")->delimiter(','));
+  settings.push_back(
+      cmd.add_option("--seeds", a.seeds, "Model seeds, one model per seed and cell (default 0)")
+          ->delimiter(',')
+          ->check(Seed()));
+  settings.push_back(
+      AddOptional(cmd, "--trials", a.trials, "Trials per model at left/right (default 20)")
+          ->check(IntIn(0, kMaxTrials)));
+  settings.push_back(cmd.add_option("--offsets", a.offsets,
+                                    "Intermediate placements (default -0.5,-0.25,0.25,0.5)")
+                         ->delimiter(',')
+                         ->check(RealBetween(-1.0, 1.0)));
+  settings.push_back(
+      AddOptional(cmd, "--gen-trials", a.gen_trials, "Trials per model and offset (default 2)")
+          ->check(IntIn(0, kMaxTrials)));
+  settings.push_back(
+      AddOptional(cmd, "--pool", a.pool, "Demos in the pool (default 80: 64 to train on)")
+          ->check(IntIn(kMinPool, kMaxDemos, kMaxDemosWhy)));
+  settings.push_back(
+      cmd.add_option("--pool-seed", a.pool_seed, "Seed of the split, the draws and new demos")
+          ->check(Seed()));
+  settings.push_back(AddOptional(cmd, "--epochs", a.epochs, "Epochs per model (default 30)")
+                         ->check(IntIn(1, kMaxEpochs)));
+  settings.push_back(
+      AddOptional(cmd, "--min-steps", a.min_steps, "Adam steps at least per model (default 300)")
+          ->check(IntIn(0, kMaxMinSteps)));
+  return settings;
+}
+
+/// `experiment plan`: the experiment, its pool and cells stored, nothing trained.
+void RunPlanCommand(const ExperimentArgs& a) {
+  if (!a.sim) throw CliError("experiment plan makes a simulated sweep and needs --sim");
+  ExperimentConfig config = ConfigFrom(a);
+  db::Store store = db::Store::OpenForWriting(a.db);
+  const std::atomic<bool>& stop = InstallInterruptFlag();
+  ProgressLine line(!a.quiet);
+  const ExperimentRecord record = PlanExperiment(
+      store, config,
+      [&] { line.Update("experiment plan: recording the demo pool on " + config.bench + "..."); },
+      &stop);
+  line.Done();
+  const std::size_t cells = store.ListExperimentCells(record.id).size();
+  std::printf(
+      "experiment %lld planned: %zu cells, a pool of %zu demos on %s\n"
+      "work on it with: bcstation experiment work --db %s --experiment %lld --shard SHARD.db\n"
+      "or write a Slurm job: bcstation experiment slurm --db %s --experiment %lld\n",
+      static_cast<long long>(record.id), cells, config.demo_ids.size(), config.bench.c_str(),
+      a.db.c_str(), static_cast<long long>(record.id), a.db.c_str(),
+      static_cast<long long>(record.id));
+}
+
 }  // namespace
 
 void AddExperimentCommand(CLI::App& app) {
   // Shared with the callback, which CLI11 keeps until parsing is done.
   auto a = std::make_shared<ExperimentArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "experiment", "The delta-vs-position sweep over demo counts, with trials (resumable)");
+      "experiment",
+      "The delta-vs-position sweep over demo counts, with trials (resumable); plan, work and "
+      "slurm run it on a cluster");
   AddDbOption(*cmd, a->db);
   cmd->add_flag("--sim", a->sim, "Simulated arm and expert (required)");
-  std::vector<CLI::Option*> settings;
-  settings.push_back(cmd->add_flag("--quick", a->quick,
-                                   "Counts 2,4, short training, few trials (under a minute)"));
-  settings.push_back(cmd->add_option("--counts", a->counts, "Demo counts (default 2,4,8,16,32,64)")
-                         ->delimiter(',')
-                         ->check(IntIn(1, kMaxCount, kMaxCountWhy)));
-  settings.push_back(cmd->add_option("--reps", a->reps, "Representations (default delta,position)")
-                         ->delimiter(','));
-  settings.push_back(
-      cmd->add_option("--seeds", a->seeds, "Model seeds, one model per seed and cell (default 0)")
-          ->delimiter(',')
-          ->check(Seed()));
-  settings.push_back(
-      AddOptional(*cmd, "--trials", a->trials, "Trials per model at left/right (default 20)")
-          ->check(IntIn(0, kMaxTrials)));
-  settings.push_back(cmd->add_option("--offsets", a->offsets,
-                                     "Intermediate placements (default -0.5,-0.25,0.25,0.5)")
-                         ->delimiter(',')
-                         ->check(RealBetween(-1.0, 1.0)));
-  settings.push_back(
-      AddOptional(*cmd, "--gen-trials", a->gen_trials, "Trials per model and offset (default 2)")
-          ->check(IntIn(0, kMaxTrials)));
-  settings.push_back(
-      AddOptional(*cmd, "--pool", a->pool, "Demos in the pool (default 80: 64 to train on)")
-          ->check(IntIn(kMinPool, kMaxDemos, kMaxDemosWhy)));
-  settings.push_back(
-      cmd->add_option("--pool-seed", a->pool_seed, "Seed of the split, the draws and new demos")
-          ->check(Seed()));
-  settings.push_back(AddOptional(*cmd, "--epochs", a->epochs, "Epochs per model (default 30)")
-                         ->check(IntIn(1, kMaxEpochs)));
-  settings.push_back(
-      AddOptional(*cmd, "--min-steps", a->min_steps, "Adam steps at least per model (default 300)")
-          ->check(IntIn(0, kMaxMinSteps)));
+  const std::vector<CLI::Option*> settings = AddSweepSettings(*cmd, *a);
   // Not among `settings`: a resume may name its bench, and is refused when it differs.
   AddOptional(*cmd, "--bench", a->bench,
               "randomised or bench:SEED, of the pool and every trial (default bench:1; with "
@@ -201,7 +205,22 @@ void AddExperimentCommand(CLI::App& app) {
   // would be silently ignored, so it is refused.
   for (CLI::Option* o : settings) resume->excludes(o);
   cmd->add_flag("--quiet", a->quiet, "No progress line");
-  cmd->callback([a] { RunExperimentCommand(*a); });
+  cmd->callback([a, cmd] {
+    if (cmd->get_subcommands().empty()) RunExperimentCommand(*a);
+  });
+
+  auto p = std::make_shared<ExperimentArgs>();
+  CLI::App* plan = cmd->add_subcommand(
+      "plan",
+      "Create the sweep (pool recorded or reused, cells stored) without working on it; prints "
+      "its id and cell count");
+  AddDbOption(*plan, p->db);
+  plan->add_flag("--sim", p->sim, "Simulated arm and expert (required)");
+  AddSweepSettings(*plan, *p);
+  AddOptional(*plan, "--bench", p->bench,
+              "randomised or bench:SEED, of the pool and every trial (default bench:1)");
+  plan->add_flag("--quiet", p->quiet, "No progress line");
+  plan->callback([p] { RunPlanCommand(*p); });
 }
 
 }  // namespace bc::app

@@ -116,10 +116,11 @@ std::vector<nn::DemoData> LoadDemoData(const db::Store& store,
 
 TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
                            const nn::ProgressFn& progress, const std::atomic<bool>* cancel) {
+  const db::Store& source = request.demo_store != nullptr ? *request.demo_store : store;
   std::vector<DemoInfo> demos;
   std::set<std::string> drivers;
   const std::set<std::int64_t> pool(request.demo_ids.begin(), request.demo_ids.end());
-  for (DemoInfo& d : store.ListDemos()) {
+  for (DemoInfo& d : source.ListDemos()) {
     if (d.status != DemoStatus::kComplete || d.frame_count < 2) continue;
     if (!pool.empty() && pool.count(d.id) == 0) continue;
     if (!request.driver.empty() && d.driver != request.driver) continue;
@@ -138,12 +139,12 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
     train_ids = nn::SampleTrainingSet(split, keys, request.demos, request.split_seed);
   } catch (const std::invalid_argument& e) {
     throw CliError(std::string(e.what()) + " (" + std::to_string(demos.size()) +
-                   " complete demos in " + store.path() + ")");
+                   " complete demos in " + source.path() + ")");
   }
 
-  std::vector<nn::DemoData> train = LoadDemoData(store, train_ids);
-  std::vector<nn::DemoData> val = LoadDemoData(store, split.val);
-  std::vector<nn::DemoData> test = LoadDemoData(store, split.test);
+  std::vector<nn::DemoData> train = LoadDemoData(source, train_ids);
+  std::vector<nn::DemoData> val = LoadDemoData(source, split.val);
+  std::vector<nn::DemoData> test = LoadDemoData(source, split.test);
   nn::TrainSet set;
   set.split_seed = split.seed;
   for (const auto& d : train) set.train.push_back(&d);

@@ -68,6 +68,9 @@ struct TrainRequest {
   /// The claimed experiment cell the model is trained for (stored as that
   /// cell's one model; StoreError when the claim was taken over). May be null.
   const db::CellClaim* cell = nullptr;
+  /// The store the demos and their frames are read from (a cluster worker's
+  /// main store, opened read-only); null: the store the model goes into.
+  const db::Store* demo_store = nullptr;
 };
 
 struct TrainedModel {

@@ -39,6 +39,9 @@ struct ExperimentCell {
   std::string holder_host;
   std::int64_t claimed_ms = 0, heartbeat_ms = 0;
   std::optional<std::int64_t> model_id;  ///< set when the cell's model is stored
+  /// Where a cell merged from a shard came from (JSON: shard path and uuid,
+  /// the shard's model id, merge time); empty for one worked on in place.
+  std::string source;
 };
 
 /// This machine's host name (claims from other hosts are judged by their

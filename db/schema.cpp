@@ -218,6 +218,21 @@ CREATE TABLE benches (
 ALTER TABLE demos ADD COLUMN bench TEXT REFERENCES benches(id) ON DELETE RESTRICT;
 ALTER TABLE trials ADD COLUMN bench TEXT REFERENCES benches(id) ON DELETE RESTRICT;
 )sql"},
+    // Shards (a cluster worker's own store, db/shard.hpp): one shard_info row
+    // names the experiment and main store it works for. A cell merged from a
+    // shard keeps where it came from in source (JSON: shard path and uuid,
+    // the shard's model id, when merged); '' for a cell worked on in place.
+    {5, R"sql(
+CREATE TABLE shard_info (
+  uuid TEXT PRIMARY KEY,
+  experiment_id INTEGER NOT NULL,
+  main_path TEXT NOT NULL,
+  host TEXT NOT NULL,
+  pid INTEGER NOT NULL,
+  created_ms INTEGER NOT NULL
+);
+ALTER TABLE experiment_cells ADD COLUMN source TEXT NOT NULL DEFAULT '';
+)sql"},
 };
 
 static_assert(

@@ -341,6 +341,19 @@ std::span<const std::uint8_t> Statement::Blob(int col) const {
   return {data, static_cast<std::size_t>(size)};
 }
 
+int Statement::ColumnCount() const { return sqlite3_column_count(stmt_); }
+
+std::string Statement::ColumnName(int col) const {
+  const char* name = sqlite3_column_name(stmt_, col);
+  return name == nullptr ? std::string() : std::string(name);
+}
+
+void Statement::BindColumn(int index, const Statement& src, int col) {
+  if (sqlite3_bind_value(stmt_, index, sqlite3_column_value(src.stmt_, col)) != SQLITE_OK) {
+    db_.FailWithSqliteMessage();
+  }
+}
+
 std::optional<std::int64_t> Statement::OptionalInt(int col) const {
   if (IsNull(col)) return std::nullopt;
   return Int(col);

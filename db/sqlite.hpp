@@ -145,6 +145,12 @@ class Statement {
   /// Valid until the next Step/Reset.
   std::span<const std::uint8_t> Blob(int col) const;
   std::optional<std::int64_t> OptionalInt(int col) const;
+  /// Columns of the result, and a column's name (as SELECT gives it).
+  int ColumnCount() const;
+  std::string ColumnName(int col) const;
+  /// Binds parameter `index` to `src`'s column `col` of its current row,
+  /// with its type and bytes (copied): rows move between stores unchanged.
+  void BindColumn(int index, const Statement& src, int col);
 
  private:
   Connection& db_;

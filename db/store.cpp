@@ -211,7 +211,7 @@ int CountRows(Connection& db, const char* sql) {
 
 constexpr const char* kCellColumns =
     "id, experiment_id, cell, demo_count, rep, seed, status, holder_pid, holder_host,"
-    " claimed_ms, heartbeat_ms, model_id FROM experiment_cells";
+    " claimed_ms, heartbeat_ms, model_id, source FROM experiment_cells";
 
 ExperimentCell ReadCell(const Connection& db, const Statement& st) {
   ExperimentCell c;
@@ -227,6 +227,7 @@ ExperimentCell ReadCell(const Connection& db, const Statement& st) {
   c.claimed_ms = st.Int(9);
   c.heartbeat_ms = st.Int(10);
   c.model_id = st.OptionalInt(11);
+  c.source = st.Text(12);
   return c;
 }
 

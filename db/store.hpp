@@ -11,6 +11,7 @@
 #include "db/check_report.hpp"
 #include "db/demo_writer.hpp"
 #include "db/schema.hpp"
+#include "db/shard.hpp"
 #include "db/sqlite.hpp"
 #include "db/store_error.hpp"
 #include "db/trial_writer.hpp"
@@ -121,6 +122,27 @@ class Store {
   /// Decided and written under the write lock (BEGIN IMMEDIATE), so two
   /// runs never hold one cell. Null when no cell can be claimed.
   std::unique_ptr<CellClaim> ClaimCell(std::int64_t experiment_id, std::optional<int> number = {});
+
+  // Shards (db/shard.hpp).
+  /// Makes this store, which must hold no record yet, a shard of
+  /// experiment `info.experiment_id` of `main`: copies the experiment, its
+  /// cells (pending, no holder, no model), every bench and the rows of the
+  /// `pool` demos (no frames), and records `info`. One transaction.
+  void InitShard(const Store& main, const ShardInfo& info, const std::vector<std::int64_t>& pool);
+  /// The shard_info row; empty for a store that is not a shard.
+  std::optional<ShardInfo> GetShardInfo() const;
+  /// Folds the done cells of the shards at `paths` (opened read-only) into
+  /// this store: per cell its model (with its split), trials, steps and
+  /// closures get new ids here, and the cell becomes done with the worker as
+  /// holder and the shard in its source. A cell done here already (from
+  /// this shard or by other work), or held or with a model here, is left as
+  /// it is, so merging twice changes nothing. An experiment whose cells are
+  /// then all done is marked complete. Every shard is checked before any
+  /// write: StoreError naming the shard when it is not a shard, its
+  /// experiment is not here or has other settings, its pool demos or
+  /// benches differ from this store's, or a model's weights are damaged.
+  /// One transaction.
+  std::vector<ShardMerge> MergeShards(const std::vector<std::string>& paths);
 
   /// integrity_check, foreign_key_check, weight blobs, frame checksums,
   /// census, the demos and trials cut short, and the claimed and stale

@@ -48,7 +48,7 @@ TEST_F(StoreTest, MigratesEmptyFileAndReopens) {
 }
 
 TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
-  static_assert(kSchemaVersion == 4, "a new migration needs its own test here");
+  static_assert(kSchemaVersion == 5, "a new migration needs its own test here");
   const std::string path = PathIn("v1.db");
   {
     Connection raw(path, true);
@@ -71,6 +71,28 @@ TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
         "SELECT cell_id FROM models", "SELECT holder_pid, claim_token FROM experiment_cells"}) {
     EXPECT_NO_THROW(Statement(raw, sql)) << sql;
   }
+}
+
+// Schema 5 adds shards: a cell stored before keeps its state and gets an
+// empty source (worked on in place), and the store is no shard.
+TEST_F(StoreTest, MigratesSchemaFourToFiveWithCellSources) {
+  const std::string path = PathIn("v4.db");
+  {
+    Connection raw(path, true);
+    MakeOlderStore(raw, 4);
+    raw.Exec(
+        "INSERT INTO experiments VALUES (1, 'sweep', '{}', 'running', 5, 0, '');"
+        "INSERT INTO experiment_cells (id, experiment_id, cell, demo_count, rep, seed, status,"
+        " holder_pid, holder_host, claim_token, claimed_ms, heartbeat_ms)"
+        " VALUES (1, 1, 1, 2, 'delta', 0, 'pending', 0, '', 0, 0, 0)");
+  }
+  Store store(path);
+  EXPECT_EQ(UserVersion(path), kSchemaVersion);
+  const std::vector<ExperimentCell> cells = store.ListExperimentCells(1);
+  ASSERT_EQ(cells.size(), 1u);
+  EXPECT_EQ(cells[0].status, CellStatus::kPending);
+  EXPECT_EQ(cells[0].source, "");
+  EXPECT_FALSE(store.GetShardInfo());
 }
 
 // Schema 3 rebuilds the trials table (a wider outcome CHECK): every trial,
