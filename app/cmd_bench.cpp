@@ -1,4 +1,4 @@
-// `bcstation bench [--json] [--only store,render,train,export]`: speed figures of the
+// `bcstation bench [--json] [--only store,render,train,export,sweep]`: speed figures of the
 // station's hot paths. Benchmarks measure; they assert nothing.
 #include <unistd.h>
 
@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "app/bench.hpp"
+#include "app/bench_sweep.hpp"
 #include "app/cli.hpp"
 
 namespace bc::app {
@@ -30,8 +31,9 @@ void RunBench(const BenchArgs& a) {
     return a.only.empty() || std::find(a.only.begin(), a.only.end(), name) != a.only.end();
   };
   for (const auto& n : a.only) {
-    if (n != "store" && n != "render" && n != "train" && n != "export") {
-      throw CliError("--only: unknown benchmark '" + n + "' (use store, render, train, export)");
+    if (n != "store" && n != "render" && n != "train" && n != "export" && n != "sweep") {
+      throw CliError("--only: unknown benchmark '" + n +
+                     "' (use store, render, train, export, sweep)");
     }
   }
   nlohmann::json out = nlohmann::json::object();
@@ -62,6 +64,18 @@ void RunBench(const BenchArgs& a) {
   }
   if (wanted("render")) out["render"] = BenchRender(a.render_frames);
   if (wanted("train")) out["train"] = BenchTraining(a.train_seconds);
+  if (wanted("sweep")) {
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("bcstation-bench-sweep-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    try {
+      out["sweep"] = BenchSweep(dir.string());
+    } catch (...) {
+      std::filesystem::remove_all(dir);
+      throw;
+    }
+    std::filesystem::remove_all(dir);
+  }
   if (a.json) {
     std::cout << out.dump() << "\n";
     return;
@@ -81,10 +95,11 @@ void RunBench(const BenchArgs& a) {
 void AddBenchCommand(CLI::App& app) {
   // Shared with the callback, which CLI11 keeps by value until parsing is done.
   auto args = std::make_shared<BenchArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "bench", "Measure training windows/s, control-step latency, render, store and export speed");
+  CLI::App* cmd = app.add_subcommand("bench",
+                                     "Measure training windows/s, control-step latency, render, "
+                                     "store and export speed, and the sweep's cost model");
   cmd->add_flag("--json", args->json, "One JSON line instead of a listing");
-  cmd->add_option("--only", args->only, "Run only these: store, render, train, export")
+  cmd->add_option("--only", args->only, "Run only these: store, render, train, export, sweep")
       ->delimiter(',');
   cmd->add_option("--train-seconds", args->train_seconds, "Time budget of the training benchmark")
       ->check(IntIn(1, 600));

@@ -23,6 +23,11 @@ namespace bc::app {
 namespace fs = std::filesystem;
 namespace {
 
+/// "1 model", "2 models".
+std::string Count(int n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
 /// "cell 3" or "cells 1, 2, 4".
 std::string Cells(const std::vector<int>& cells) {
   std::string out;
@@ -56,9 +61,10 @@ void RunWorkCommand(const WorkArgs& a) {
                 a.cell ? ("cell " + std::to_string(*a.cell) + " is").c_str() : "every cell is");
     return;
   }
-  std::printf("%s: %s into %s in %s (%d models, %d trials)\n", exp.c_str(),
+  std::printf("%s: %s into %s in %s (%s, %s)\n", exp.c_str(),
               out.done.empty() ? "no cell finished" : (Cells(out.done) + " done").c_str(),
-              a.shard.c_str(), Duration(out.seconds).c_str(), out.models_trained, out.trials_run);
+              a.shard.c_str(), Duration(out.seconds).c_str(),
+              Count(out.models_trained, "model").c_str(), Count(out.trials_run, "trial").c_str());
   if (!out.held.empty()) {
     std::printf("%s held by other workers\n", Cells(out.held).c_str());
   }
@@ -138,8 +144,8 @@ void RunMergeCommand(const MergeArgs& a) {
     experiments.insert(m.experiment_id);
     std::string line = m.shard + ": ";
     line += m.merged.empty() ? "nothing new"
-                             : Cells(m.merged) + " merged (" + std::to_string(m.models) +
-                                   " models, " + std::to_string(m.trials) + " trials)";
+                             : Cells(m.merged) + " merged (" + Count(m.models, "model") + ", " +
+                                   Count(m.trials, "trial") + ")";
     if (!m.already.empty()) line += "; " + Cells(m.already) + " merged before";
     if (!m.elsewhere.empty()) {
       line += "; " + Cells(m.elsewhere) + " left out (done or worked on in " + a.into + ")";

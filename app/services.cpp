@@ -5,17 +5,20 @@
 #include <algorithm>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <tuple>
 
 #include "app/bench_choice.hpp"
 #include "app/cli.hpp"
+#include "app/cost_meter.hpp"
 #include "app/experiment.hpp"
 #include "drivers/sim/expert_teleop.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
 #include "engine/nn/policy.hpp"
 #include "engine/nn/split.hpp"
+#include "engine/nn/windows.hpp"
 #include "engine/recorder.hpp"
 #include "engine/trial_rules.hpp"
 
@@ -47,12 +50,64 @@ double PlacementPlan::OffsetFor(int index) const {
   return offset_;
 }
 
+namespace {
+
+/// A camera whose grabs count as `cost` (rendering, in the simulator).
+class TimedCamera final : public Camera {
+ public:
+  TimedCamera(Camera& inner, Cost cost) : inner_(inner), cost_(cost) {}
+  Status Grab(Frame& out) override {
+    const CostScope scope(cost_);
+    return inner_.Grab(out);
+  }
+  std::string Describe() const override { return inner_.Describe(); }
+
+ private:
+  Camera& inner_;
+  Cost cost_;
+};
+
+class TimedDemoSink final : public DemoSink {
+ public:
+  explicit TimedDemoSink(DemoSink& inner) : inner_(inner) {}
+  Status Append(const FrameRecord& frame) override {
+    const CostScope scope(Cost::kPoolStore);
+    return inner_.Append(frame);
+  }
+  Status Finish(const DemoInfo& final_info) override {
+    const CostScope scope(Cost::kPoolStore);
+    return inner_.Finish(final_info);
+  }
+
+ private:
+  DemoSink& inner_;
+};
+
+class TimedTrialSink final : public TrialSink {
+ public:
+  explicit TimedTrialSink(TrialSink& inner) : inner_(inner) {}
+  Status AppendStep(const TrialStep& step) override {
+    const CostScope scope(Cost::kTrialStore);
+    return inner_.AppendStep(step);
+  }
+  Status Finish(const TrialInfo& final_info) override {
+    const CostScope scope(Cost::kTrialStore);
+    return inner_.Finish(final_info);
+  }
+
+ private:
+  TrialSink& inner_;
+};
+
+}  // namespace
+
 std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const PlacementPlan& plan,
                                       std::uint64_t seed,
                                       const std::function<void(const CollectProgress&)>& progress,
                                       const std::atomic<bool>* stop, const sim::Bench& bench,
                                       int camera_latency_ms) {
   if (count < 1) throw CliError("--count must be at least 1");
+  const CostScope cost(Cost::kPool);
   const std::string bench_id = RecordBench(store, bench);
   sim::SimOptions options;
   options.bench = bench;
@@ -78,8 +133,9 @@ std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const Placeme
     // Simulated demos are regenerated from their seed: batch the commits.
     auto writer = store.BeginDemo(info, db::FlushPolicy::kBatched);
     info.id = writer->id();
-    RecordResult r =
-        RecordDemo(world.arm(), world.camera(), expert, clock, info, *writer, {}, stop);
+    TimedCamera camera(world.camera(), Cost::kPoolRender);
+    TimedDemoSink sink(*writer);
+    RecordResult r = RecordDemo(world.arm(), camera, expert, clock, info, sink, {}, stop);
     if (writer->store_fault()) {
       // The writer has recorded the cause on this demo (or removed it when
       // it kept no frame); the store takes nothing more, so stop here.
@@ -91,6 +147,7 @@ std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const Placeme
                            fault.problem());
     }
     out.push_back(r.info);
+    if (CostMeter* meter = ActiveCostMeter()) ++meter->demos;
     if (progress) progress({i + 1, count, r.info});
   }
   return out;
@@ -142,9 +199,11 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
                    " complete demos in " + source.path() + ")");
   }
 
+  std::optional<CostScope> loading(Cost::kTrainLoad);
   std::vector<nn::DemoData> train = LoadDemoData(source, train_ids);
   std::vector<nn::DemoData> val = LoadDemoData(source, split.val);
   std::vector<nn::DemoData> test = LoadDemoData(source, split.test);
+  loading.reset();
   nn::TrainSet set;
   set.split_seed = split.seed;
   for (const auto& d : train) set.train.push_back(&d);
@@ -158,10 +217,24 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
   options.min_steps = request.min_steps;
   options.mode = request.iid_batches ? nn::BatchMode::kIid : nn::BatchMode::kFrameSharing;
   ModelRecord m;
+  int epochs_run = 0;
   try {
-    m = nn::Train(set, options, progress, cancel);
+    const CostScope cost(Cost::kTrain);
+    m = nn::Train(
+        set, options,
+        [&](const nn::TrainProgress& tp) {
+          epochs_run = tp.epochs;
+          if (progress) progress(tp);
+        },
+        cancel);
   } catch (const std::invalid_argument& e) {
     throw CliError(e.what());
+  }
+  if (CostMeter* meter = ActiveCostMeter()) {
+    std::int64_t windows = 0;
+    for (const auto& d : train) windows += nn::WindowCount(d);
+    meter->windows += windows * epochs_run;
+    ++meter->models;
   }
   m.train_demo_ids = train_ids;
   m.val_demo_ids = split.val;
@@ -171,7 +244,10 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
   m.created_ms = UnixMsNow();
   m.experiment_id = request.experiment_id;
   TrainedModel out;
-  out.id = store.InsertModel(m, request.cell);
+  {
+    const CostScope cost(Cost::kModelStore);
+    out.id = store.InsertModel(m, request.cell);
+  }
   m.id = out.id;
   out.record = std::move(m);
   return out;
@@ -187,6 +263,7 @@ class LearnedPolicy final : public ControlPolicy {
     return {};
   }
   Status Act(const Frame& newest, const Joints& current, Joints& target) override {
+    const CostScope cost(Cost::kTrialPolicy);
     return policy_.Step(newest, current, target);
   }
 
@@ -197,6 +274,7 @@ class LearnedPolicy final : public ControlPolicy {
 
 TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
                                 const SimTrialRequest& request, const std::atomic<bool>* abort) {
+  const CostScope cost(Cost::kTrial);
   sim::SimOptions sim_options;
   sim_options.bench = request.bench ? *request.bench : BenchOfModel(store, model);
   sim_options.camera_latency_ms = request.camera_latency_ms;
@@ -227,8 +305,10 @@ TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
   info.id = writer->id();
   TrialOptions options = request.options;
   options.store_frames = request.store_frames;
-  TrialResult r =
-      RunTrial(world.arm(), world.camera(), *policy, judge, clock, info, *writer, options, abort);
+  TimedCamera camera(world.camera(), Cost::kTrialRender);
+  TimedTrialSink sink(*writer);
+  TrialResult r = RunTrial(world.arm(), camera, *policy, judge, clock, info, sink, options, abort);
+  if (CostMeter* meter = ActiveCostMeter()) ++meter->trials;
   if (writer->store_fault()) {
     // Recorded on the trial (aborted, not scored) or removed; stop the caller.
     const db::StoreError fault = *writer->store_fault();
