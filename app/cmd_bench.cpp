@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -26,6 +27,36 @@ struct BenchArgs {
   int export_demos = 80;
 };
 
+/// The CPU as /proc/cpuinfo names it, and the OpenBLAS kernels a fair PyTorch
+/// baseline needs here: OpenBLAS auto-detects an old core on VMs that hide the
+/// CPU model, so `shared/bench/torch_ref.py` must be run with
+/// OPENBLAS_CORETYPE set to the best the CPU's flags allow.
+nlohmann::json Machine() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line, model, flags;
+  while (std::getline(in, line) && (model.empty() || flags.empty())) {
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    const std::string key = line.substr(0, line.find_first_of(" \t"));
+    const std::string value = colon + 2 <= line.size() ? line.substr(colon + 2) : "";
+    if (key == "model" && line.rfind("model name", 0) == 0 && model.empty()) model = value;
+    if (key == "flags" && flags.empty()) flags = " " + value + " ";
+  }
+  auto has = [&](const char* f) {
+    return flags.find(std::string(" ") + f + " ") != std::string::npos;
+  };
+  const char* coretype = has("avx512f") && has("avx512bw") && has("avx512vl") ? "SkylakeX"
+                         : has("avx2") && has("fma")                          ? "Haswell"
+                         : has("avx")                                         ? "Sandybridge"
+                                                                              : "Nehalem";
+  return {{"cpu_model", model},
+          {"avx2", has("avx2")},
+          {"avx512f", has("avx512f")},
+          {"torch_ref_openblas_coretype", coretype},
+          {"torch_ref_command", std::string("OPENBLAS_CORETYPE=") + coretype +
+                                    " /usr/bin/python3 shared/bench/torch_ref.py --threads 2"}};
+}
+
 void RunBench(const BenchArgs& a) {
   auto wanted = [&](const std::string& name) {
     return a.only.empty() || std::find(a.only.begin(), a.only.end(), name) != a.only.end();
@@ -38,6 +69,7 @@ void RunBench(const BenchArgs& a) {
   }
   nlohmann::json out = nlohmann::json::object();
   out["cpu_threads"] = std::thread::hardware_concurrency();
+  out["machine"] = Machine();
   if (wanted("store")) {
     const auto dir =
         std::filesystem::temp_directory_path() / ("bcstation-bench-" + std::to_string(::getpid()));
