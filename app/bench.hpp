@@ -14,7 +14,8 @@ nlohmann::json BenchStore(int demos, int frames, const std::string& dir);
 nlohmann::json BenchRender(int frames);
 
 /// Engine: training windows/s (H=20, demo-shaped data) and control-step
-/// latency p50/p99.                                            (bench_train.cpp)
+/// latency p50/p99, plus the engine's per-layer counters for both
+/// (train_layers_ms_per_step, infer_layers_ms_per_step).     (bench_train.cpp)
 nlohmann::json BenchTraining(int seconds_budget);
 
 /// Datasets: `dataset export` of `demos` x `frames` frames from a fresh

@@ -11,6 +11,7 @@
 #include "engine/nn/batch_trainer.hpp"
 #include "engine/nn/network.hpp"
 #include "engine/nn/policy.hpp"
+#include "engine/nn/profile.hpp"
 #include "engine/nn/rng.hpp"
 #include "engine/nn/synthetic.hpp"
 
@@ -45,6 +46,29 @@ double GemmPeakGflops(int threads) {
   return threads * reps * 2.0 * n * n * n / worst / 1e9;
 }
 
+// {layer: {"forward": ms, "forward_calls": n, "backward": ..}} per step, in
+// thread-milliseconds (the workers' times are summed), plus their "total";
+// layers never called are left out.
+nlohmann::json LayerBreakdown(const nn::LayerProfile& p, int steps) {
+  nlohmann::json out = nlohmann::json::object();
+  double total = 0;
+  for (int i = 0; i < nn::kLayerCount; ++i) {
+    const nn::LayerCounter& c = p.layer[i];
+    if (c.calls[0] + c.calls[1] == 0) continue;
+    nlohmann::json e;
+    for (int pass = 0; pass < 2; ++pass) {
+      if (c.calls[pass] == 0) continue;
+      const double ms = double(c.ns[pass]) / 1e6 / steps;
+      e[pass == 0 ? "forward" : "backward"] = ms;
+      e[pass == 0 ? "forward_calls" : "backward_calls"] = double(c.calls[pass]) / steps;
+      total += ms;
+    }
+    out[nn::LayerName(static_cast<nn::Layer>(i))] = e;
+  }
+  out["total"] = total;
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json BenchTraining(int seconds_budget) {
@@ -77,7 +101,7 @@ nlohmann::json BenchTraining(int seconds_budget) {
       frames += static_cast<double>(c.frames.size());
     }
     trainer.Gradient(params, chunks, grads);
-    adam.Step(params, grads);
+    adam.Step(params, grads, &trainer.pool());
   };
   for (int i = 0; i < 3; ++i) step();  // warm-up
   frames = 0;
@@ -90,6 +114,16 @@ nlohmann::json BenchTraining(int seconds_budget) {
   const double train_s = Seconds(t_train);
   const double windows = double(steps) * hp.batch;
   const double flops = TrainFlops(shape, frames, windows, hp.history);
+
+  // The engine's per-layer counters over a few more steps, outside the timing.
+  const int profiled_steps = std::max(5, steps / 4);
+  LayerProfile train_profile;
+  trainer.EnableProfile(true);
+  adam.SetProfile(&train_profile);
+  for (int i = 0; i < profiled_steps; ++i) step();
+  train_profile.Add(trainer.Profile());
+  trainer.EnableProfile(false);
+  adam.SetProfile(nullptr);
 
   // Control step: one Policy::Step per 100 ms tick.
   ModelRecord model;
@@ -109,6 +143,14 @@ nlohmann::json BenchTraining(int seconds_budget) {
     if (!s.ok()) break;
   }
   std::sort(lat.begin(), lat.end());
+  const int profiled_ticks = 200;
+  policy.EnableProfile(true);
+  for (int i = 0; i < profiled_ticks; ++i) {
+    const Frame& f = demos[0].frames[i % demos[0].frames.size()];
+    if (!policy.Step(f, demos[0].joints[i % demos[0].joints.size()], next).ok()) break;
+  }
+  const LayerProfile infer_profile = policy.profile();
+  policy.EnableProfile(false);
   const double peak1 = GemmPeakGflops(1), peak2 = GemmPeakGflops(threads);
   const double achieved = flops / train_s / 1e9;
   return {
@@ -125,6 +167,10 @@ nlohmann::json BenchTraining(int seconds_budget) {
       {"batch", hp.batch},
       {"history", hp.history},
       {"steps", steps},
+      {"train_layers_ms_per_step", LayerBreakdown(train_profile, profiled_steps)},
+      {"train_layers_profiled_steps", profiled_steps},
+      {"infer_layers_ms_per_step", LayerBreakdown(infer_profile, profiled_ticks)},
+      {"infer_layers_profiled_steps", profiled_ticks},
   };
 }
 

@@ -1,5 +1,6 @@
 #include "engine/nn/adam.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -8,8 +9,9 @@ namespace bc::nn {
 Adam::Adam(std::size_t params, double lr, double beta1, double beta2, double eps)
     : lr_(lr), beta1_(beta1), beta2_(beta2), eps_(eps), m_(params, 0.f), v_(params, 0.f) {}
 
-void Adam::Step(std::span<float> params, std::span<const float> grads) {
+void Adam::Step(std::span<float> params, std::span<const float> grads, WorkerPool* pool) {
   assert(params.size() == m_.size() && grads.size() == m_.size());
+  const LayerTimer timer(profile_, Layer::kAdam, Pass::kForward);
   ++t_;
   const float b1 = static_cast<float>(beta1_), b2 = static_cast<float>(beta2_);
   const float step = static_cast<float>(lr_ / (1.0 - std::pow(beta1_, double(t_))));
@@ -17,12 +19,29 @@ void Adam::Step(std::span<float> params, std::span<const float> grads) {
   const float eps = static_cast<float>(eps_);
   float* m = m_.data();
   float* v = v_.data();
-  for (std::size_t i = 0; i < params.size(); ++i) {
-    const float g = grads[i];
-    m[i] = b1 * m[i] + (1.f - b1) * g;
-    v[i] = b2 * v[i] + (1.f - b2) * g * g;
-    params[i] -= step * m[i] / (std::sqrt(v[i]) * inv_sqrt_c2 + eps);
+  float* p = params.data();
+  const float* gr = grads.data();
+  const std::size_t n = params.size();
+  auto range = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const float g = gr[i];
+      m[i] = b1 * m[i] + (1.f - b1) * g;
+      v[i] = b2 * v[i] + (1.f - b2) * g * g;
+      p[i] -= step * m[i] / (std::sqrt(v[i]) * inv_sqrt_c2 + eps);
+    }
+  };
+  if (pool == nullptr || pool->threads() == 1) {
+    range(0, n);
+    return;
   }
+  const int parts = pool->threads();
+  const std::size_t per = (n / parts + 15) / 16 * 16;  // 64-byte multiples
+  auto task = [&](int k, int) {
+    const std::size_t begin = std::min(n, per * k);
+    const std::size_t end = k + 1 == parts ? n : std::min(n, per * (k + 1));
+    range(begin, end);
+  };
+  pool->Run(parts, task);
 }
 
 }  // namespace bc::nn

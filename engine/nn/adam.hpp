@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "engine/nn/eigen_views.hpp"
+#include "engine/nn/profile.hpp"
+#include "engine/nn/worker_pool.hpp"
 
 namespace bc::nn {
 
@@ -14,13 +16,18 @@ class Adam {
  public:
   /// Allocates the moment vectors; Step never allocates.
   Adam(std::size_t params, double lr, double beta1 = 0.9, double beta2 = 0.999, double eps = 1e-8);
-  void Step(std::span<float> params, std::span<const float> grads);
+  /// One step. With a pool the vector is split into one contiguous range per
+  /// worker; the update is elementwise, so the result is the same bits.
+  void Step(std::span<float> params, std::span<const float> grads, WorkerPool* pool = nullptr);
   long steps() const { return t_; }
+  /// Adds each Step's time to (*profile)[Layer::kAdam] until nullptr.
+  void SetProfile(LayerProfile* profile) { profile_ = profile; }
 
  private:
   double lr_, beta1_, beta2_, eps_;
   long t_ = 0;
   AlignedVector<float> m_, v_;
+  LayerProfile* profile_ = nullptr;
 };
 
 }  // namespace bc::nn

@@ -43,13 +43,16 @@ double BatchTrainer::Gradient(std::span<const float> params, std::span<const Chu
     const float* y = net.Output();
     float* dy = dy_[worker].data();
     double sse = 0;
-    for (int w = 0; w < b; ++w) {
-      const Joints target = WindowTarget(*demos_[c.windows[w].demo], c.windows[w].t, rep_);
-      for (int j = 0; j < shape_.joints; ++j) {
-        const float z = static_cast<float>((target[j] - norm_.mean[j]) / norm_.std[j]);
-        const float e = y[w * shape_.joints + j] - z;
-        sse += double(e) * e;
-        dy[w * shape_.joints + j] = scale * e;
+    {
+      const LayerTimer timer(profile_ ? &profiles_[worker] : nullptr, Layer::kLoss, Pass::kForward);
+      for (int w = 0; w < b; ++w) {
+        const Joints target = WindowTarget(*demos_[c.windows[w].demo], c.windows[w].t, rep_);
+        for (int j = 0; j < shape_.joints; ++j) {
+          const float z = static_cast<float>((target[j] - norm_.mean[j]) / norm_.std[j]);
+          const float e = y[w * shape_.joints + j] - z;
+          sse += double(e) * e;
+          dy[w * shape_.joints + j] = scale * e;
+        }
       }
     }
     chunk_sse_[k] = sse;
@@ -57,14 +60,43 @@ double BatchTrainer::Gradient(std::span<const float> params, std::span<const Chu
     net.Backward(params.data(), dy, chunk_grads_[k].data());
   };
   pool_.Run(n, task);
-  std::copy(chunk_grads_[0].begin(), chunk_grads_[0].end(), grads.begin());
   double sse = chunk_sse_[0];
-  for (int k = 1; k < n; ++k) {
-    const float* g = chunk_grads_[k].data();
-    for (std::size_t i = 0; i < grads.size(); ++i) grads[i] += g[i];
-    sse += chunk_sse_[k];
-  }
+  for (int k = 1; k < n; ++k) sse += chunk_sse_[k];
+  // grads = g_0 + g_1 + ... in chunk order for every element, one range of
+  // the vector per worker.
+  const std::size_t p = grads.size();
+  const int parts = pool_.threads();
+  const std::size_t per = (p / parts + 15) / 16 * 16;
+  auto reduce = [&](int part, int worker) {
+    const LayerTimer timer(profile_ ? &profiles_[worker] : nullptr, Layer::kGradReduce,
+                           Pass::kForward);
+    const std::size_t begin = std::min(p, per * part);
+    const std::size_t end = part + 1 == parts ? p : std::min(p, per * (part + 1));
+    float* out = grads.data();
+    std::copy(chunk_grads_[0].data() + begin, chunk_grads_[0].data() + end, out + begin);
+    for (int k = 1; k < n; ++k) {
+      const float* g = chunk_grads_[k].data();
+      for (std::size_t i = begin; i < end; ++i) out[i] += g[i];
+    }
+  };
+  pool_.Run(parts, reduce);
   return sse / (double(total_windows) * shape_.joints);
+}
+
+void BatchTrainer::EnableProfile(bool on) {
+  profile_ = on;
+  profiles_.assign(nets_.size(), LayerProfile{});
+  for (std::size_t w = 0; w < nets_.size(); ++w) nets_[w]->SetProfile(on ? &profiles_[w] : nullptr);
+}
+
+LayerProfile BatchTrainer::Profile() const {
+  LayerProfile sum;
+  for (const LayerProfile& p : profiles_) sum.Add(p);
+  return sum;
+}
+
+void BatchTrainer::ClearProfile() {
+  for (LayerProfile& p : profiles_) p.Clear();
 }
 
 double TrainFlops(const NetShape& shape, double frames, double windows, int steps) {

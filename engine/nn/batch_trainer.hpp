@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/nn/network.hpp"
+#include "engine/nn/profile.hpp"
 #include "engine/nn/windows.hpp"
 #include "engine/nn/worker_pool.hpp"
 
@@ -31,6 +32,14 @@ class BatchTrainer {
                   std::span<float> grads);
 
   int threads() const { return pool_.threads(); }
+  /// The trainer's threads, idle between calls (Adam::Step can use them).
+  WorkerPool& pool() { return pool_; }
+
+  /// Per-layer counters (profile.hpp), one per worker; off by default.
+  void EnableProfile(bool on);
+  /// Sum over the workers since EnableProfile(true) / ClearProfile.
+  LayerProfile Profile() const;
+  void ClearProfile();
 
  private:
   NetShape shape_;
@@ -44,6 +53,8 @@ class BatchTrainer {
   std::vector<AlignedVector<float>> chunk_grads_;      // one per chunk
   std::vector<AlignedVector<float>> dy_;               // [joints, windows] per worker
   std::vector<double> chunk_sse_;
+  std::vector<LayerProfile> profiles_;  // one per worker when enabled
+  bool profile_ = false;
 };
 
 /// Floating-point operations (multiply and add counted separately) of one

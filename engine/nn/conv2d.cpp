@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <type_traits>
 
 #include "engine/nn/eigen_views.hpp"
 
@@ -13,60 +14,131 @@ void Conv2d<S>::Reserve(int frames, bool input_grad) {
       static_cast<std::size_t>(shape_.Taps()) * shape_.OutSide() * shape_.OutSide() * frames;
   if (cols_.size() < n) cols_.resize(n);
   if (input_grad && dcols_.size() < n) dcols_.resize(n);
+  const std::size_t image = std::size_t(shape_.in_side) * shape_.in_side * shape_.in_c;
+  if (x_.size() < image) x_.resize(image);
 }
 
 namespace {
 
-// Walks the im2col matrix in memory order: for every frame, output pixel and
-// tap (ky, kx), calls op(col, pixel) with col -> in_c entries of the column
-// and pixel -> the in_c channels of the input pixel read (nullptr in padding).
-template <typename S, typename Img, typename Col, typename Op>
-void ForEachTap(const ConvShape& s, int frames, Img* image, Col* col, Op op) {
+// Walks the im2col matrix in memory order, one kernel row at a time: for
+// every frame, output pixel and kernel row ky, calls
+// op(col, src, lead, len) where col -> the k * in_c entries of that kernel
+// row in the column, and the taps kx in [lead, lead + len) read the input
+// pixels src .. src + len * in_c contiguously (the other taps are padding;
+// len == 0 when the whole row is). `image(f)` is frame f's HWC image.
+template <typename Image, typename Col, typename Op>
+void ForEachKernelRow(const ConvShape& s, int first, int frames, Image image, Col* col, Op op) {
   const int os = s.OutSide();
-  const std::size_t frame_size = std::size_t(s.in_side) * s.in_side * s.in_c;
-  for (int f = 0; f < frames; ++f) {
-    Img* img = image + f * frame_size;
+  const std::size_t row = std::size_t(s.k) * s.in_c;
+  for (int f = first; f < first + frames; ++f) {
+    auto* img = image(f);
     for (int oy = 0; oy < os; ++oy) {
       for (int ox = 0; ox < os; ++ox) {
+        const int ix0 = ox * s.stride - s.pad;
+        const int lead = ix0 < 0 ? -ix0 : 0;
+        const int end = std::min(s.k, s.in_side - ix0);
         for (int ky = 0; ky < s.k; ++ky) {
           const int iy = oy * s.stride - s.pad + ky;
-          for (int kx = 0; kx < s.k; ++kx) {
-            const int ix = ox * s.stride - s.pad + kx;
-            const bool inside = iy >= 0 && iy < s.in_side && ix >= 0 && ix < s.in_side;
-            op(col, inside ? img + (std::size_t(iy) * s.in_side + ix) * s.in_c : nullptr);
-            col += s.in_c;
+          if (iy >= 0 && iy < s.in_side && end > lead) {
+            op(col, img + (std::size_t(iy) * s.in_side + ix0 + lead) * s.in_c, lead, end - lead);
           }
+          col += row;
         }
       }
     }
   }
 }
 
+// dst[0, n) (op)= src[0, n). The row lengths of the station's network (k *
+// in_c = 15, 48, 96, 192 floats) get a compile-time count, so the compiler
+// emits a few vector moves instead of a loop or a memmove call.
+template <typename D, typename Src, typename Op>
+inline void RowOp(D* dst, const Src* src, int n, Op op) {
+  auto fixed = [&](auto count) {
+    for (int j = 0; j < decltype(count)::value; ++j) op(dst[j], src[j]);
+  };
+  switch (n) {
+    case 15:
+      return fixed(std::integral_constant<int, 15>{});
+    case 48:
+      return fixed(std::integral_constant<int, 48>{});
+    case 96:
+      return fixed(std::integral_constant<int, 96>{});
+    case 192:
+      return fixed(std::integral_constant<int, 192>{});
+    default:
+      for (int j = 0; j < n; ++j) op(dst[j], src[j]);
+  }
+}
+
 }  // namespace
 
 template <typename S>
-void Conv2d<S>::Forward(const S* params, const S* in, int frames, S* out) {
+void Conv2d<S>::Im2col(const S* in, int frames) {
   const ConvShape& s = shape_;
-  const int os = s.OutSide(), taps = s.Taps(), pixels = os * os * frames;
-  assert(cols_.size() >= static_cast<std::size_t>(taps) * pixels);
-  // im2col: each output pixel's column holds in_c contiguous channels per tap.
-  ForEachTap<S>(s, frames, in, cols_.data(), [&](S* col, const S* px) {
-    if (px == nullptr) {
-      std::fill(col, col + s.in_c, S(0));
-    } else {
-      std::copy(px, px + s.in_c, col);
-    }
-  });
-  ConstRowMatMap<S> w(params, s.out_c, taps);
-  ConstVecMap<S> b(params + s.WeightCount(), s.out_c);
-  ConstMatMap<S> cols(cols_.data(), taps, pixels);
-  MatMap<S> z(out, s.out_c, pixels);
-  z.noalias() = w * cols;
-  z.colwise() += b;
+  assert(cols_.size() >= std::size_t(s.Taps()) * s.OutSide() * s.OutSide() * frames);
+  const std::size_t frame_size = std::size_t(s.in_side) * s.in_side * s.in_c;
+  const int c = s.in_c;
+  ForEachKernelRow(
+      s, 0, frames, [&](int f) { return in + f * frame_size; }, cols_.data(),
+      [c](S* col, const S* src, int lead, int len) {
+        RowOp(col + std::size_t(lead) * c, src, len * c, [](S& d, S v) { d = v; });
+      });
 }
 
 template <typename S>
-void Conv2d<S>::Backward(const S* params, const S* dout, int frames, S* dparams, S* din) {
+void Conv2d<S>::Im2colBytes(const std::uint8_t* const* frames, int n) {
+  const ConvShape& s = shape_;
+  assert(cols_.size() >= std::size_t(s.Taps()) * s.OutSide() * s.OutSide() * n);
+  const std::size_t frame_size = std::size_t(s.in_side) * s.in_side * s.in_c;
+  const std::size_t frame_cols = std::size_t(s.Taps()) * s.OutSide() * s.OutSide();
+  assert(x_.size() >= frame_size);
+  const int c = s.in_c;
+  // One frame at a time: x = byte / 255 into a cache-resident image, then
+  // im2col from it.
+  for (int f = 0; f < n; ++f) {
+    S* x = x_.data();
+    const std::uint8_t* b = frames[f];
+    for (std::size_t k = 0; k < frame_size; ++k) x[k] = S(b[k]) / S(255);
+    ForEachKernelRow(
+        s, 0, 1, [x](int) { return static_cast<const S*>(x); }, cols_.data() + f * frame_cols,
+        [c](S* col, const S* src, int lead, int len) {
+          RowOp(col + std::size_t(lead) * c, src, len * c, [](S& d, S v) { d = v; });
+        });
+  }
+}
+
+template <typename S>
+void Conv2d<S>::FromCols(const S* params, int frames, S* out, bool relu) {
+  const ConvShape& s = shape_;
+  const int os = s.OutSide(), taps = s.Taps(), pixels = os * os * frames;
+  ConstRowMatMap<S> w(params, s.out_c, taps);
+  ConstMatMap<S> cols(cols_.data(), taps, pixels);
+  MatMap<S> z(out, s.out_c, pixels);
+  z.noalias() = w * cols;
+  // Bias (and ReLU) in one pass: the same single add (and max) per element
+  // as z.colwise() += b followed by a ReLU pass.
+  const S* b = params + s.WeightCount();
+  const int oc = s.out_c;
+  for (int p = 0; p < pixels; ++p) {
+    S* zc = out + std::size_t(p) * oc;
+    if (relu) {
+      for (int o = 0; o < oc; ++o) zc[o] = std::max(zc[o] + b[o], S(0));
+    } else {
+      for (int o = 0; o < oc; ++o) zc[o] = zc[o] + b[o];
+    }
+  }
+}
+
+template <typename S>
+void Conv2d<S>::Forward(const S* params, const S* in, int frames, S* out) {
+  Im2col(in, frames);
+  FromCols(params, frames, out, false);
+}
+
+template <typename S>
+void Conv2d<S>::BackwardToCols(const S* params, const S* dout, int frames, S* dparams,
+                               bool input_grad) {
   const ConvShape& s = shape_;
   const int os = s.OutSide(), taps = s.Taps(), pixels = os * os * frames;
   ConstMatMap<S> dz(dout, s.out_c, pixels);
@@ -75,18 +147,55 @@ void Conv2d<S>::Backward(const S* params, const S* dout, int frames, S* dparams,
   VecMap<S> db(dparams + s.WeightCount(), s.out_c);
   dw.noalias() += dz * cols.transpose();
   db += dz.rowwise().sum();
-  if (din == nullptr) return;
+  if (!input_grad) return;
   assert(dcols_.size() >= static_cast<std::size_t>(taps) * pixels);
   ConstRowMatMap<S> w(params, s.out_c, taps);
   MatMap<S> dcols(dcols_.data(), taps, pixels);
-  dcols.noalias() = w.transpose() * dz;
-  // col2im: scatter-add every tap back onto the input pixel it read.
-  std::fill(din, din + static_cast<std::size_t>(frames) * s.in_side * s.in_side * s.in_c, S(0));
-  ForEachTap<S>(s, frames, din, static_cast<const S*>(dcols_.data()), [&](const S* col, S* px) {
-    if (px != nullptr) {
-      for (int c = 0; c < s.in_c; ++c) px[c] += col[c];
+  // Eigen evaluates `=` of a GEMM as setZero() then `+=`; Col2im leaves the
+  // columns it read at +0, so `+=` is that same computation without a
+  // whole-buffer memset.
+  if (dcols_dirty_) {
+    dcols.noalias() = w.transpose() * dz;
+  } else {
+    dcols.noalias() += w.transpose() * dz;
+  }
+  dcols_dirty_ = true;
+  dcols_frames_ = frames;
+}
+
+template <typename S>
+void Conv2d<S>::Col2im(int frames, S* din, const S* mask) {
+  // col2im: scatter-add every tap back onto the input pixel it read, one
+  // frame at a time so the frame's input gradient stays in cache for the
+  // zero fill, the adds (in the same order for every pixel as a whole-batch
+  // pass) and the ReLU mask.
+  const ConvShape& s = shape_;
+  const std::size_t frame_size = std::size_t(s.in_side) * s.in_side * s.in_c;
+  const std::size_t frame_cols = std::size_t(s.Taps()) * s.OutSide() * s.OutSide();
+  const int c = s.in_c;
+  for (int f = 0; f < frames; ++f) {
+    S* img = din + f * frame_size;
+    S* dcols = dcols_.data() + f * frame_cols;
+    std::fill(img, img + frame_size, S(0));
+    ForEachKernelRow(
+        s, 0, 1, [img](int) { return img; }, static_cast<const S*>(dcols),
+        [c](const S* col, S* px, int lead, int len) {
+          RowOp(px, col + std::size_t(lead) * c, len * c, [](S& d, S v) { d += v; });
+        });
+    std::fill(dcols, dcols + frame_cols, S(0));  // in cache; see BackwardToCols
+    if (mask != nullptr) {
+      const S* m = mask + f * frame_size;
+      for (std::size_t k = 0; k < frame_size; ++k)
+        if (m[k] <= S(0)) img[k] = S(0);
     }
-  });
+  }
+  if (frames >= dcols_frames_) dcols_dirty_ = false;
+}
+
+template <typename S>
+void Conv2d<S>::Backward(const S* params, const S* dout, int frames, S* dparams, S* din) {
+  BackwardToCols(params, dout, frames, dparams, din != nullptr);
+  if (din != nullptr) Col2im(frames, din, nullptr);
 }
 
 template class Conv2d<float>;

@@ -10,6 +10,7 @@
 // layer reads a Frame's bytes directly. The weight is row-major
 // [out_c, k*k*in_c] in (ky, kx, c) order ("OHWI"); PyTorch's OIHW order is
 // restored on export (safetensors.hpp). Parameters: weight, then bias [out_c].
+#include <cstdint>
 #include <vector>
 
 #include "engine/nn/eigen_views.hpp"
@@ -37,17 +38,43 @@ class Conv2d {
   void Reserve(int frames, bool input_grad);
 
   /// out [out_c, F*out_side^2] = conv(in [in_c, F*in_side^2]). Keeps the
-  /// im2col matrix for Backward. `frames` <= reserved.
+  /// im2col matrix for Backward. `frames` <= reserved. Im2col + FromCols.
   void Forward(const S* params, const S* in, int frames, S* out);
 
   /// Given dout = dLoss/dZ (after the caller's activation backward):
   /// dparams += dW, db; din = dLoss/dX (overwritten) when din != nullptr.
+  /// BackwardToCols + Col2im.
   void Backward(const S* params, const S* dout, int frames, S* dparams, S* din);
+
+  // The two halves of Forward and Backward, for callers that time them apart
+  // or fuse the activation (Network).
+
+  /// Fills the im2col matrix from `in` [in_c, F*in_side^2].
+  void Im2col(const S* in, int frames);
+  /// The same from `frames` byte images (HWC, in_c channels each), each
+  /// value converted as S(byte) / S(255).
+  void Im2colBytes(const std::uint8_t* const* frames, int n);
+  /// out = W cols + b, then ReLU (std::max(z, 0)) when relu.
+  void FromCols(const S* params, int frames, S* out, bool relu);
+  /// dparams += dW, db; the input-gradient columns when input_grad.
+  void BackwardToCols(const S* params, const S* dout, int frames, S* dparams, bool input_grad);
+  /// din = col2im(input-gradient columns of the last BackwardToCols),
+  /// overwritten; when mask != nullptr (the forward input, post-ReLU) din is
+  /// zeroed wherever mask <= 0. Call once after each BackwardToCols with
+  /// input_grad (it consumes the columns).
+  void Col2im(int frames, S* din, const S* mask);
 
  private:
   ConvShape shape_;
-  AlignedVector<S> cols_;   // [Taps, F*out_side^2]
-  AlignedVector<S> dcols_;  // same, for the input gradient
+  // [Taps, F*out_side^2]. Zero-initialised by Reserve; im2col never writes
+  // the padding taps, which are the same positions for every call.
+  AlignedVector<S> cols_;
+  // Same, for the input gradient. All +0 unless dcols_dirty_: Col2im zeroes
+  // the columns it has read, so BackwardToCols can accumulate into it.
+  AlignedVector<S> dcols_;
+  bool dcols_dirty_ = false;
+  int dcols_frames_ = 0;
+  AlignedVector<S> x_;  // one frame of Im2colBytes' input, as S
 };
 
 extern template class Conv2d<float>;

@@ -177,7 +177,6 @@ Network<S>::Network(const NetShape& shape, const Capacity& cap)
       head_{layout_.head},
       lstm_(layout_.lstm) {
   const std::size_t f = cap.frames;
-  x_.resize(std::size_t(3) * shape.side * shape.side * f);
   for (int l = 0; l < 4; ++l) {
     conv_[l].Reserve(cap.frames, cap.train && l > 0);
     const ConvShape& c = layout_.conv[l];
@@ -201,22 +200,28 @@ void Network<S>::Encode(const S* params, const std::uint8_t* const* frames, int 
     throw std::logic_error("Network::Encode beyond capacity");
   }
   frames_ = n;
-  const std::size_t bytes = std::size_t(3) * shape_.side * shape_.side;
-  for (int i = 0; i < n; ++i) {
-    S* dst = x_.data() + i * bytes;
-    for (std::size_t k = 0; k < bytes; ++k) dst[k] = S(frames[i][k]) / S(255);
-  }
-  const S* in = x_.data();
+  // conv1's im2col reads the frames' bytes (x = byte / 255) directly.
+  const S* in = nullptr;
   for (int l = 0; l < 4; ++l) {
-    conv_[l].Forward(params + layout_.conv_offset[l], in, n, act_[l].data());
-    const ConvShape& c = layout_.conv[l];
-    const std::size_t count = std::size_t(c.out_c) * c.OutSide() * c.OutSide() * n;
-    for (std::size_t k = 0; k < count; ++k) act_[l][k] = std::max(act_[l][k], S(0));
+    {
+      const LayerTimer timer(profile_, Layer::kIm2col, Pass::kForward);
+      if (l == 0) {
+        conv_[0].Im2colBytes(frames, n);
+      } else {
+        conv_[l].Im2col(in, n);
+      }
+    }
+    const LayerTimer timer(profile_, static_cast<Layer>(int(Layer::kConv1) + l), Pass::kForward);
+    conv_[l].FromCols(params + layout_.conv_offset[l], n, act_[l].data(), true);
     in = act_[l].data();
   }
-  enc_.Forward(params + layout_.enc_offset, act_[3].data(), n, feat_.data());
-  for (std::size_t k = 0; k < std::size_t(shape_.feature) * n; ++k)
-    feat_[k] = feat_[k] > S(0) ? feat_[k] : S(0);
+  {
+    const LayerTimer timer(profile_, Layer::kEncoder, Pass::kForward);
+    enc_.Forward(params + layout_.enc_offset, act_[3].data(), n, feat_.data());
+    for (std::size_t k = 0; k < std::size_t(shape_.feature) * n; ++k)
+      feat_[k] = feat_[k] > S(0) ? feat_[k] : S(0);
+  }
+  const LayerTimer timer(profile_, Layer::kLstmProject, Pass::kForward);
   lstm_.Project(params + layout_.lstm_offset, feat_.data(), n,
                 pool_.data() + std::size_t(first) * layout_.lstm.Gates());
 }
@@ -233,7 +238,11 @@ void Network<S>::Forward(const S* params, const int* idx, int windows, int steps
     throw std::logic_error("Network::Forward beyond capacity");
   }
   windows_ = windows;
-  lstm_.Forward(params + layout_.lstm_offset, pool_.data(), idx, windows, steps);
+  {
+    const LayerTimer timer(profile_, Layer::kLstm, Pass::kForward);
+    lstm_.Forward(params + layout_.lstm_offset, pool_.data(), idx, windows, steps);
+  }
+  const LayerTimer timer(profile_, Layer::kHead, Pass::kForward);
   head_.Forward(params + layout_.head_offset, lstm_.LastHidden(), windows, y_.data());
 }
 
@@ -241,25 +250,45 @@ template <typename S>
 void Network<S>::Backward(const S* params, const S* dy, S* grads) {
   if (!cap_.train) throw std::logic_error("Network::Backward without train capacity");
   const int n = frames_;
-  head_.Backward(params + layout_.head_offset, lstm_.LastHidden(), dy, windows_,
-                 grads + layout_.head_offset, dh_.data());
-  const std::size_t pool_size = std::size_t(layout_.lstm.Gates()) * n;
-  std::fill(dpool_.begin(), dpool_.begin() + pool_size, S(0));
-  lstm_.Backward(params + layout_.lstm_offset, dh_.data(), grads + layout_.lstm_offset,
-                 dpool_.data());
-  lstm_.ProjectBackward(params + layout_.lstm_offset, feat_.data(), dpool_.data(), n,
-                        grads + layout_.lstm_offset, dfeat_.data());
-  for (std::size_t k = 0; k < std::size_t(shape_.feature) * n; ++k)
-    if (feat_[k] <= S(0)) dfeat_[k] = S(0);
-  enc_.Backward(params + layout_.enc_offset, act_[3].data(), dfeat_.data(), n,
-                grads + layout_.enc_offset, dact_[3].data());
-  for (int l = 3; l >= 0; --l) {
-    const ConvShape& c = layout_.conv[l];
+  {
+    const LayerTimer timer(profile_, Layer::kHead, Pass::kBackward);
+    head_.Backward(params + layout_.head_offset, lstm_.LastHidden(), dy, windows_,
+                   grads + layout_.head_offset, dh_.data());
+  }
+  {
+    const LayerTimer timer(profile_, Layer::kLstm, Pass::kBackward);
+    const std::size_t pool_size = std::size_t(layout_.lstm.Gates()) * n;
+    std::fill(dpool_.begin(), dpool_.begin() + pool_size, S(0));
+    lstm_.Backward(params + layout_.lstm_offset, dh_.data(), grads + layout_.lstm_offset,
+                   dpool_.data());
+  }
+  {
+    const LayerTimer timer(profile_, Layer::kLstmProject, Pass::kBackward);
+    lstm_.ProjectBackward(params + layout_.lstm_offset, feat_.data(), dpool_.data(), n,
+                          grads + layout_.lstm_offset, dfeat_.data());
+  }
+  {
+    const LayerTimer timer(profile_, Layer::kEncoder, Pass::kBackward);
+    for (std::size_t k = 0; k < std::size_t(shape_.feature) * n; ++k)
+      if (feat_[k] <= S(0)) dfeat_[k] = S(0);
+    enc_.Backward(params + layout_.enc_offset, act_[3].data(), dfeat_.data(), n,
+                  grads + layout_.enc_offset, dact_[3].data());
+    const ConvShape& c = layout_.conv[3];
     const std::size_t count = std::size_t(c.out_c) * c.OutSide() * c.OutSide() * n;
     for (std::size_t k = 0; k < count; ++k)
-      if (act_[l][k] <= S(0)) dact_[l][k] = S(0);
-    conv_[l].Backward(params + layout_.conv_offset[l], dact_[l].data(), n,
-                      grads + layout_.conv_offset[l], l > 0 ? dact_[l - 1].data() : nullptr);
+      if (act_[3][k] <= S(0)) dact_[3][k] = S(0);
+  }
+  // Each col2im writes the previous layer's gradient with its ReLU mask.
+  for (int l = 3; l >= 0; --l) {
+    {
+      const LayerTimer timer(profile_, static_cast<Layer>(int(Layer::kConv1) + l), Pass::kBackward);
+      conv_[l].BackwardToCols(params + layout_.conv_offset[l], dact_[l].data(), n,
+                              grads + layout_.conv_offset[l], l > 0);
+    }
+    if (l > 0) {
+      const LayerTimer timer(profile_, Layer::kCol2im, Pass::kBackward);
+      conv_[l].Col2im(n, dact_[l - 1].data(), act_[l - 1].data());
+    }
   }
 }
 

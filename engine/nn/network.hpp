@@ -26,6 +26,7 @@
 #include "engine/nn/eigen_views.hpp"
 #include "engine/nn/linear.hpp"
 #include "engine/nn/lstm.hpp"
+#include "engine/nn/profile.hpp"
 #include "engine/records.hpp"
 
 namespace bc::nn {
@@ -113,6 +114,10 @@ class Network {
   /// cap.train, Encode(first = 0) and Forward just before.
   void Backward(const S* params, const S* dy, S* grads);
 
+  /// Per-layer counters (profile.hpp): every layer call adds to `profile`
+  /// until SetProfile(nullptr) (the default: nothing measured).
+  void SetProfile(LayerProfile* profile) { profile_ = profile; }
+
  private:
   NetShape shape_;
   ParamLayout layout_;
@@ -121,7 +126,7 @@ class Network {
   Linear<S> enc_, head_;
   Lstm<S> lstm_;
   int frames_ = 0, windows_ = 0;
-  AlignedVector<S> x_;       // [3, side^2 * F]
+  LayerProfile* profile_ = nullptr;
   AlignedVector<S> act_[4];  // conv outputs after ReLU
   AlignedVector<S> feat_;    // [feature, F]
   AlignedVector<S> pool_;    // [4h, pool]

@@ -27,6 +27,13 @@ class Policy {
   Status Step(const Frame& newest, const Joints& current, Joints& next);
   int history() const { return history_; }
 
+  /// Per-layer counters of Reset and Step (profile.hpp); off by default.
+  void EnableProfile(bool on) {
+    profile_.Clear();
+    net_.SetProfile(on ? &profile_ : nullptr);
+  }
+  const LayerProfile& profile() const { return profile_; }
+
  private:
   ActionRep rep_;
   Normalisation norm_;
@@ -35,6 +42,7 @@ class Policy {
   Network<float> net_;
   int head_ = 0;          // ring column that receives the next frame
   std::vector<int> idx_;  // [H], oldest first
+  LayerProfile profile_;
 };
 
 /// Per-step predictions over a stored demo as the trial loop would make them

@@ -109,7 +109,7 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
     cap.chunks = (o.hyper.batch + kIidChunkWindows - 1) / kIidChunkWindows;
   }
   BatchTrainer trainer(shape, h, o.rep, m.norm, data.train, cap, o.threads);
-  Evaluator eval(shape, h);
+  Evaluator eval(shape, h, &trainer.pool());  // the trainer's threads, idle between steps
   const std::vector<float> init = InitParams(shape, o.hyper.seed);
   AlignedVector<float> params(init.begin(), init.end());
   AlignedVector<float> grads(params.size()), best = params;
@@ -133,7 +133,7 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
       for (std::size_t c = 0; c < batch.size(); ++c) BuildChunk(data.train, batch[c], h, chunks[c]);
       const double loss =
           trainer.Gradient(params, std::span<const Chunk>(chunks.data(), batch.size()), grads);
-      adam.Step(params, grads);
+      adam.Step(params, grads, &trainer.pool());
       loss_sum += loss;
       ++steps;
       if (progress) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/records.hpp"
+
 namespace bc::nn::testing {
 
 inline constexpr double kGradEps = 1e-6;
@@ -46,6 +48,18 @@ inline std::vector<double> RandomVector(std::size_t n, unsigned seed, double lo 
     x = lo + (hi - lo) * (s >> 8) / double(1u << 24);
   }
   return v;
+}
+
+/// A reduced network (history 3, width 4-8, batch 8) that keeps a test to
+/// about a second.
+inline HyperParams SmallHyper() {
+  HyperParams h;
+  h.history = 3;
+  h.conv1 = h.conv2 = h.conv3 = h.conv4 = 4;
+  h.feature = 8;
+  h.hidden = 8;
+  h.batch = 8;
+  return h;
 }
 
 }  // namespace bc::nn::testing

@@ -8,18 +8,14 @@
 #include "engine/nn/network.hpp"
 #include "engine/nn/policy.hpp"
 #include "engine/nn/synthetic.hpp"
+#include "tests/engine/nn/gradient_check.hpp"
 
 namespace bc::nn {
 namespace {
 
 // A reduced network and short demos keep these tests to about a second.
 HyperParams Small() {
-  HyperParams h;
-  h.history = 3;
-  h.conv1 = h.conv2 = h.conv3 = h.conv4 = 4;
-  h.feature = 8;
-  h.hidden = 8;
-  h.batch = 8;
+  HyperParams h = testing::SmallHyper();
   h.epochs = 2;
   h.lr = 3e-3;
   h.seed = 11;
@@ -48,6 +44,15 @@ TEST(NnTrainer, DeterministicForASeedAndThreadCount) {
   const ModelRecord b = Train(d.set, o);
   EXPECT_EQ(a.weights, b.weights);  // bit-identical across thread counts
   EXPECT_EQ(a.test_mse, b.test_mse);
+  o.threads = 3;  // more threads than chunks
+  EXPECT_EQ(Train(d.set, o).weights, a.weights);
+  // i.i.d. batches: more, smaller chunks per step.
+  o.mode = BatchMode::kIid;
+  o.threads = 1;
+  const ModelRecord c = Train(d.set, o);
+  o.threads = 2;
+  EXPECT_EQ(Train(d.set, o).weights, c.weights);
+  o.mode = BatchMode::kFrameSharing;
   o.hyper.seed = 12;
   EXPECT_NE(Train(d.set, o).weights, a.weights);
 }
