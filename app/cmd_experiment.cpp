@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <thread>
 
 #include "app/bench_choice.hpp"
 #include "app/cli.hpp"
@@ -17,6 +18,10 @@
 
 namespace bc::app {
 namespace {
+
+/// Cells at once by default: two where there are two cores (each trains on
+/// one thread; no thread then waits on another), else one.
+int DefaultJobs() { return std::thread::hardware_concurrency() >= 2 ? 2 : 1; }
 
 struct ExperimentArgs {
   std::string db = kDefaultDb;
@@ -33,6 +38,7 @@ struct ExperimentArgs {
   /// Empty unless given: a new sweep's default, and with --resume the stored bench.
   std::optional<std::string> bench;
   bool quiet = false;
+  int jobs = DefaultJobs();
 };
 
 ExperimentConfig ConfigFrom(const ExperimentArgs& a) {
@@ -85,7 +91,7 @@ void RunExperimentCommand(const ExperimentArgs& a) {
   ProgressLine line(!a.quiet);
   const ExperimentOutcome out = RunExperiment(
       store, config, resume, [&](const ExperimentProgress& p) { ShowExperimentProgress(p, line); },
-      &stop);
+      &stop, a.jobs);
   line.Done();
   if (!out.complete && !out.stopped) {
     // Nothing left to take: the other runs of this experiment hold the rest.
@@ -204,6 +210,10 @@ void AddExperimentCommand(CLI::App& app) {
   // A resumed sweep keeps its stored settings; a setting given with --resume
   // would be silently ignored, so it is refused.
   for (CLI::Option* o : settings) resume->excludes(o);
+  cmd->add_option("--jobs", a->jobs,
+                  "Cells worked on at once, each on its own thread (default 2 on two or more "
+                  "cores; results do not depend on it)")
+      ->check(IntIn(1, 64));
   cmd->add_flag("--quiet", a->quiet, "No progress line");
   cmd->callback([a, cmd] {
     if (cmd->get_subcommands().empty()) RunExperimentCommand(*a);

@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
 #include <tuple>
 
 #include "app/bench_choice.hpp"
@@ -137,14 +139,44 @@ namespace {
 
 bool Stopped(const std::atomic<bool>* stop) { return stop != nullptr && stop->load(); }
 
+/// Takes the next cell nobody holds until none is left; another run of the
+/// same experiment (a thread of this one, or another process) does the
+/// same, so they share the cells.
+void WorkCells(db::Store& store, const ExperimentConfig& config, std::int64_t id,
+               ProgressView& view, ExperimentOutcome& outcome, const std::atomic<bool>* stop,
+               int train_threads) {
+  while (!Stopped(stop)) {
+    view.SetCells(store.ListExperimentCells(id));
+    const std::unique_ptr<db::CellClaim> claim = store.ClaimCell(id);
+    if (!claim) break;
+    if (RunCell(store, store, config, id, *claim, view, outcome, stop, {}, train_threads) ==
+        CellEnd::kStopped) {
+      break;
+    }
+  }
+}
+
 }  // namespace
+
+int TrainThreadsPerJob(int jobs) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return std::clamp(cores / std::max(1, jobs), 1, 2);  // the trainer splits a batch in two
+}
 
 ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config_in,
                                 std::optional<std::int64_t> resume_id,
-                                const ExperimentProgressFn& progress,
-                                const std::atomic<bool>* stop) {
+                                const ExperimentProgressFn& progress, const std::atomic<bool>* stop,
+                                int jobs) {
+  jobs = std::max(1, jobs);
   ExperimentConfig config = config_in;
-  ProgressView view(progress, config);
+  // The caller's callback runs on one thread at a time: every line of this
+  // thread, and the finished-cell lines of the others.
+  std::mutex report;
+  const ExperimentProgressFn mine = [&](const ExperimentProgress& p) {
+    const std::lock_guard<std::mutex> lock(report);
+    if (progress) progress(p);
+  };
+  ProgressView view(mine, config, jobs);
   const ExperimentRecord created = resume_id
                                        ? OpenExperiment(store, *resume_id, config)
                                        : PlanExperiment(
@@ -154,16 +186,39 @@ ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config
   outcome.id = record.id;
   view.p().experiment_id = record.id;
 
-  // Take the next cell nobody holds until none is left; another run of the
-  // same experiment does the same, so the two share the cells.
-  while (!Stopped(stop)) {
-    view.SetCells(store.ListExperimentCells(record.id));
-    const std::unique_ptr<db::CellClaim> claim = store.ClaimCell(record.id);
-    if (!claim) break;
-    if (RunCell(store, store, config, record.id, *claim, view, outcome, stop) ==
-        CellEnd::kStopped) {
-      break;
-    }
+  const int train_threads = TrainThreadsPerJob(jobs);
+  const ExperimentProgressFn theirs = [&](const ExperimentProgress& p) {
+    if (!p.message.empty()) mine(p);
+  };
+  std::vector<ExperimentOutcome> side(static_cast<std::size_t>(jobs - 1));
+  std::vector<std::exception_ptr> errors(side.size());
+  std::vector<std::thread> threads;
+  for (std::size_t k = 0; k < side.size(); ++k) {
+    threads.emplace_back([&, k] {
+      try {
+        db::Store own(store.path());  // one connection per thread
+        ProgressView own_view(theirs, config, jobs);
+        own_view.p().experiment_id = record.id;
+        WorkCells(own, config, record.id, own_view, side[k], stop, train_threads);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    });
+  }
+  std::exception_ptr error;
+  try {
+    WorkCells(store, config, record.id, view, outcome, stop, train_threads);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  for (std::thread& t : threads) t.join();
+  for (std::exception_ptr& e : errors) {
+    if (!error) error = e;
+  }
+  if (error) std::rethrow_exception(error);
+  for (const ExperimentOutcome& o : side) {
+    outcome.models_trained += o.models_trained;
+    outcome.trials_run += o.trials_run;
   }
 
   const std::vector<db::ExperimentCell> cells = store.ListExperimentCells(record.id);

@@ -77,10 +77,20 @@ struct ExperimentOutcome {
 /// be null) ends it early between steps, keeping what is finished and
 /// releasing the cell; a half-trained model is not stored. Throws CliError
 /// for bad settings before storing anything.
+///
+/// `jobs` cells are worked on at once, each on its own thread and store
+/// connection with TrainThreadsPerJob(jobs) training threads; the trained
+/// weights do not depend on either, so neither changes a result. The
+/// callback is called on one thread at a time: every progress line of the
+/// calling thread, and the finished-cell lines (message) of the others.
 ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config,
                                 std::optional<std::int64_t> resume_id,
                                 const ExperimentProgressFn& progress,
-                                const std::atomic<bool>* stop = nullptr);
+                                const std::atomic<bool>* stop = nullptr, int jobs = 1);
+
+/// Training threads of each of `jobs` concurrent cells: the machine's cores
+/// shared out, 1 or 2 (the trainer splits a batch in two).
+int TrainThreadsPerJob(int jobs);
 
 /// Refuses (CliError) resuming experiment `id`, stored with `stored`, on a
 /// bench other than its own: `bench` is the --bench text asked for.

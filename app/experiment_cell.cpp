@@ -21,7 +21,8 @@ bool Stopped(const std::atomic<bool>* stop) { return stop != nullptr && stop->lo
 
 CellEnd RunCell(const db::Store& demos, db::Store& store, const ExperimentConfig& config,
                 std::int64_t experiment_id, db::CellClaim& claim, ProgressView& view,
-                ExperimentOutcome& outcome, const std::atomic<bool>* stop, const ExtraHold& hold) {
+                ExperimentOutcome& outcome, const std::atomic<bool>* stop, const ExtraHold& hold,
+                int train_threads) {
   const auto renew = [&](bool force = false) {
     return claim.Renew(force) && (!hold || hold(force));
   };
@@ -46,6 +47,7 @@ CellEnd RunCell(const db::Store& demos, db::Store& store, const ExperimentConfig
     req.experiment_id = experiment_id;
     req.cell = &claim;
     req.demo_store = &demos;
+    req.threads = train_threads;
     std::atomic<bool> cancel{false};
     bool lost = false;
     const double start = view.Elapsed();

@@ -27,6 +27,6 @@ using ExtraHold = std::function<bool(bool force)>;
 CellEnd RunCell(const db::Store& demos, db::Store& out, const ExperimentConfig& config,
                 std::int64_t experiment_id, db::CellClaim& claim, ProgressView& view,
                 ExperimentOutcome& outcome, const std::atomic<bool>* stop,
-                const ExtraHold& hold = {});
+                const ExtraHold& hold = {}, int train_threads = 2);
 
 }  // namespace bc::app

@@ -18,8 +18,8 @@ double TrialUnits(const ExperimentConfig& c) {
   return c.trials + static_cast<double>(c.offsets.size()) * c.gen_trials;
 }
 
-ProgressView::ProgressView(const ExperimentProgressFn& fn, const ExperimentConfig& config)
-    : fn_(fn), config_(config), t0_(std::chrono::steady_clock::now()) {}
+ProgressView::ProgressView(const ExperimentProgressFn& fn, const ExperimentConfig& config, int jobs)
+    : fn_(fn), config_(config), jobs_(std::max(1, jobs)), t0_(std::chrono::steady_clock::now()) {}
 
 double ProgressView::Elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
@@ -68,7 +68,7 @@ void ProgressView::Training(const nn::TrainProgress& tp, double so_far, double t
   // Until this call has finished a unit, extrapolate from this model alone.
   if (work_units_ <= 0.0 && frac > 0.02) {
     p_.eta_seconds =
-        so_far / (frac * train_units) * (total_units_ - done_units_ - frac * train_units);
+        so_far / (frac * train_units) * (total_units_ - done_units_ - frac * train_units) / jobs_;
   } else {
     p_.eta_seconds = Eta(frac * train_units);
   }
@@ -79,7 +79,7 @@ double ProgressView::Eta(double extra_done) const {
   const double units = work_units_ + extra_done;
   if (units <= 0.0) return std::nan("");
   const double rate = (work_seconds_ + 1e-9) / units;
-  return rate * std::max(0.0, total_units_ - done_units_ - extra_done);
+  return rate * std::max(0.0, total_units_ - done_units_ - extra_done) / jobs_;
 }
 
 void ShowExperimentProgress(const ExperimentProgress& p, ProgressLine& line) {

@@ -21,7 +21,9 @@ double TrialUnits(const ExperimentConfig& c);
 /// only shorten what is left.
 class ProgressView {
  public:
-  ProgressView(const ExperimentProgressFn& fn, const ExperimentConfig& config);
+  /// `jobs`: cells worked on at once by this call's threads (the ETA
+  /// divides by it).
+  ProgressView(const ExperimentProgressFn& fn, const ExperimentConfig& config, int jobs = 1);
 
   ExperimentProgress& p() { return p_; }
   double Elapsed() const;
@@ -40,6 +42,7 @@ class ProgressView {
  private:
   const ExperimentProgressFn& fn_;
   const ExperimentConfig& config_;
+  int jobs_;
   std::chrono::steady_clock::time_point t0_;
   ExperimentProgress p_;
   double total_units_ = 0.0, done_units_ = 0.0;

@@ -215,6 +215,7 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
   options.hyper.seed = request.seed;
   options.hyper.epochs = request.epochs;
   options.min_steps = request.min_steps;
+  options.threads = request.threads;
   options.mode = request.iid_batches ? nn::BatchMode::kIid : nn::BatchMode::kFrameSharing;
   ModelRecord m;
   int epochs_run = 0;

@@ -71,6 +71,7 @@ struct TrainRequest {
   /// The store the demos and their frames are read from (a cluster worker's
   /// main store, opened read-only); null: the store the model goes into.
   const db::Store* demo_store = nullptr;
+  int threads = 2;  ///< training threads; the weights are the same for any count
 };
 
 struct TrainedModel {

@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
 #include "app/cli.hpp"
 #include "app/services.hpp"
@@ -174,6 +177,37 @@ TEST_F(ExperimentTest, QuickSweepStoresOneModelPerCellAndAllTrials) {
     EXPECT_NE(t.outcome, TrialOutcome::kRunning);
     EXPECT_EQ(t.outcome == TrialOutcome::kSuccess, t.reason == FailureReason::kNone);
   }
+}
+
+// Two cells at once (threads with one training thread each) give the same
+// models, bit for bit, and the same trials as one at a time.
+TEST_F(ExperimentTest, JobsWorkCellsAtOnceWithTheSameResults) {
+  auto run = [&](const std::string& path, int jobs) {
+    db::Store store(path);
+    const ExperimentOutcome out = RunExperiment(store, Tiny(), std::nullopt, {}, nullptr, jobs);
+    EXPECT_TRUE(out.complete);
+    EXPECT_EQ(out.models_trained, 4);
+    std::map<std::tuple<int, ActionRep>, std::uint64_t> weights;
+    for (const ModelRecord& m : store.ListModels()) {
+      const ModelRecord full = store.GetModel(m.id);
+      std::uint64_t h = 1469598103934665603ull;
+      for (float w : full.weights) {
+        std::uint32_t bits;
+        std::memcpy(&bits, &w, sizeof bits);
+        h = (h ^ bits) * 1099511628211ull;
+      }
+      EXPECT_TRUE(weights.insert({{static_cast<int>(m.train_demo_ids.size()), m.rep}, h}).second);
+    }
+    std::multiset<std::tuple<std::uint64_t, double, TrialOutcome>> trials;
+    for (const TrialInfo& t : store.ListTrials(out.id))
+      trials.insert({t.seed, t.offset, t.outcome});
+    return std::make_pair(weights, trials);
+  };
+  const auto one = run(DbPath(), 1);
+  const auto two = run((dir_ / "two.db").string(), 2);
+  EXPECT_EQ(one.first.size(), 4u);
+  EXPECT_EQ(one.first, two.first);
+  EXPECT_EQ(one.second, two.second);
 }
 
 TEST_F(ExperimentTest, ResumeNeverRedoesFinishedCells) {
