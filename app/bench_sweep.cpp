@@ -22,9 +22,9 @@ double Epochs(const ExperimentConfig& c, double windows, int batch) {
 
 }  // namespace
 
-nlohmann::json BenchSweep(const std::string& dir) {
+nlohmann::json BenchSweep(const std::string& dir, int jobs) {
   ExperimentConfig c;
-  c.counts = {4, 8};
+  c.counts = {2, 8};
   c.trials = 4;
   c.offsets = {0.5};
   c.gen_trials = 1;
@@ -38,7 +38,7 @@ nlohmann::json BenchSweep(const std::string& dir) {
   } off;
   db::Store store(dir + "/sweep.db");
   const auto t0 = std::chrono::steady_clock::now();
-  const ExperimentOutcome out = RunExperiment(store, c, std::nullopt, {});
+  const ExperimentOutcome out = RunExperiment(store, c, std::nullopt, {}, nullptr, jobs);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   SetActiveCostMeter(nullptr);
 
@@ -50,16 +50,25 @@ nlohmann::json BenchSweep(const std::string& dir) {
   }
   const double windows_per_demo = pool_windows / std::max<std::size_t>(1, stored.demo_ids.size());
 
+  // Seconds per window of the Adam steps (forward and backward) and of the
+  // evaluations (forward), as the trainer measured them; each model ran on
+  // one job.
+  double step_s = 0, step_w = 0, eval_s = 0, eval_w = 0;
+  for (const CostMeter::TrainSample& m : meter.TrainSamples()) {
+    step_s += m.step_seconds;
+    step_w += m.step_windows;
+    eval_s += m.eval_seconds;
+    eval_w += m.eval_windows;
+  }
+  const double a = step_s / std::max(1.0, step_w), b = eval_s / std::max(1.0, eval_w);
+
   const double pool_s = meter.Seconds(Cost::kPool);
-  const double train_s = meter.Seconds(Cost::kTrain);
   const double load_s = meter.Seconds(Cost::kTrainLoad);
   const double model_store_s = meter.Seconds(Cost::kModelStore);
   const double trial_s = meter.Seconds(Cost::kTrial);
   const double per_demo = pool_s / std::max(1, meter.demos.load());
-  const double windows_per_s = static_cast<double>(meter.windows.load()) / std::max(1e-9, train_s);
   const double per_trial = trial_s / std::max(1, meter.trials.load());
   const double per_model_fixed = (load_s + model_store_s) / std::max(1, meter.models.load());
-  const int trials_per_cell = static_cast<int>(TrialUnits(c));
   // Shares inside one trial and one pool demo, as measured.
   const double trial_render = meter.Seconds(Cost::kTrialRender) / std::max(1e-9, trial_s);
   const double trial_policy = meter.Seconds(Cost::kTrialPolicy) / std::max(1e-9, trial_s);
@@ -67,50 +76,51 @@ nlohmann::json BenchSweep(const std::string& dir) {
   const double pool_render = meter.Seconds(Cost::kPoolRender) / std::max(1e-9, pool_s);
   const double pool_store = meter.Seconds(Cost::kPoolStore) / std::max(1e-9, pool_s);
 
-  // The default sweep at these rates.
+  // The default sweep at these rates: its cells shared by `jobs` jobs.
   const ExperimentConfig d;
   const int batch = HyperParams{}.batch;
   const int d_trials = static_cast<int>(TrialUnits(d));
+  const double held_out = std::max(1L, std::lround(d.pool / 10.0)) * windows_per_demo;
   double windows = 0, train = 0, trials = 0, fixed = 0;
   nlohmann::json cells = nlohmann::json::object();
   for (int count : d.counts) {
     const double w = count * windows_per_demo;
-    const double cell_windows = Epochs(d, w, batch) * w;
-    const double cell_train = cell_windows / windows_per_s;
+    const double epochs = Epochs(d, w, batch);
+    const double cell_train = a * epochs * w + b * (held_out * (epochs + 1) + w + held_out);
     const double cell_trials = d_trials * per_trial;
     cells[std::to_string(count)] = cell_train + cell_trials + per_model_fixed;
     const double per_count = static_cast<double>(d.reps.size() * d.seeds.size());
-    windows += per_count * cell_windows;
+    windows += per_count * epochs * w;
     train += per_count * cell_train;
     trials += per_count * cell_trials;
     fixed += per_count * per_model_fixed;
   }
   const double pool = d.pool * per_demo;
-  const double sweep = pool + train + trials + fixed;
+  const double work = pool + train + trials + fixed;  // job-seconds
   const double rendering = trials * trial_render + pool * pool_render;
-  const double storing =
-      trials * trial_store + pool * pool_store + fixed;  // train reads + model writes
+  const double storing = trials * trial_store + pool * pool_store + fixed;
   return {
+      {"jobs", jobs},
       {"measured_sweep_seconds", total},
       {"measured_cells", static_cast<int>(c.counts.size() * c.reps.size())},
       {"measured_windows", meter.windows.load()},
-      {"measured_train_windows_per_s", windows_per_s},
+      {"measured_train_ms_per_window", a * 1e3},
+      {"measured_eval_ms_per_window", b * 1e3},
       {"measured_pool_seconds_per_demo", per_demo},
       {"measured_trial_seconds", per_trial},
       {"measured_trial_share_render", trial_render},
       {"measured_trial_share_policy", trial_policy},
       {"measured_trial_share_store", trial_store},
       {"measured_trial_share_sim", std::max(0.0, 1.0 - trial_render - trial_policy - trial_store)},
-      {"measured_trials_per_cell", trials_per_cell},
       {"pool_windows_per_demo", windows_per_demo},
       {"default_sweep_windows", windows},
-      {"default_sweep_seconds", sweep},
+      {"default_sweep_seconds", pool + (work - pool) / jobs},
       {"default_cell_seconds_by_count", cells},
-      {"default_share_training", train / sweep},
-      {"default_share_trials", trials / sweep},
-      {"default_share_pool", pool / sweep},
-      {"default_share_rendering", rendering / sweep},
-      {"default_share_store", storing / sweep},
+      {"default_share_training", train / work},
+      {"default_share_trials", trials / work},
+      {"default_share_pool", pool / work},
+      {"default_share_rendering", rendering / work},
+      {"default_share_store", storing / work},
   };
 }
 

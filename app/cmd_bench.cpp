@@ -25,6 +25,7 @@ struct BenchArgs {
   int render_frames = 20000;
   int store_demos = 64;
   int export_demos = 80;
+  int jobs = std::thread::hardware_concurrency() >= 2 ? 2 : 1;  // as experiment's default
 };
 
 /// The CPU as /proc/cpuinfo names it, and the OpenBLAS kernels a fair PyTorch
@@ -101,7 +102,7 @@ void RunBench(const BenchArgs& a) {
                      ("bcstation-bench-sweep-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     try {
-      out["sweep"] = BenchSweep(dir.string());
+      out["sweep"] = BenchSweep(dir.string(), a.jobs);
     } catch (...) {
       std::filesystem::remove_all(dir);
       throw;
@@ -142,6 +143,8 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_option("--export-demos", args->export_demos,
                   "Demos of 100 frames exported to robomimic HDF5")
       ->check(IntIn(1, 1000));
+  cmd->add_option("--jobs", args->jobs, "Jobs of the sweep benchmark (default as experiment's)")
+      ->check(IntIn(1, 64));
   cmd->callback([args] { RunBench(*args); });
 }
 

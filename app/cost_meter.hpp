@@ -7,6 +7,8 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <mutex>
+#include <vector>
 
 namespace bc::app {
 
@@ -32,8 +34,25 @@ class CostMeter {
   std::atomic<std::int64_t> windows{0};
   std::atomic<int> models{0}, trials{0}, demos{0};
 
+  /// One model's training: the seconds and windows of its Adam steps
+  /// (forward and backward) and of its evaluations (forward only: validation
+  /// every epoch, then train, val and test once).
+  struct TrainSample {
+    double step_seconds = 0, step_windows = 0, eval_seconds = 0, eval_windows = 0;
+  };
+  void AddTrainSample(const TrainSample& s) {
+    const std::lock_guard<std::mutex> lock(mu_);
+    samples_.push_back(s);
+  }
+  std::vector<TrainSample> TrainSamples() const {
+    const std::lock_guard<std::mutex> lock(mu_);
+    return samples_;
+  }
+
  private:
   std::array<std::atomic<std::int64_t>, static_cast<int>(Cost::kCount)> ns_{};
+  mutable std::mutex mu_;
+  std::vector<TrainSample> samples_;
 };
 
 /// The meter the services add to; null (the default) times nothing.

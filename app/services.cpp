@@ -18,7 +18,6 @@
 #include "engine/clock.hpp"
 #include "engine/nn/policy.hpp"
 #include "engine/nn/split.hpp"
-#include "engine/nn/windows.hpp"
 #include "engine/recorder.hpp"
 #include "engine/trial_rules.hpp"
 
@@ -218,23 +217,17 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
   options.threads = request.threads;
   options.mode = request.iid_batches ? nn::BatchMode::kIid : nn::BatchMode::kFrameSharing;
   ModelRecord m;
-  int epochs_run = 0;
+  nn::TrainStats stats;
   try {
     const CostScope cost(Cost::kTrain);
-    m = nn::Train(
-        set, options,
-        [&](const nn::TrainProgress& tp) {
-          epochs_run = tp.epochs;
-          if (progress) progress(tp);
-        },
-        cancel);
+    m = nn::Train(set, options, progress, cancel, &stats);
   } catch (const std::invalid_argument& e) {
     throw CliError(e.what());
   }
   if (CostMeter* meter = ActiveCostMeter()) {
-    std::int64_t windows = 0;
-    for (const auto& d : train) windows += nn::WindowCount(d);
-    meter->windows += windows * epochs_run;
+    meter->windows += stats.step_windows;
+    meter->AddTrainSample({stats.step_seconds, static_cast<double>(stats.step_windows),
+                           stats.eval_seconds, static_cast<double>(stats.eval_windows)});
     ++meter->models;
   }
   m.train_demo_ids = train_ids;

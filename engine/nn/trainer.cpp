@@ -73,10 +73,16 @@ std::vector<Batch> PlanEpoch(const std::vector<const DemoData*>& demos, const Tr
   return batches;
 }
 
+long Windows(std::span<const DemoData* const> demos) {
+  long n = 0;
+  for (const DemoData* d : demos) n += WindowCount(*d);
+  return n;
+}
+
 }  // namespace
 
 ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn& progress,
-                  const std::atomic<bool>* cancel) {
+                  const std::atomic<bool>* cancel, TrainStats* stats) {
   CheckDemos(data.train, "train");
   CheckDemos(data.val, "val");
   CheckDemos(data.test, "test");
@@ -125,6 +131,7 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
   double last_val = std::numeric_limits<double>::quiet_NaN();
   long steps = 0;
   for (int epoch = 1; epoch <= epochs; ++epoch) {
+    const double epoch_start = elapsed();
     if (epoch > 1) plan = PlanEpoch(data.train, o, rng);
     double loss_sum = 0;
     for (std::size_t b = 0; b < plan.size(); ++b) {
@@ -141,7 +148,15 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
         progress({epoch, epochs, int(b) + 1, int(plan.size()), loss, last_val, eta});
       }
     }
+    const double step_end = elapsed();
     const MseReport val = eval.Evaluate(params, o.rep, m.norm, data.val);
+    if (stats != nullptr) {
+      stats->step_seconds += step_end - epoch_start;
+      stats->eval_seconds += elapsed() - step_end;
+      stats->eval_windows += Windows(data.val);
+      stats->step_windows += Windows(data.train);
+      stats->epochs = epoch;
+    }
     last_val = val.overall;
     m.curve.push_back({epoch, loss_sum / double(plan.size()), val.overall, elapsed()});
     if (val.overall < best_val) {  // NaN never counts as better
@@ -152,9 +167,14 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
   }
   if (m.best_epoch == 0) throw std::runtime_error("training diverged: val MSE was never finite");
   m.weights.assign(best.begin(), best.end());
+  const double final_start = elapsed();
   m.train_mse = eval.Evaluate(best, o.rep, m.norm, data.train);
   m.val_mse = eval.Evaluate(best, o.rep, m.norm, data.val);
   m.test_mse = eval.Evaluate(best, o.rep, m.norm, data.test);
+  if (stats != nullptr) {
+    stats->eval_seconds += elapsed() - final_start;
+    stats->eval_windows += Windows(data.train) + Windows(data.val) + Windows(data.test);
+  }
   m.wall_seconds = elapsed();
   m.notes = "trained " + std::to_string(epochs) + " epochs (" + std::to_string(steps) +
             " Adam steps, at least " + std::to_string(o.min_steps) + "); batches: " +

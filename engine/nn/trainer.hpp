@@ -35,6 +35,15 @@ struct TrainOptions {
   int threads = 2;
 };
 
+/// Where one Train call's time went, and over how many windows (a window is
+/// one prediction: forward and backward in an Adam step, forward only when
+/// evaluated).
+struct TrainStats {
+  double step_seconds = 0, eval_seconds = 0;
+  long step_windows = 0, eval_windows = 0;
+  int epochs = 0;
+};
+
 /// Demos already split by the caller (split.hpp); pointers stay valid during Train.
 struct TrainSet {
   std::vector<const DemoData*> train, val, test;
@@ -60,7 +69,9 @@ class TrainingCancelled : public std::runtime_error {
 /// every batch. Throws std::invalid_argument (one line) when a split is empty
 /// or a demo has fewer than 2 frames or mismatched joints; TrainingCancelled
 /// when *cancel becomes true (checked every batch).
+/// `stats`, when given, receives the time split.
 ModelRecord Train(const TrainSet& data, const TrainOptions& options,
-                  const ProgressFn& progress = {}, const std::atomic<bool>* cancel = nullptr);
+                  const ProgressFn& progress = {}, const std::atomic<bool>* cancel = nullptr,
+                  TrainStats* stats = nullptr);
 
 }  // namespace bc::nn
