@@ -1,5 +1,7 @@
 #include "app/experiment.hpp"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -159,7 +161,13 @@ void WorkCells(db::Store& store, const ExperimentConfig& config, std::int64_t id
 }  // namespace
 
 int TrainThreadsPerJob(int jobs) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // The CPUs this process may run on (a Slurm task's own, under its
+  // affinity), not the machine's.
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  const int cores = sched_getaffinity(0, sizeof set, &set) == 0
+                        ? std::max(1, CPU_COUNT(&set))
+                        : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return std::clamp(cores / std::max(1, jobs), 1, 2);  // the trainer splits a batch in two
 }
 

@@ -88,8 +88,8 @@ ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config
                                 const ExperimentProgressFn& progress,
                                 const std::atomic<bool>* stop = nullptr, int jobs = 1);
 
-/// Training threads of each of `jobs` concurrent cells: the machine's cores
-/// shared out, 1 or 2 (the trainer splits a batch in two).
+/// Training threads of each of `jobs` concurrent cells: the CPUs this
+/// process may use shared out, 1 or 2 (the trainer splits a batch in two).
 int TrainThreadsPerJob(int jobs);
 
 /// Refuses (CliError) resuming experiment `id`, stored with `stored`, on a

@@ -267,8 +267,9 @@ WorkOutcome RunWork(const WorkRequest& r, const ExperimentProgressFn& progress,
       if (claims.Done(c.number)) c.status = db::CellStatus::kDone;
     }
     view.SetCells(seen);
-    const CellEnd end = RunCell(main, shard, config, record.id, *claim, view, counts, stop,
-                                [&](bool force) { return hold->Renew(force); });
+    const CellEnd end = RunCell(
+        main, shard, config, record.id, *claim, view, counts, stop,
+        [&](bool force) { return hold->Renew(force); }, TrainThreadsPerJob(1));
     if (end == CellEnd::kDone) {
       hold->MarkDone();
       out.done.push_back(number);
