@@ -23,12 +23,9 @@ double Epochs(const ExperimentConfig& c, double windows, int batch) {
 }  // namespace
 
 nlohmann::json BenchSweep(const std::string& dir, int jobs) {
-  ExperimentConfig c;
+  ExperimentConfig c = ExperimentConfig::Quick();  // a pool of 12, one offset
   c.counts = {2, 8};
   c.trials = 4;
-  c.offsets = {0.5};
-  c.gen_trials = 1;
-  c.pool = 12;
   c.epochs = 3;
   c.min_steps = 60;
   CostMeter meter;
