@@ -139,8 +139,6 @@ std::vector<TrialInfo> CountedTrials(const std::vector<TrialInfo>& trials) {
 
 namespace {
 
-bool Stopped(const std::atomic<bool>* stop) { return stop != nullptr && stop->load(); }
-
 /// Takes the next cell nobody holds until none is left; another run of the
 /// same experiment (a thread of this one, or another process) does the
 /// same, so they share the cells.

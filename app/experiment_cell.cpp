@@ -15,8 +15,6 @@ namespace {
 /// A trial that needs no rerun: scored (an aborted or e-stopped one is run again).
 bool Finished(const TrialInfo& t) { return IsScored(t.outcome); }
 
-bool Stopped(const std::atomic<bool>* stop) { return stop != nullptr && stop->load(); }
-
 }  // namespace
 
 CellEnd RunCell(const db::Store& demos, db::Store& store, const ExperimentConfig& config,

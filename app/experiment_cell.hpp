@@ -16,6 +16,9 @@ namespace bc::app {
 
 enum class CellEnd { kDone, kStopped, kLost };
 
+/// True once `stop` (may be null) is set.
+inline bool Stopped(const std::atomic<bool>* stop) { return stop != nullptr && stop->load(); }
+
 /// Another hold on the cell besides the store's claim (a worker's claim in
 /// the shared claims folder): renewed with it (`force`: now, else when due);
 /// false when it was taken over.

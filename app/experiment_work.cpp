@@ -90,13 +90,11 @@ fs::path ClaimFolder::DefaultFor(const std::string& main_path, std::int64_t id) 
   return fs::path(main_path + "-claims") / ("experiment-" + std::to_string(id));
 }
 
-fs::path ClaimFolder::CellDir(int number) const {
-  return dir_ / ("cell-" + std::to_string(number));
+fs::path ClaimFolder::CellDir(int number, const std::string& suffix) const {
+  return dir_ / ("cell-" + std::to_string(number) + suffix);
 }
 
-bool ClaimFolder::Done(int number) const {
-  return fs::exists(dir_ / ("cell-" + std::to_string(number) + ".done"));
-}
+bool ClaimFolder::Done(int number) const { return fs::exists(CellDir(number, ".done")); }
 
 std::string ClaimFolder::Holder(int number) const {
   const fs::path cell = CellDir(number);
@@ -112,7 +110,8 @@ std::unique_ptr<FolderClaim> ClaimFolder::Claim(int number, const std::string& s
   for (int attempt = 0; attempt < 3; ++attempt) {
     if (Done(number)) return nullptr;
     if (MakeDir(cell)) {
-      std::unique_ptr<FolderClaim> claim(new FolderClaim(cell, number, RandomToken(), shard));
+      std::unique_ptr<FolderClaim> claim(
+          new FolderClaim(cell, CellDir(number, ".done"), number, RandomToken(), shard));
       claim->WriteHolder();
       if (Done(number)) return nullptr;  // finished just before the mkdir; released
       return claim;
@@ -122,7 +121,7 @@ std::unique_ptr<FolderClaim> ClaimFolder::Claim(int number, const std::string& s
     if (!HolderGone(cell, h)) return nullptr;
     // Take over: one taker per gone holder wins the mkdir of its marker.
     const std::string gone = h ? h->token : "none";
-    if (!MakeDir(dir_ / ("cell-" + std::to_string(number) + ".taken-" + gone))) return nullptr;
+    if (!MakeDir(CellDir(number, ".taken-" + gone))) return nullptr;
     const std::optional<bc::app::Holder> again = ReadHolder(cell);
     if ((again ? again->token : "none") != gone) return nullptr;
     std::error_code ec;
@@ -131,8 +130,10 @@ std::unique_ptr<FolderClaim> ClaimFolder::Claim(int number, const std::string& s
   return nullptr;
 }
 
-FolderClaim::FolderClaim(fs::path dir, int number, std::string token, std::string shard)
+FolderClaim::FolderClaim(fs::path dir, fs::path done, int number, std::string token,
+                         std::string shard)
     : dir_(std::move(dir)),
+      done_(std::move(done)),
       number_(number),
       token_(std::move(token)),
       shard_(std::move(shard)),
@@ -167,10 +168,9 @@ bool FolderClaim::Renew(bool force) {
 }
 
 void FolderClaim::MarkDone() {
-  const fs::path done = dir_.parent_path() / (dir_.filename().string() + ".done");
   const nlohmann::json j = {
       {"shard", shard_}, {"host", db::HostName()}, {"pid", ::getpid()}, {"done_ms", UnixMsNow()}};
-  WriteOutputFile(done.string(), j.dump() + "\n", {.replace = true, .store = ""});
+  WriteOutputFile(done_.string(), j.dump() + "\n", {.replace = true, .store = ""});
   ended_ = true;
   std::error_code ec;
   fs::remove_all(dir_, ec);
@@ -178,7 +178,6 @@ void FolderClaim::MarkDone() {
 
 WorkOutcome RunWork(const WorkRequest& r, const ExperimentProgressFn& progress,
                     const std::atomic<bool>* stop) {
-  const auto stopped = [stop] { return stop != nullptr && stop->load(); };
   // Everything is checked before the shard is made or written.
   db::Store main = db::Store::OpenReadOnly(r.main_path);
   ExperimentConfig config;
@@ -241,7 +240,7 @@ WorkOutcome RunWork(const WorkRequest& r, const ExperimentProgressFn& progress,
   };
   bool took_any = false;
   for (int number = r.cell.value_or(1); number <= (r.cell ? *r.cell : out.cells); ++number) {
-    if (stopped()) break;
+    if (Stopped(stop)) break;
     if (main_done(number) || claims.Done(number)) continue;
     std::unique_ptr<FolderClaim> hold = claims.Claim(number, r.shard_path);
     if (!hold) {
@@ -276,7 +275,7 @@ WorkOutcome RunWork(const WorkRequest& r, const ExperimentProgressFn& progress,
     }
     if (end == CellEnd::kStopped) break;
   }
-  out.stopped = stopped();
+  out.stopped = Stopped(stop);
   out.nothing_left = !took_any && out.held.empty();
   out.models_trained = counts.models_trained;
   out.trials_run = counts.trials_run;

@@ -42,7 +42,8 @@ class ClaimFolder {
   std::string Holder(int number) const;
 
  private:
-  std::filesystem::path CellDir(int number) const;
+  /// `cell-K`, the claim's sub-folder; with a suffix its markers (".done", ".taken-TOKEN").
+  std::filesystem::path CellDir(int number, const std::string& suffix = "") const;
   std::filesystem::path dir_;
 };
 
@@ -64,11 +65,13 @@ class FolderClaim {
 
  private:
   friend class ClaimFolder;
-  FolderClaim(std::filesystem::path dir, int number, std::string token, std::string shard);
+  FolderClaim(std::filesystem::path dir, std::filesystem::path done, int number, std::string token,
+              std::string shard);
   bool StillMine() const;
   void WriteHolder();
 
-  std::filesystem::path dir_;  // the cell's sub-folder
+  std::filesystem::path dir_;   // the cell's sub-folder
+  std::filesystem::path done_;  // its done marker
   int number_;
   std::string token_, shard_;
   std::int64_t claimed_ms_, renewed_ms_;

@@ -32,11 +32,15 @@ class Cluster : public CliFixture {
 
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
 
-  /// Plans experiment 1 in the main store and keeps a copy to run in one process.
-  void PlanWithCopy(const std::string& sweep = kSweep) {
+  /// Plans experiment 1 in the main store.
+  void Plan(const std::string& sweep = kSweep) {
     const RunResult plan = Bcstation("experiment plan --sim --quiet --db " + db_ + " " + sweep);
     ASSERT_EQ(plan.code, 0) << plan.out;
     ASSERT_NE(plan.out.find("experiment 1 planned: 4 cells"), std::string::npos) << plan.out;
+  }
+  /// Plans it and keeps a copy to run in one process.
+  void PlanWithCopy() {
+    Plan();
     fs::copy_file(db_, Path("one.db"));  // the store is closed: its WAL is checkpointed
   }
 
@@ -118,8 +122,7 @@ TEST_F(Cluster, ThreeConcurrentWorkersMergeToTheOneProcessTable) {
 
 TEST_F(Cluster, KilledWorkersCellIsTakenOverAndFinishedOnce) {
   // Training long enough (about a second) that the kill lands in cell 1.
-  PlanWithCopy(
-      "--counts 2,4 --trials 2 --offsets 0.5 --gen-trials 1 --pool 12 --epochs 1 --min-steps 60");
+  Plan("--counts 2,4 --trials 2 --offsets 0.5 --gen-trials 1 --pool 12 --epochs 1 --min-steps 60");
   const fs::path holder = fs::path(db_ + "-claims") / "experiment-1" / "cell-1" / "holder";
   const pid_t child = fork();
   ASSERT_GE(child, 0);
@@ -162,7 +165,7 @@ TEST_F(Cluster, KilledWorkersCellIsTakenOverAndFinishedOnce) {
 }
 
 TEST_F(Cluster, SlurmScriptStagesRunTheSweepAndMerge) {
-  PlanWithCopy();
+  Plan();
   const std::string script = Path("exp1.sbatch");
   const RunResult write = Bcstation("experiment slurm --db " + db_ +
                                     " --experiment 1 --partition debug --time 30 --cpus 2 -o " +
