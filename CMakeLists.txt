@@ -43,6 +43,11 @@ if(BCSTATION_SANITIZE OR BCSTATION_FUZZ)
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(BCSTATION_SANITIZE=1)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    # File, line and function in every report, without full debug info: a
+    # sixth less compile time, most of the link.
+    add_compile_options(-gline-tables-only)
+  endif()
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # The same Eigen AVX-512 false positive as above, reported as definite
     # under the sanitizers' instrumentation.

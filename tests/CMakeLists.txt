@@ -1,4 +1,12 @@
 include(GoogleTest)
+# The one file compiled with this build's absolute paths (test_paths.hpp), so
+# the test files themselves hit ccache from any clone folder.
+add_library(bc_test_paths STATIC test_paths.cpp)
+target_include_directories(bc_test_paths PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_definitions(bc_test_paths PRIVATE
+    BC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    BC_BINARY="$<TARGET_FILE:bcstation>")
+
 # One test binary per layer, mirroring the tree (tests/engine/lstm_test.cpp ...).
 function(bc_test_binary name dir)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
@@ -6,12 +14,9 @@ function(bc_test_binary name dir)
     return()
   endif()
   add_executable(${name} ${sources})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
+  target_link_libraries(${name} PRIVATE ${ARGN} bc_test_paths GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
   target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_compile_definitions(${name} PRIVATE
-      BC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-      BC_BINARY="$<TARGET_FILE:bcstation>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
@@ -55,7 +60,7 @@ if(BCSTATION_SANITIZE OR BCSTATION_FUZZ)
   set_tests_properties(SanitizerReports.None PROPERTIES FIXTURES_CLEANUP sanitizer_reports)
 endif()
 
-# Suites that run the real binary end to end (BC_BINARY) need it built first.
+# Suites that run the real binary end to end (BinaryPath()) need it built first.
 foreach(t db_tests app_tests formats_tests)
   if(TARGET ${t})
     add_dependencies(${t} bcstation)

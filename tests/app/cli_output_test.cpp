@@ -10,6 +10,7 @@
 #include <string>
 
 #include "tests/app/cli_run.hpp"
+#include "tests/test_paths.hpp"
 
 namespace {
 
@@ -19,7 +20,7 @@ using bc::testing::Lines;
 using bc::testing::RunResult;
 using bc::testing::Slurp;
 
-RunResult Bcstation(const std::string& args) { return bc::testing::RunBinary(BC_BINARY, args); }
+RunResult Bcstation(const std::string& args) { return bc::testing::RunBinary(bc::testing::BinaryPath(), args); }
 
 std::size_t Hash(const fs::path& p) { return std::hash<std::string>{}(Slurp(p)); }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Runs the real bcstation binary (BC_BINARY) for end-to-end CLI tests, and a
+// Runs the real bcstation binary (bc::testing::BinaryPath()) for end-to-end CLI tests, and a
 // scratch folder per test.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include "tests/test_paths.hpp"
 
 namespace bc::testing {
 
@@ -47,7 +48,7 @@ inline RunResult RunBinary(const std::string& binary, const std::string& args,
 
 /// `bcstation ARGS` through the shell; ARGS is pasted as typed.
 inline RunResult Bcstation(const std::string& args) {
-  return RunShell(std::string(BC_BINARY) + " " + args + " 2>&1 </dev/null");
+  return RunShell(std::string(bc::testing::BinaryPath()) + " " + args + " 2>&1 </dev/null");
 }
 
 inline std::string Slurp(const std::filesystem::path& p) {

@@ -15,6 +15,7 @@
 
 #include "db/sqlite.hpp"
 #include "tests/app/cli_run.hpp"
+#include "tests/test_paths.hpp"
 
 namespace {
 
@@ -24,9 +25,9 @@ using bc::testing::Lines;
 using bc::testing::RunResult;
 using bc::testing::Slurp;
 
-/// Runs `sh -c PREFIX BC_BINARY ARGS`.
+/// Runs `sh -c PREFIX bcstation ARGS`.
 RunResult Shell(const std::string& prefix, const std::string& args) {
-  return bc::testing::RunBinary(BC_BINARY, args, prefix);
+  return bc::testing::RunBinary(bc::testing::BinaryPath(), args, prefix);
 }
 
 RunResult Bcstation(const std::string& args) { return Shell("", args); }
@@ -64,7 +65,7 @@ class CliStore : public bc::testing::CliFixture {
     CliFixture::TearDown();
   }
   std::string Model() const {
-    return std::string(BC_TEST_DATA_DIR) + "/nn/golden_policy.safetensors";
+    return std::string(bc::testing::TestDataDir()) + "/nn/golden_policy.safetensors";
   }
 };
 
@@ -260,7 +261,7 @@ TEST_F(CliStore, ConcurrentWritersAllSucceed) {
   }
   for (int i = 0; i < kImports; ++i) cmds.push_back("model import " + Model());
   for (const std::string& c : cmds) {
-    const std::string full = std::string(BC_BINARY) + " " + c + " --db " + db_ + " 2>&1";
+    const std::string full = std::string(bc::testing::BinaryPath()) + " " + c + " --db " + db_ + " 2>&1";
     pipes.push_back(popen(full.c_str(), "r"));
   }
   for (std::size_t i = 0; i < pipes.size(); ++i) {

@@ -9,6 +9,7 @@
 
 #include "db/store.hpp"
 #include "tests/app/cli_run.hpp"
+#include "tests/test_paths.hpp"
 
 namespace {
 
@@ -16,7 +17,7 @@ using bc::testing::Lines;
 using bc::testing::RunResult;
 using bc::testing::Slurp;
 
-RunResult Bcstation(const std::string& args) { return bc::testing::RunBinary(BC_BINARY, args); }
+RunResult Bcstation(const std::string& args) { return bc::testing::RunBinary(bc::testing::BinaryPath(), args); }
 
 class Cli : public bc::testing::CliFixture {
  protected:

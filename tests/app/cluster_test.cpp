@@ -16,6 +16,7 @@
 
 #include "db/store.hpp"
 #include "tests/app/cli_run.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::testing {
 namespace {
@@ -130,7 +131,7 @@ TEST_F(Cluster, KilledWorkersCellIsTakenOverAndFinishedOnce) {
     const std::string shard = Path("killed.db");
     std::freopen("/dev/null", "w", stdout);
     std::freopen("/dev/null", "w", stderr);
-    execl(BC_BINARY, BC_BINARY, "experiment", "work", "--quiet", "--db", db_.c_str(),
+    execl(bc::testing::BinaryPath(), bc::testing::BinaryPath(), "experiment", "work", "--quiet", "--db", db_.c_str(),
           "--experiment", "1", "--shard", shard.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }

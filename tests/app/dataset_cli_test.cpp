@@ -17,6 +17,7 @@
 #include "engine/nn/windows.hpp"
 #include "tests/app/cli_run.hpp"
 #include "tests/formats/hdf5_handmade.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::testing {
 namespace {
@@ -464,7 +465,7 @@ TEST_F(DatasetCli, AFullDiskPartWayThroughAnImportKeepsNothing) {
   const std::string big = In("big.hdf5");
   WriteHandMadeFile(big, {60, 61, 62, 63});
   const RunResult r =
-      RunShell("ulimit -f 1024; trap '' XFSZ; exec " + std::string(BC_BINARY) + " dataset import " +
+      RunShell("ulimit -f 1024; trap '' XFSZ; exec " + std::string(bc::testing::BinaryPath()) + " dataset import " +
                big + " --placement left --db " + db_ + " 2>&1 </dev/null");
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(Lines(r.out), 1) << r.out;
@@ -507,7 +508,7 @@ TEST_F(DatasetCli, AnExportUnderAFullDiskExitsOneAndLeavesNothing) {
   Collect();
   const std::filesystem::path out = dir_ / "out";
   std::filesystem::create_directories(out);
-  const RunResult r = RunShell("ulimit -f 200; trap '' XFSZ; exec " + std::string(BC_BINARY) +
+  const RunResult r = RunShell("ulimit -f 200; trap '' XFSZ; exec " + std::string(bc::testing::BinaryPath()) +
                                " dataset export --db " + db_ + " -o " + (out / "x.hdf5").string() +
                                " 2>&1 </dev/null");
   EXPECT_EQ(r.code, 1);
@@ -522,7 +523,7 @@ TEST_F(DatasetCli, RefusesAFifoAtOnce) {
   const std::string fifo = In("pipe.hdf5");
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   for (const std::string& cmd : {"import --db " + db_, std::string("info")}) {
-    const RunResult r = RunShell("timeout 10 " + std::string(BC_BINARY) + " dataset " + cmd + " " +
+    const RunResult r = RunShell("timeout 10 " + std::string(bc::testing::BinaryPath()) + " dataset " + cmd + " " +
                                  fifo + " 2>&1 </dev/null");
     EXPECT_EQ(r.code, 1) << cmd;
     EXPECT_EQ(r.out, "bcstation: " + fifo + ": a FIFO, not a regular file\n") << cmd;

@@ -17,6 +17,7 @@
 #include "app/experiment.hpp"
 #include "app/services.hpp"
 #include "tests/app/experiment_fixture.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::app {
 namespace {
@@ -98,7 +99,7 @@ struct RunResult {
 std::vector<RunResult> RunTogether(const std::vector<std::string>& args) {
   std::vector<FILE*> pipes;
   for (const std::string& a : args) {
-    pipes.push_back(popen((std::string(BC_BINARY) + " " + a + " 2>&1").c_str(), "r"));
+    pipes.push_back(popen((std::string(bc::testing::BinaryPath()) + " " + a + " 2>&1").c_str(), "r"));
   }
   std::vector<RunResult> out;
   for (FILE* p : pipes) {

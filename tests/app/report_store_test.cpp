@@ -10,12 +10,13 @@
 #include "app/services.hpp"
 #include "reports/format.hpp"
 #include "tests/reports/fixture.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::app {
 namespace {
 
 std::string ReadGolden(const std::string& name) {
-  std::ifstream in(std::string(BC_TEST_DATA_DIR) + "/reports/" + name, std::ios::binary);
+  std::ifstream in(std::string(bc::testing::TestDataDir()) + "/reports/" + name, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();

@@ -10,6 +10,7 @@
 
 #include "db/store.hpp"
 #include "tests/db/store_fixture.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::db {
 namespace {
@@ -20,7 +21,7 @@ struct CommandResult {
 };
 
 CommandResult RunBinary(const std::string& args) {
-  const std::string command = std::string(BC_BINARY) + " " + args + " 2>&1";
+  const std::string command = std::string(bc::testing::BinaryPath()) + " " + args + " 2>&1";
   CommandResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;

@@ -13,6 +13,7 @@
 #include "db/schema.hpp"
 #include "db/store.hpp"
 #include "tests/db/store_fixture.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::db {
 namespace {
@@ -44,7 +45,7 @@ std::string LoadError(const std::function<void()>& load) {
 }
 
 std::string DbCheckOutput(const std::string& path, int& code) {
-  const std::string command = std::string(BC_BINARY) + " db check --db " + path + " 2>&1";
+  const std::string command = std::string(bc::testing::BinaryPath()) + " db check --db " + path + " 2>&1";
   std::string out;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return out;

@@ -11,6 +11,7 @@
 
 #include "engine/nn/network.hpp"
 #include "formats/model_file.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::nn {
 namespace {
@@ -18,7 +19,7 @@ namespace {
 using namespace bc::formats;
 
 constexpr float kTorchTol = 2e-5f;  // float32 sums in a different order
-const std::string kData = std::string(BC_TEST_DATA_DIR) + "/nn/";
+const std::string kData = std::string(bc::testing::TestDataDir()) + "/nn/";
 
 // Runs B windows of H consecutive distinct frames; frames are [B, H, 64, 64, 3].
 std::vector<float> RunWindows(const ModelRecord& m, const SafeTensor& frames) {
@@ -83,7 +84,7 @@ TEST(NnGolden, ExportedModelLoadsInPyTorch) {
   io.tensors.emplace_back("frames", frames);
   io.tensors.emplace_back("output", F32Tensor({2, 6}, rows.data()));
   WriteSafetensors((dir / "io.safetensors").string(), io);
-  const std::string cmd = std::string(python) + " " + BC_TEST_DATA_DIR +
+  const std::string cmd = std::string(python) + " " + bc::testing::TestDataDir() +
                           "/../../tools/make_golden.py check " +
                           (dir / "model.safetensors").string() + " " +
                           (dir / "io.safetensors").string() + " >" + (dir / "out.txt").string();

@@ -18,6 +18,7 @@
 
 #include "tests/app/cli_run.hpp"
 #include "tests/formats/crafted_models.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::formats {
 namespace {
@@ -25,7 +26,7 @@ namespace {
 // BC_TEST_BCSTATION runs these against another build (e.g. an older one).
 std::string Binary() {
   const char* other = std::getenv("BC_TEST_BCSTATION");
-  return other != nullptr ? other : BC_BINARY;
+  return other != nullptr ? other : bc::testing::BinaryPath();
 }
 
 using bc::testing::Lines;

@@ -9,6 +9,7 @@
 #include "engine/nn/network.hpp"
 #include "formats/model_file.hpp"
 #include "tests/formats/crafted_models.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::formats {
 namespace {
@@ -53,7 +54,7 @@ TEST_F(Safetensors, ModelRoundTripsWeightsHyperParamsAndNormalisation) {
 // torch loads what the station writes if names, dtypes, shapes and bytes are
 // PyTorch's: a file PyTorch wrote comes back out identical in all four.
 TEST_F(Safetensors, ReExportOfAPyTorchFileKeepsItsNamesDtypesShapesAndBytes) {
-  const std::string torch_file = std::string(BC_TEST_DATA_DIR) + "/nn/golden_policy.safetensors";
+  const std::string torch_file = std::string(bc::testing::TestDataDir()) + "/nn/golden_policy.safetensors";
   const SafetensorsFile torch = ReadSafetensors(torch_file);
   const std::vector<std::uint8_t> bytes = ModelFileBytes(ImportSafetensors(torch_file));
   const SafetensorsFile ours = ParseSafetensors(bytes);

@@ -8,12 +8,13 @@
 #include <vector>
 
 #include "tests/fuzz/fuzz_bodies.hpp"
+#include "tests/test_paths.hpp"
 
 namespace {
 
 std::vector<std::filesystem::path> Corpus(const char* target) {
   std::vector<std::filesystem::path> out;
-  const std::filesystem::path dir = std::filesystem::path(BC_TEST_DATA_DIR) / "fuzz" / target;
+  const std::filesystem::path dir = std::filesystem::path(bc::testing::TestDataDir()) / "fuzz" / target;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     if (e.is_regular_file()) out.push_back(e.path());
   }
@@ -56,7 +57,7 @@ TEST(FuzzCorpus, ShardMergeRefusesOrAcceptsEveryCorpusFile) {
 // healthy, the edited ones are refused, so the fuzzer starts from both.
 TEST(FuzzCorpus, MergeSeedsAreMergedOrRefusedAsMade) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(BC_TEST_DATA_DIR) / "fuzz" / "merge";
+  const fs::path dir = fs::path(bc::testing::TestDataDir()) / "fuzz" / "merge";
   const std::string main = (fs::temp_directory_path() /
                             ("bc-merge-seeds-" + std::to_string(::getpid()) + ".db")).string();
   const bc::fuzz::MergeRules rules;
@@ -82,7 +83,7 @@ TEST(FuzzCorpus, MergeSeedsAreMergedOrRefusedAsMade) {
 //   fuzz_corpus_tests --gtest_also_run_disabled_tests --gtest_filter='*WriteMergeSeeds'
 TEST(FuzzCorpus, DISABLED_WriteMergeSeeds) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::path(BC_TEST_DATA_DIR) / "fuzz" / "merge";
+  const fs::path dir = fs::path(bc::testing::TestDataDir()) / "fuzz" / "merge";
   fs::create_directories(dir);
   const std::string main = (fs::temp_directory_path() / "bc-merge-seed-main.db").string();
   bc::fuzz::MakeMergeMain(main);

@@ -6,10 +6,12 @@
 #include <sstream>
 #include <string>
 
+#include "tests/test_paths.hpp"
+
 namespace bc::reports::testing {
 
 inline std::string Golden(const std::string& name, const std::string& actual) {
-  const std::string path = std::string(BC_TEST_DATA_DIR) + "/reports/" + name;
+  const std::string path = std::string(bc::testing::TestDataDir()) + "/reports/" + name;
   if (std::getenv("BC_UPDATE_GOLDEN") != nullptr) {
     std::ofstream(path, std::ios::binary) << actual;
   }

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "db/store.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::app::console {
 namespace {
@@ -65,7 +66,7 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   const std::string db = (dir / "station.db").string();
   Tmux tmux;
   Shell(tmux.Cmd() + " new-session -d -s bc -x 100 -y 32 -c " + dir.string() +
-        " 'LC_ALL=C TERM=xterm-256color " + BC_BINARY + " console --seed 5 --db " + db + "'");
+        " 'LC_ALL=C TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
 
   // Two demos with the keyboard: base and wrist keys, one closure, Enter keeps it.
@@ -187,7 +188,7 @@ TEST(ConsoleEndToEnd, HelpOverlayKeyLineAndSmallTerminal) {
   const std::string db = (dir / "station.db").string();
   Tmux tmux;
   Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
-        " 'TERM=xterm-256color " + BC_BINARY + " --seed 5 --db " + db + "'");
+        " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " --seed 5 --db " + db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
   tmux.Keys("2");
   ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
@@ -244,7 +245,7 @@ TEST(ConsoleEndToEnd, EmergencyStopLatchesHoldsAndReleasesOnlyWhenConfirmed) {
   const std::string db = (dir / "station.db").string();
   Tmux tmux;
   Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
-        " 'TERM=xterm-256color " + BC_BINARY + " console --seed 5 --db " + db + "'");
+        " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
   tmux.Keys("2");
   ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
@@ -313,7 +314,7 @@ TEST(ConsoleEndToEnd, AbortedAndStoppedTrialsAreNotCountedAndASeriesRunsN) {
   const std::string db = (dir / "station.db").string();
   Tmux tmux;
   Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
-        " 'TERM=xterm-256color " + BC_BINARY + " console --seed 5 --db " + db + "'");
+        " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
   tmux.Keys("2");
   ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
