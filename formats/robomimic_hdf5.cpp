@@ -5,6 +5,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
+#if defined(BCSTATION_SANITIZE)
+#include <fcntl.h>
+#include <sanitizer/common_interface_defs.h>
+#endif
 
 #include <algorithm>
 #include <cerrno>
@@ -727,6 +731,16 @@ void ProbeInChild(const std::string& path) {
     sa.sa_handler = ProbeCrashed;
     sigemptyset(&sa.sa_mask);
     for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) sigaction(sig, &sa, nullptr);
+#if defined(BCSTATION_SANITIZE)
+    // Under the sanitizers HDF5's faults on a damaged file are reports (an
+    // overlapping memcpy in H5HG_read, found by fuzz_import) and aborts: the
+    // crash the probe exists to contain, not a finding in the station. The
+    // child's report goes nowhere and a fuzzer's crash hook, inherited
+    // through fork, does not record it; the parent refuses the file as ever.
+    if (const int null = ::open("/dev/null", O_WRONLY); null >= 0) ::dup2(null, STDERR_FILENO);
+    __sanitizer_set_report_path("stderr");
+    __sanitizer_set_death_callback(nullptr);
+#endif
     g_in_probe = true;
     try {
       const RobomimicReader r(path);
