@@ -49,7 +49,7 @@ struct CellPlan {
 };
 
 /// Reads an experiment's settings. Their format belongs to the sweep
-/// (app/experiment.hpp), which implements this; db only asks.
+/// (app/sweep/rules.hpp), which implements this; db only asks.
 class ExperimentRules {
  public:
   virtual ~ExperimentRules() = default;

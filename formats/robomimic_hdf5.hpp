@@ -2,7 +2,7 @@
 // robomimic's HDF5 dataset layout (robomimic docs, "Using Demonstration
 // Datasets"; scripts/get_dataset_info.py), written and read with Debian's
 // serial HDF5 C library. Plain structs in and out: no store here (app/
-// cmd_dataset.cpp maps demos to and from the store).
+// app/dataset/ maps demos to and from the store).
 //
 //   /data                      attrs total (int64), env_args (JSON string)
 //   /data/demo_N               attrs num_samples (int64), provenance attrs

@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <map>
 
-#include "app/bench_choice.hpp"
-#include "app/output_file.hpp"
-#include "app/services.hpp"
+#include "app/common/output_file.hpp"
+#include "app/services/benches.hpp"
+#include "app/services/report_data.hpp"
 #include "reports/format.hpp"
 
 namespace bc::app::console {
@@ -25,7 +25,7 @@ ConsoleApp::ConsoleApp(ConsoleOptions options)
   snapshot_.db_path = std::filesystem::absolute(db_path_).string();
   snapshot_.export_name = std::filesystem::path(db_path_).stem().string();
   rig_.SetPlacement(collect_->offset());
-  rig_.SetBench(ParseBench(collect_->bench()));
+  rig_.SetBench(collect_->bench());
   Refresh();
 }
 
@@ -135,7 +135,7 @@ void ConsoleApp::Execute(const Command& c) {
         } else if constexpr (std::is_same_v<T, cmd::SetPlacement>) {
           rig_.SetPlacement(x.offset);
         } else if constexpr (std::is_same_v<T, cmd::SetBench>) {
-          rig_.SetBench(ParseBench(x.id));
+          rig_.SetBench(x.bench);
         } else if constexpr (std::is_same_v<T, cmd::StartRecording>) {
           if (const bc::Status s = rig_.StartRecording(x.offset, x.expert); !s) {
             snapshot_.notice = s.what();

@@ -8,7 +8,7 @@
 #include <utility>
 
 #include "app/console/rig_worker.hpp"
-#include "app/console/screens.hpp"
+#include "app/console/screens/screens.hpp"
 #include "app/console/train_worker.hpp"
 #include "db/store.hpp"
 

@@ -1,12 +1,17 @@
+// The rig worker's thread and its controls (rig_worker.hpp): the job queue,
+// the stop chain and its release, bring-up, the preview between jobs. The
+// jobs themselves are in rig_jobs.cpp.
 #include "app/console/rig_worker.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "app/bench_choice.hpp"
-#include "app/cli.hpp"
-#include "app/services.hpp"
+#include "app/console/sim_scene.hpp"
+#include "app/services/benches.hpp"
+#include "app/services/provenance.hpp"
+#include "app/services/recording.hpp"
+#include "app/services/trials.hpp"
 #include "drivers/sim/expert_teleop.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
@@ -16,53 +21,11 @@
 namespace bc::app::console {
 
 namespace {
-/// VirtualClock's time, readable from any thread: the UI thread's stop reads
-/// the sim arm's pose (SimArm asks its clock) while the worker advances it.
-class SharedVirtualClock final : public Clock {
- public:
-  std::int64_t NowMs() const override { return now_ms_.load(); }
-  bool WaitNextTick() override {
-    if (first_) {
-      first_ = false;
-      return true;
-    }
-    now_ms_ += kTickMs;
-    return true;
-  }
-  void Restart() override {
-    now_ms_ = 0;
-    first_ = true;
-  }
-  bool IsVirtual() const override { return true; }
-
- private:
-  std::atomic<std::int64_t> now_ms_{0};
-  bool first_ = true;  // worker thread only
-};
-
 bc::Status Refused(StatusCode code, std::string why) {
   return bc::Status::Fault(code, std::move(why));
 }
 }  // namespace
 
-/// A simulated episode: on the wall clock the operator drives it in real
-/// time; on a virtual one the expert and the trials run as fast as the CPU
-/// allows. The clock is declared first: the world keeps a reference to it,
-/// and the arm component borrows the world's arm.
-struct RigWorker::SimScene {
-  SimScene(double offset, std::uint64_t seed, std::unique_ptr<Clock> c, const sim::Bench& bench)
-      : clock(std::move(c)), world(offset, seed, *clock, OnBench(bench)), arm(world.arm()) {
-    arm.Configure();
-  }
-  static sim::SimOptions OnBench(const sim::Bench& bench) {
-    sim::SimOptions options;
-    options.bench = bench;
-    return options;
-  }
-  std::unique_ptr<Clock> clock;
-  sim::SimWorld world;
-  ArmComponent arm;
-};
 
 RigWorker::RigWorker(RigOptions options)
     : hardware_(std::move(options.hardware)),
@@ -446,279 +409,6 @@ void RigWorker::RunJob(const Job& job) {
   } else if (preview_) {
     SetArm(&preview_->arm);
   }
-}
-
-namespace {
-DemoInfo BaseDemo(double offset, const std::string& driver) {
-  DemoInfo info;
-  info.offset = offset;
-  info.placement = PlacementLabel(offset);
-  info.driver = driver;
-  info.operator_name = "console";
-  return info;
-}
-}  // namespace
-
-void RigWorker::Record(const Job& job) {
-  keyboard_.Reset();
-  RecordOptions options;
-  options.on_tick = [this](const FrameRecord& f) {
-    Publish(&f.frame, &f.joints);
-    std::lock_guard lock(mutex_);
-    status_.ticks = f.index + 1;
-  };
-  RecordResult r;
-  if (hardware_) {
-    if (!Engage(*hw_arm_)) return;
-    DemoInfo info = BaseDemo(job.offset, hardware_->driver);
-    info.config = hardware_->config;
-    info.notes = keyboard_.Describe();
-    WallClock clock;
-    r = RecordDemoToStore(store_, *hw_arm_, *hardware_->camera, keyboard_, clock, info, options,
-                          &stop_);
-  } else {
-    const std::uint64_t seed = NextSeed();
-    auto scene = std::make_unique<SimScene>(job.offset, seed, std::make_unique<WallClock>(),
-                                            job.bench.value());
-    if (!Engage(scene->arm)) return;
-    DemoInfo info = BaseDemo(job.offset, "sim");
-    info.seed = seed;
-    info.bench = RecordBench(store_, scene->world.options().bench);  // the scene's bench
-    info.config = scene->world.ConfigJson();
-    info.notes = keyboard_.Describe();
-    r = RecordDemoToStore(store_, scene->arm, scene->world.camera(), keyboard_, *scene->clock, info,
-                          options, &stop_);
-    EndSimJob(std::move(scene));
-  }
-  std::lock_guard lock(mutex_);
-  status_.last_demo = r.info;
-  status_.last_demo_end = std::chrono::steady_clock::now();
-  if (!r.status) SetFaultLocked(r.status);
-  ++status_.store_version;
-}
-
-void RigWorker::Expert(const Job& job) {
-  const std::uint64_t seed = NextSeed();
-  auto scene = std::make_unique<SimScene>(job.offset, seed, std::make_unique<SharedVirtualClock>(),
-                                          job.bench.value());
-  if (!Engage(scene->arm)) return;
-  sim::ExpertTeleop expert(scene->world, seed);
-  DemoInfo info = BaseDemo(job.offset, "sim");
-  info.operator_name = "expert-sim";
-  info.seed = seed;
-  info.bench = RecordBench(store_, scene->world.options().bench);  // the scene's bench
-  info.config = scene->world.ConfigJson();
-  info.notes = expert.Describe();
-  RecordOptions options;
-  options.on_tick = [this](const FrameRecord& f) {
-    Publish(&f.frame, &f.joints);
-    keyboard_.PollGamepad();  // the expert reads no teleop: the gamepad's e-stop still stops it
-    std::lock_guard lock(mutex_);
-    status_.ticks = f.index + 1;
-  };
-  const RecordResult r = RecordDemoToStore(store_, scene->arm, scene->world.camera(), expert,
-                                           *scene->clock, info, options, &stop_);
-  EndSimJob(std::move(scene));
-  std::lock_guard lock(mutex_);
-  status_.last_demo = r.info;
-  status_.last_demo_end = std::chrono::steady_clock::now();
-  if (!r.status) SetFaultLocked(r.status);
-  ++status_.store_version;
-}
-
-void RigWorker::Series(const Job& job) {
-  {
-    std::lock_guard lock(mutex_);
-    status_.series_total = job.count;
-    status_.series_run = 0;
-    status_.series = {};
-    status_.series_offset = job.offset;
-  }
-  for (int i = 0; i < job.count; ++i) {
-    if (i > 0 && hardware_ && !AwaitPlacement()) break;
-    bool faulted = false;
-    const std::optional<TrialOutcome> outcome = Trial(job, faulted);
-    if (!outcome) break;
-    {
-      std::lock_guard lock(mutex_);
-      status_.series.Add(*outcome);
-      ++status_.series_run;
-    }
-    // `a` ends the series with its trial, a stop or a fault for good.
-    if (faulted || abort_ || latched_ || quit_) break;
-  }
-}
-
-bool RigWorker::AwaitPlacement() {
-  std::unique_lock lock(mutex_);
-  status_.awaiting_placement = true;
-  continue_ = false;
-  const auto done = [&] { return continue_ || abort_ || quit_ || latched_; };
-  while (!done()) {
-    // The live view and the gamepad's e-stop while the operator places the plant.
-    lock.unlock();
-    keyboard_.PollGamepad();
-    Frame frame;
-    Joints joints{};
-    const bool read = hw_arm_->Read(joints).ok();
-    const bool grab = hardware_->camera->Grab(frame).ok();
-    Publish(grab ? &frame : nullptr, read ? &joints : nullptr);
-    lock.lock();
-    wake_.wait_for(lock, std::chrono::milliseconds(kTickMs), done);
-  }
-  status_.awaiting_placement = false;
-  const bool go = continue_ && !abort_ && !quit_ && !latched_;
-  continue_ = false;
-  return go;
-}
-
-std::optional<TrialOutcome> RigWorker::Trial(const Job& job, bool& faulted) {
-  const ModelRecord model = store_.GetModel(job.model_id);
-  TrialOptions options;
-  options.estop = &estop_;
-  const auto start = std::chrono::steady_clock::now();
-  {
-    std::lock_guard lock(mutex_);
-    status_.trial_steps = options.steps;
-  }
-  options.on_step = [&](const TrialStep& step, const Frame& frame, int closures) {
-    Publish(&frame, &step.joints);
-    keyboard_.PollGamepad();
-    {
-      std::lock_guard lock(mutex_);
-      status_.ticks = step.index + 1;
-      status_.closures = closures;
-    }
-    // The sim runs on a virtual clock; pacing it to the wall clock lets the
-    // operator watch the 10 s trial as it would happen on the arm.
-    if (sim() && job.paced) {
-      std::this_thread::sleep_until(start + std::chrono::milliseconds(kTickMs) * (step.index + 1));
-    }
-  };
-  TrialResult r;
-  TrialInfo info;
-  info.offset = job.offset;
-  info.placement = PlacementLabel(job.offset);
-  if (hardware_) {
-    if (!Engage(*hw_arm_)) return std::nullopt;
-    OperatorJudge judge([this] {
-      std::unique_lock lock(mutex_);
-      status_.awaiting_score = true;
-      score_.reset();
-      const auto answered = [&] { return score_.has_value() || quit_.load(); };
-      while (!answered()) {
-        lock.unlock();
-        keyboard_.PollGamepad();
-        lock.lock();
-        wake_.wait_for(lock, std::chrono::milliseconds(kTickMs), answered);
-      }
-      status_.awaiting_score = false;
-      return score_.value_or(false);
-    });
-    info.driver = hardware_->driver;
-    info.notes = hardware_->config;  // which calibration (hash) drove the arm
-    WallClock clock;
-    r = RunTrialAndStore(store_, model, *hw_arm_, *hardware_->camera, clock, judge, info, options,
-                         &abort_);
-  } else {
-    // The worker builds the sim trial's scene itself (as RunSimTrialAndStore
-    // does) so that the stop reaches its arm through a component.
-    info.seed = job.seed ? *job.seed : NextSeed();
-    info.driver = "sim";
-    // On the bench the model was taught on, as `bcstation trial` does.
-    const sim::Bench bench = BenchOfModel(store_, model);
-    info.bench = RecordBench(store_, bench);
-    auto scene = std::make_unique<SimScene>(job.offset, info.seed,
-                                            std::make_unique<SharedVirtualClock>(), bench);
-    if (!Engage(scene->arm)) return std::nullopt;
-    GroundTruthJudge judge([&world = scene->world] { return world.Truth(); });
-    r = RunTrialAndStore(store_, model, scene->arm, scene->world.camera(), *scene->clock, judge,
-                         info, options, &abort_);
-    EndSimJob(std::move(scene));
-  }
-  std::lock_guard lock(mutex_);
-  status_.last_trial = r.info;
-  if (!r.status) SetFaultLocked(r.status);
-  ++status_.store_version;
-  if (r.info.id == 0) return std::nullopt;  // nothing stored: the trial never ran
-  faulted = !r.status;
-  return r.info.outcome;
-}
-
-void RigWorker::HomeArm() {
-  if (!hardware_) {
-    std::lock_guard lock(mutex_);
-    placement_changed_ = true;  // a fresh scene: the sim arm is back at its start pose
-    return;
-  }
-  ArmComponent& arm = *hw_arm_;
-  if (!Engage(arm)) return;
-  auto fail = [this](const std::string& why) {
-    std::lock_guard lock(mutex_);
-    status_.fault = "home: " + why;
-  };
-  bool confirmed = false;
-  {
-    std::lock_guard lock(mutex_);
-    std::swap(confirmed, bring_up_confirmed_);
-  }
-  if (hardware_->needs_bring_up && hardware_->needs_bring_up()) {
-    if (!confirmed || !hardware_->bring_up)
-      return fail("servos off; Home asks before they come up");
-    const bc::Status up = hardware_->bring_up([this] { return latched_.load() || abort_.load(); });
-    if (up.code() == StatusCode::kEstop || latched_) return;
-    if (!up) return fail(up.what());
-  }
-  WallClock clock;
-  Joints now{};
-  bool arrived = false;
-  for (int tick = 0; tick < 60 && !abort_ && !arrived; ++tick) {
-    clock.WaitNextTick();
-    keyboard_.PollGamepad();
-    // Never a guess: a pose that cannot be read is not stepped from.
-    if (const bc::Status r = arm.Read(now); !r) return fail(r.what());
-    arrived = now == sim::kStartPose;
-    if (arrived) break;
-    const Joints next = SafetyClamp(sim::kStartPose, now, arm.Limits());
-    const bc::Status w = arm.Write(next);
-    if (w.code() == StatusCode::kEstop) return;  // stopped: the latch already holds the arm
-    if (!w) {
-      const bc::Status held = arm.EmergencyStop();
-      std::lock_guard lock(mutex_);
-      status_.fault = WithFailedStop(w, held).what();
-      return;
-    }
-    Publish(nullptr, &next);
-  }
-  if (abort_ || latched_) return;
-  // What it reached, read back (QP: the commanded pulse, not a measured angle).
-  if (!arrived) {
-    clock.WaitNextTick();
-    if (const bc::Status r = arm.Read(now); !r) return fail(r.what());
-    Publish(nullptr, &now);
-  }
-  double worst = 0.0;
-  int joint = 0;
-  for (int j = 0; j < kJointCount; ++j) {
-    if (std::abs(now[j] - sim::kStartPose[j]) > worst) {
-      worst = std::abs(now[j] - sim::kStartPose[j]);
-      joint = j;
-    }
-  }
-  constexpr double kArrived = 0.02;  // rad: a couple of QP quanta
-  std::lock_guard lock(mutex_);
-  char buf[160];
-  if (worst <= kArrived) {
-    std::snprintf(
-        buf, sizeof buf,
-        "home: at the start pose (commanded pulses read back, within %.2f rad; not measured)",
-        kArrived);
-  } else {
-    std::snprintf(buf, sizeof buf,
-                  "home: NOT at the start pose: %s %.2f rad off (commanded pulses read back)",
-                  std::string(kJointNames[joint]).c_str(), worst);
-  }
-  status_.notice = buf;
 }
 
 }  // namespace bc::app::console

@@ -9,8 +9,9 @@
 #include <variant>
 #include <vector>
 
-#include "app/services.hpp"
-#include "app/train_plan.hpp"
+#include "app/services/training.hpp"
+#include "app/sweep/train_plan.hpp"
+#include "drivers/sim/bench.hpp"
 #include "engine/records.hpp"
 #include "engine/types.hpp"
 #include "reports/format.hpp"
@@ -111,7 +112,7 @@ struct SetPlacement {
   double offset;
 };
 struct SetBench {
-  std::string id;  ///< "bench:SEED" or "randomised": the sim demos' bench from now on
+  sim::Bench bench;  ///< the sim demos' bench from now on
 };
 struct StartRecording {
   double offset;

@@ -4,7 +4,7 @@
 // INTER_NEAREST so the 64x64 pixels stay visible. Throws std::runtime_error
 // when the file cannot be written. Allocates (not for the loops). The Encode*
 // forms return the PNG bytes, for callers that write files their own way
-// (the station writes every file through app/output_file.hpp).
+// (the station writes every file through app/common/output_file.hpp).
 #include <cstdint>
 #include <string>
 #include <vector>

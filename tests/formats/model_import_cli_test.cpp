@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "tests/app/cli_run.hpp"
+#include "tests/app/cli/cli_run.hpp"
 #include "tests/formats/crafted_models.hpp"
 #include "tests/test_paths.hpp"
 

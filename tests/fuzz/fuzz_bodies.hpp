@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "app/cli.hpp"
-#include "app/dataset.hpp"
+#include "app/common/error.hpp"
+#include "app/dataset/robomimic.hpp"
 #include "db/store.hpp"
 #include "formats/model_file.hpp"
 #include "formats/robomimic_hdf5.hpp"
@@ -125,7 +125,7 @@ inline void FuzzImport(const std::uint8_t* data, std::size_t size) {
     (void)reader.Shapes(reader.summary().demos.front());
     app::ImportRequest request;
     request.file = path;
-    request.placement = "left";
+    request.placement = -1.0;  // left
     request.env_args = reader.summary().env_args;
     (void)app::CheckImport(reader, request);
   } catch (const formats::FormatError&) {

@@ -9,7 +9,7 @@
 
 #include "app/console/console_app.hpp"
 #include "app/console/keys.hpp"
-#include "app/console/screens.hpp"
+#include "app/console/screens/screens.hpp"
 
 namespace bc::app::console {
 namespace {

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "app/console/console_app.hpp"
-#include "app/console/screens.hpp"
+#include "app/console/screens/screens.hpp"
 
 namespace bc::app::console {
 namespace {

@@ -1,5 +1,5 @@
 // Screen logic headless: key sequences -> commands, state and view models.
-#include "app/console/screens.hpp"
+#include "app/console/screens/screens.hpp"
 
 #include <gtest/gtest.h>
 
@@ -141,18 +141,18 @@ TEST(Collect, BenchStepsFromBench1AndIsSimOnly) {
   CollectScreen c;
   StationSnapshot s = Idle();
   s.sim = true;
-  EXPECT_EQ(c.bench(), "bench:1");
+  EXPECT_EQ(c.bench().Id(), "bench:1");
   EXPECT_NE(c.Draw(s).Text().find("bench bench:1"), std::string::npos);
   EXPECT_EQ(MapKey(ScreenId::kCollect, 'b'), Action::kNextBench);
   EXPECT_NE(c.Draw(s).Text().find("b bench"), std::string::npos);  // the key's only label
   std::vector<Command> out;
   c.HandleKey(Action::kNextBench, s, out);
   ASSERT_NE(Find<cmd::SetBench>(out), nullptr);
-  EXPECT_EQ(Find<cmd::SetBench>(out)->id, "bench:2");
+  EXPECT_EQ(Find<cmd::SetBench>(out)->bench.Id(), "bench:2");
   EXPECT_NE(c.Draw(s).Text().find("bench bench:2"), std::string::npos);
   for (std::size_t i = 1; i < BenchChoices().size(); ++i) c.HandleKey(Action::kNextBench, s, out);
-  EXPECT_EQ(c.bench(), "bench:1");  // wraps round through randomised
-  EXPECT_NE(std::find(BenchChoices().begin(), BenchChoices().end(), "randomised"),
+  EXPECT_EQ(c.bench().Id(), "bench:1");  // wraps round through randomised
+  EXPECT_NE(std::find(BenchChoices().begin(), BenchChoices().end(), sim::Bench::Randomised()),
             BenchChoices().end());
   out.clear();
   s.job = RigJob::kRecording;

@@ -15,7 +15,7 @@
 
 #include "app/console/console_app.hpp"
 #include "app/console/rig_worker.hpp"
-#include "app/services.hpp"
+#include "app/services/training.hpp"
 #include "tests/app/console/rig_fixture.hpp"
 
 namespace bc::app::console {

@@ -1,0 +1,110 @@
+// `bcstation console [--arm sim|ssc32 ...] [--db F]`, and plain `bcstation`.
+// Every driver is opened before the terminal is taken over, so a missing
+// port, camera or gamepad is a one-line error on a terminal left untouched.
+#include <unistd.h>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+
+#include "app/cli/cli.hpp"
+#include "app/cli/flags.hpp"
+#include "app/common/error.hpp"
+#include "app/console/console_app.hpp"
+#include "app/console/curses_ui.hpp"
+#include "drivers/joystick/joystick_teleop.hpp"
+#include "drivers/opencv_camera/opencv_camera.hpp"
+#include "drivers/ssc32/ssc32_arm.hpp"
+#include "engine/recorder.hpp"
+
+namespace bc::app {
+namespace {
+
+struct ConsoleArgs {
+  std::string db = kDefaultDb;
+  std::string arm = "sim";
+  std::string port;
+  int baud = 9600;
+  std::string calibration;
+  std::string camera = "0";
+  std::string joystick;
+  std::string joystick_config;
+  std::uint64_t seed = 0;
+  bool seed_given = false;
+};
+
+void RunConsole(const ConsoleArgs& a) {
+  if (a.arm != "sim" && a.arm != "ssc32") throw CliError("--arm '" + a.arm + "': use sim or ssc32");
+  console::ConsoleOptions options;
+  options.db_path = a.db;
+  // Sim scenes differ from session to session unless a seed is given; each
+  // demo and trial stores the seed it used either way.
+  options.seed = a.seed_given ? a.seed : static_cast<std::uint64_t>(UnixMsNow());
+  try {
+    if (a.arm == "ssc32") {
+      if (a.port.empty()) throw CliError("--arm ssc32 needs --port DEV");
+      ssc32::Ssc32Options so;
+      so.port = a.port;
+      so.baud = a.baud;
+      if (!a.calibration.empty()) so.calibration = ssc32::Calibration::Load(a.calibration);
+      auto hw = std::make_unique<console::Hardware>();
+      const std::string hash = so.calibration.Hash();
+      // The rig worker wraps it in an ArmComponent (lifecycle, e-stop latch,
+      // reconnect through Ssc32Arm::OnRecover).
+      auto arm = std::make_unique<ssc32::Ssc32Arm>(std::move(so));
+      ssc32::Ssc32Arm* driver = arm.get();  // owned by the rig worker's ArmComponent
+      hw->needs_bring_up = [driver] { return driver->NeedsBringUp(); };
+      hw->bring_up = [driver](const std::function<bool()>& cancelled) {
+        return driver->BringUp(cancelled);
+      };
+      hw->park_text = ssc32::ParkText(driver->calibration());
+      hw->arm = std::move(arm);
+      camera::CameraOptions co;
+      co.device = a.camera;
+      hw->camera = std::make_unique<camera::OpenCvCamera>(co);
+      hw->driver = "ssc32";
+      hw->config = "calibration " + hash;
+      options.hardware = std::move(hw);
+    }
+    if (!a.joystick.empty()) {
+      options.gamepad = std::make_unique<joystick::JoystickTeleop>(
+          a.joystick, a.joystick_config.empty()
+                          ? joystick::JoystickConfig::XboxDefaults()
+                          : joystick::JoystickConfig::Load(a.joystick_config));
+    }
+  } catch (const CliError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw CliError(e.what());
+  }
+  if (isatty(STDIN_FILENO) == 0 || isatty(STDOUT_FILENO) == 0) {
+    throw CliError("the console needs a terminal (run a subcommand for scripts; see --help)");
+  }
+  console::ConsoleApp app(std::move(options));
+  console::RunCursesConsole(app);
+}
+
+}  // namespace
+
+void AddConsoleCommand(CLI::App& app) {
+  auto a = std::make_shared<ConsoleArgs>();
+  CLI::App* c = app.add_subcommand("console", "The operator console (ncurses)");
+  AddDbOption(*c, a->db);
+  c->add_option("--arm", a->arm, "sim or ssc32")->default_val("sim");
+  c->add_option("--port", a->port, "SSC-32U serial port (with --arm ssc32)");
+  c->add_option("--baud", a->baud, "SSC-32U baud rate")
+      ->check(CLI::IsMember({9600, 38400, 115200}));
+  c->add_option("--calibration", a->calibration, "Servo calibration file (JSON)");
+  c->add_option("--camera", a->camera, "Wrist camera: V4L2 index, device or video file")
+      ->check(CameraDevice());
+  c->add_option("--joystick", a->joystick, "Gamepad device (/dev/input/jsN)");
+  c->add_option("--joystick-config", a->joystick_config, "Gamepad mapping (JSON)");
+  c->add_option("--seed", a->seed, "Base seed of the simulated scenes")
+      ->check(Seed())
+      ->each([a](const std::string&) { a->seed_given = true; });
+  c->callback([a] { RunConsole(*a); });
+}
+
+void RunDefaultConsole() { RunConsole(ConsoleArgs{}); }
+
+}  // namespace bc::app

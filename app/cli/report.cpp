@@ -1,0 +1,167 @@
+// `bcstation report [--experiment ID] --format F [-o FILE]`: the results tables;
+// `report --figure KIND --format pgfplots|svg|png [-o FILE]`: the figures;
+// `report --card --experiment ID`: an experiment's dataset card.
+#include <cstdio>
+#include <memory>
+
+#include "app/cli/cli.hpp"
+#include "app/cli/flags.hpp"
+#include "app/common/error.hpp"
+#include "app/common/output_file.hpp"
+#include "app/services/report_data.hpp"
+#include "app/sweep/card.hpp"
+#include "reports/card.hpp"
+#include "reports/figure.hpp"
+#include "reports/format.hpp"
+
+namespace bc::app {
+namespace {
+
+struct ReportArgs {
+  std::string db = kDefaultDb;
+  std::int64_t experiment = 0;
+  std::string format;   ///< empty: table (pgfplots with --figure)
+  std::string section;  ///< empty: all
+  std::string figure;   ///< empty: tables
+  bool paper = false;
+  std::vector<std::int64_t> models;
+  bool card = false;
+  std::string output;
+  bool force = false;
+};
+
+void RunCard(const ReportArgs& a) {
+  if (a.experiment <= 0) throw CliError("--card needs --experiment ID: a card is one experiment's");
+  if (!a.figure.empty() || !a.section.empty() || !a.format.empty() || a.paper ||
+      !a.models.empty()) {
+    throw CliError(
+        "--card is a whole page: leave out --figure, --table, --format, --paper, --models");
+  }
+  const OutputPolicy policy{a.force, a.db};
+  if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
+  db::Store store = db::Store::OpenReadOnly(a.db);
+  const std::string text = reports::RenderCard(LoadCardData(store, a.experiment));
+  if (a.output.empty()) {
+    std::fputs(text.c_str(), stdout);
+    return;
+  }
+  WriteOutputFile(a.output, text, policy);
+  std::printf("wrote %s\n", a.output.c_str());
+}
+
+void RunFigure(const ReportArgs& a) {
+  const auto kind = reports::ParseFigureKind(a.figure);
+  if (!kind) throw CliError("--figure '" + a.figure + "': use mse, success, behaviour or curves");
+  if (!a.section.empty()) throw CliError("--figure and --table are exclusive: ask for one");
+  const std::string format_name = a.format.empty() ? "pgfplots" : a.format;
+  const auto format = reports::ParseFigureFormat(format_name);
+  if (!format) {
+    throw CliError("--format '" + format_name + "' with --figure: use pgfplots, svg or png");
+  }
+  if (a.paper && *kind != reports::FigureKind::kMse && *kind != reports::FigureKind::kSuccess) {
+    throw CliError("--paper only with --figure mse or success (the paper has no other figure)");
+  }
+  if (!a.models.empty() && *kind != reports::FigureKind::kCurves) {
+    throw CliError("--models only with --figure curves");
+  }
+  if (*format != reports::FigureFormat::kPgfplots && a.output.empty()) {
+    throw CliError("--format " + format_name + " writes a file: give -o FILE");
+  }
+  const OutputPolicy policy{a.force, a.db};
+  if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
+  db::Store store = db::Store::OpenReadOnly(a.db);
+  std::optional<std::int64_t> experiment;
+  if (a.experiment > 0) experiment = a.experiment;
+  reports::FigureOptions options;
+  options.paper = a.paper;
+  options.models = a.models;
+  try {
+    const reports::Figure figure =
+        reports::BuildFigure(LoadReportData(store, experiment), *kind, options);
+    if (*format == reports::FigureFormat::kPgfplots) {
+      const std::string text = reports::RenderPgfplots(figure);
+      if (a.output.empty()) {
+        std::fputs(text.c_str(), stdout);
+        return;
+      }
+      WriteOutputFile(a.output, text, policy);
+    } else {
+      OutputFile out(a.output, policy);
+      reports::PlotFigure(figure, *format, out.temp_path());
+      out.Commit();
+    }
+  } catch (const reports::FigureError& e) {
+    throw CliError(std::string("figure ") + a.figure + ": " + e.what());
+  }
+  std::printf("wrote %s\n", a.output.c_str());
+}
+
+void RunReport(const ReportArgs& a) {
+  if (a.card) {
+    RunCard(a);
+    return;
+  }
+  if (!a.figure.empty()) {
+    RunFigure(a);
+    return;
+  }
+  if (a.paper || !a.models.empty()) {
+    throw CliError(std::string(a.paper ? "--paper" : "--models") + " only with --figure");
+  }
+  const std::string format_name = a.format.empty() ? "table" : a.format;
+  if (format_name == "pgfplots" || format_name == "svg" || format_name == "png") {
+    throw CliError("--format " + format_name + " is for figures: add --figure KIND");
+  }
+  const auto format = reports::ParseFormat(format_name);
+  if (!format) {
+    throw CliError("--format '" + format_name + "': use table, markdown, csv or latex");
+  }
+  const auto section = reports::ParseSection(a.section.empty() ? "all" : a.section);
+  if (!section) {
+    throw CliError("--table '" + a.section +
+                   "': use all, table1, wilson, generalisation, behaviour, paper, seeds or trials");
+  }
+  const OutputPolicy policy{a.force, a.db};
+  if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
+  db::Store store = db::Store::OpenReadOnly(a.db);
+  std::optional<std::int64_t> experiment;
+  if (a.experiment > 0) experiment = a.experiment;
+  const std::string text =
+      reports::RenderReport(LoadReportData(store, experiment), *format, *section);
+  if (a.output.empty()) {
+    std::fputs(text.c_str(), stdout);
+    return;
+  }
+  WriteOutputFile(a.output, text, policy);
+  std::printf("wrote %s\n", a.output.c_str());
+}
+
+}  // namespace
+
+void AddReportCommand(CLI::App& app) {
+  // Shared with the callback, which CLI11 keeps until parsing is done.
+  auto r = std::make_shared<ReportArgs>();
+  CLI::App* report =
+      app.add_subcommand("report", "Table I, the other results tables and the figures");
+  AddDbOption(*report, r->db);
+  report->add_option("--experiment", r->experiment, "Experiment id (default: the whole store)")
+      ->check(RecordId());
+  report->add_option("--format", r->format,
+                     "table (default), markdown, csv or latex; with --figure: pgfplots "
+                     "(default), svg or png");
+  report->add_option("--table", r->section,
+                     "all (default), table1, wilson, generalisation, behaviour, paper, seeds, "
+                     "trials");
+  report->add_option("--figure", r->figure, "mse, success, behaviour or curves (not with --table)");
+  report->add_flag("--paper", r->paper, "With --figure mse or success: the paper's values, dashed");
+  report->add_option("--models", r->models, "With --figure curves: these model ids (default: all)")
+      ->delimiter(',')
+      ->check(RecordId());
+  report->add_option("-o,--output", r->output, "Write to FILE instead of standard output");
+  report->add_flag("--force", r->force, "With -o: replace the file if it exists");
+  report->add_flag("--card", r->card,
+                   "The experiment's dataset card, Markdown (needs --experiment)");
+  report->callback([r] { RunReport(*r); });
+}
+
+}  // namespace bc::app

@@ -1,0 +1,93 @@
+// `bcstation trials list [--experiment ID]` and `trials show ID [--csv]`: the
+// stored trials, one line each or every step of one.
+#include <cstdio>
+#include <memory>
+
+#include "app/cli/cli.hpp"
+#include "app/cli/flags.hpp"
+#include "app/common/progress.hpp"
+#include "db/store.hpp"
+#include "reports/escape.hpp"
+
+namespace bc::app {
+namespace {
+
+struct TrialsArgs {
+  std::string db = kDefaultDb;
+  std::int64_t id = 0;
+  std::int64_t experiment = 0;
+  bool csv = false;
+};
+
+void RunTrialsList(const TrialsArgs& a) {
+  db::Store store = db::Store::OpenReadOnly(a.db);
+  std::optional<std::int64_t> experiment;
+  if (a.experiment > 0) experiment = a.experiment;
+  const auto trials = store.ListTrials(experiment);
+  if (trials.empty()) {
+    std::printf("no trials in %s\n", a.db.c_str());
+    return;
+  }
+  std::printf("%5s %6s %-8s %6s %5s %-10s  %-8s %-16s %s\n", "id", "model", "placement", "steps",
+              "close", "at", "outcome", "reason", "scorer");
+  for (const TrialInfo& t : trials) {
+    std::printf("%5lld %6lld %-8s %6d %5zu %-10s  %-8s %-16s %s\n", static_cast<long long>(t.id),
+                static_cast<long long>(t.model_id), reports::TerminalText(t.placement).c_str(),
+                t.step_count, t.closures.size(), ClosureTimes(t).c_str(),
+                std::string(ToString(t.outcome)).c_str(), std::string(ToString(t.reason)).c_str(),
+                reports::TerminalText(t.scorer).c_str());
+  }
+}
+
+void RunTrialsShow(const TrialsArgs& a) {
+  db::Store store = db::Store::OpenReadOnly(a.db);
+  const TrialInfo t = store.GetTrial(a.id);
+  const auto steps = store.LoadTrialSteps(a.id);
+  if (!a.csv) {
+    std::printf(
+        "trial %lld: model %lld, %s, %s, %d steps, closures %zu at %s -> %s %s (scored %s)\n",
+        static_cast<long long>(t.id), static_cast<long long>(t.model_id),
+        reports::TerminalText(t.placement).c_str(), reports::TerminalText(t.driver).c_str(),
+        t.step_count, t.closures.size(), ClosureTimes(t).c_str(),
+        std::string(ToString(t.outcome)).c_str(), std::string(ToString(t.reason)).c_str(),
+        reports::TerminalText(t.scorer).c_str());
+    if (!t.fault.empty()) std::printf("  fault: %s\n", reports::TerminalText(t.fault).c_str());
+  }
+  const char* sep = a.csv ? "," : " ";
+  std::printf("step%st_ms", sep);
+  for (const auto& n : kJointNames) std::printf("%s%s", sep, n.data());
+  for (const auto& n : kJointNames) std::printf("%scmd_%s", sep, n.data());
+  std::printf("%scentre_x%scentre_y%svisible\n", sep, sep, sep);
+  for (const TrialStep& s : steps) {
+    std::printf("%d%s%lld", s.index, sep, static_cast<long long>(s.t_ms));
+    for (double v : s.joints) std::printf("%s%.4f", sep, v);
+    for (double v : s.command) std::printf("%s%.4f", sep, v);
+    if (s.truth) {
+      std::printf("%s%.2f%s%.2f%s%.3f\n", sep, s.truth->centre_x, sep, s.truth->centre_y, sep,
+                  s.truth->visible);
+    } else {
+      std::printf("%s%s%s\n", sep, sep, sep);
+    }
+  }
+}
+
+}  // namespace
+
+void AddTrialsCommands(CLI::App& app) {
+  // Shared with the callbacks, which CLI11 keeps until parsing is done.
+  auto a = std::make_shared<TrialsArgs>();
+  CLI::App* trials = app.add_subcommand("trials", "Stored trials");
+  trials->require_subcommand(1);
+  CLI::App* list = trials->add_subcommand("list", "One line per trial");
+  AddDbOption(*list, a->db);
+  list->add_option("--experiment", a->experiment, "Only this experiment's trials")
+      ->check(RecordId());
+  list->callback([a] { RunTrialsList(*a); });
+  CLI::App* show = trials->add_subcommand("show", "Every step of one trial");
+  AddDbOption(*show, a->db);
+  show->add_option("id", a->id, "Trial id")->required()->check(RecordId());
+  show->add_flag("--csv", a->csv, "CSV output");
+  show->callback([a] { RunTrialsShow(*a); });
+}
+
+}  // namespace bc::app

@@ -1,0 +1,178 @@
+// The Collect screen (2): placement and bench, recording, keep or discard.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "app/console/screens/screen_text.hpp"
+
+namespace bc::app::console {
+
+namespace {
+/// Teleop keys: which joint each drives, and which way (+ = the joint's
+/// positive direction, engine/types.hpp).
+struct JointKey {
+  Action action;
+  int joint;
+  int sign;
+};
+constexpr JointKey kJointKeys[] = {
+    {Action::kBaseLeft, 0, +1},         {Action::kBaseRight, 0, -1},
+    {Action::kShoulderFwd, 1, +1},      {Action::kShoulderBack, 1, -1},
+    {Action::kElbowDown, 2, +1},        {Action::kElbowUp, 2, -1},
+    {Action::kWristDown, 3, +1},        {Action::kWristUp, 3, -1},
+    {Action::kRotateLeft, 4, +1},       {Action::kRotateRight, 4, -1},
+    {Action::kGripClose, kGripper, +1}, {Action::kGripOpen, kGripper, -1},
+};
+
+bool IsJointKey(Action a) {
+  for (const JointKey& k : kJointKeys) {
+    if (k.action == a) return true;
+  }
+  return false;
+}
+
+constexpr int kSides = 2;  // PlacementChoices: left, right, then the intermediate offsets
+}  // namespace
+
+std::string CollectScreen::Refusal(Action action, const StationSnapshot& s) const {
+  const bool recording = s.job == RigJob::kRecording;
+  switch (action) {
+    case Action::kRecord:
+    case Action::kExpertDemo:
+      if (!Busy(s).empty()) return Busy(s);
+      if (action == Action::kExpertDemo && !s.sim) return "e needs the simulator: r records here";
+      return "";
+    case Action::kStopKeep:
+    case Action::kDiscardRerecord:
+      return recording ? "" : "not recording: r starts a demo";
+    case Action::kNextPlacement:
+    case Action::kPickOffset:
+      return recording ? "recording: the placement changes after Enter or d" : "";
+    case Action::kNextBench:
+      if (!s.sim) return "the bench is the simulator's: the real arm records its own";
+      return recording ? "recording: the bench changes after Enter or d" : "";
+    case Action::kHome:
+      return Busy(s);
+    default:
+      if (IsJointKey(action) && !recording) return "not recording: r starts a demo";
+      return "";
+  }
+}
+
+bool CollectScreen::Observe(const StationSnapshot& s) {
+  const std::optional<std::int64_t> id =
+      s.last_demo ? std::optional<std::int64_t>(s.last_demo->id) : std::nullopt;
+  const bool first = !seen_any_;
+  seen_any_ = true;
+  if (id == seen_demo_) return false;
+  seen_demo_ = id;
+  // After keep: next side. Only a demo kept in this session moves it.
+  if (first || !s.last_demo || s.last_demo->status != DemoStatus::kComplete) return false;
+  if (placement_ >= kSides || s.last_demo->placement != PlacementLabel(offset())) return false;
+  placement_ = 1 - placement_;
+  return true;
+}
+
+KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
+                                   std::vector<Command>& out) {
+  if (!Refusal(action, s).empty()) return KeyResult::Unchanged();
+  const int choices = static_cast<int>(PlacementChoices().size());
+  switch (action) {
+    case Action::kRecord:
+    case Action::kExpertDemo:
+      out.push_back(cmd::StartRecording{offset(), action == Action::kExpertDemo});
+      return KeyResult::Changed();
+    case Action::kStopKeep:
+      out.push_back(cmd::StopRecording{true, false});
+      return KeyResult::Changed();  // the side follows when the kept demo is seen (Observe)
+    case Action::kDiscardRerecord:
+      out.push_back(cmd::StopRecording{false, true});
+      return KeyResult::Changed();
+    case Action::kNextPlacement:
+      placement_ = placement_ == 0 ? 1 : 0;
+      out.push_back(cmd::SetPlacement{offset()});
+      return KeyResult::Changed();
+    case Action::kPickOffset:
+      placement_ = placement_ < kSides || placement_ + 1 >= choices ? kSides : placement_ + 1;
+      out.push_back(cmd::SetPlacement{offset()});
+      return KeyResult::Changed();
+    case Action::kNextBench:
+      bench_ = (bench_ + 1) % static_cast<int>(BenchChoices().size());
+      out.push_back(cmd::SetBench{bench()});
+      return KeyResult::Changed();
+    case Action::kHome:
+      out.push_back(cmd::Home{});
+      return KeyResult::Changed();
+    case Action::kHalt:
+      out.push_back(cmd::Halt{});
+      return KeyResult::Changed();
+    default:
+      for (const JointKey& k : kJointKeys) {
+        if (k.action != action) continue;
+        out.push_back(cmd::Teleop{k.joint, static_cast<double>(k.sign)});
+        return KeyResult::Changed();
+      }
+      return KeyResult::Unchanged();
+  }
+}
+
+View CollectScreen::Draw(const StationSnapshot& s) const {
+  View v;
+  const std::string label = PlacementLabel(offset());
+  Line heading("Collect", Style::kHeading);
+  heading.Add("   placement ").Add(label, Style::kSelected);
+  if (s.sim) heading.Add("   bench ").Add(bench().Id(), Style::kSelected);  // what sim demos store
+  v.lines.push_back(heading);
+  v.lines.push_back(
+      Line("        ", Style::kDim)
+          .Add(placement_ < kSides ? "after keep: next side" : "after keep: stays", Style::kDim)
+          .Add(s.sim ? "  n side  p offset  b bench" : "  n side  p offset", Style::kDim));
+  Line state("state   ", Style::kDim);
+  if (s.estopped) {
+    state.Add(kEstopRefusal, Style::kBad);  // never "ready" under a stop
+  } else if (s.job == RigJob::kRecording) {
+    state.Add("RECORDING", Style::kBad)
+        .Add("  tick " + std::to_string(s.ticks) + "  " + Seconds(s.ticks * kTickSeconds));
+  } else if (s.job == RigJob::kIdle) {
+    state.Add("ready", Style::kGood);
+    if (s.since_last_demo_s >= 0) state.Add("   reset timer " + Seconds(s.since_last_demo_s));
+  } else {
+    state.Add("busy: trial running", Style::kWarn);
+  }
+  v.lines.push_back(state);
+  v.lines.push_back(Line("teleop  ", Style::kDim).Add(s.teleop));
+  AddJoints(v, s);
+  if (s.last_demo) {
+    v.lines.push_back(Line("last    ", Style::kDim)
+                          .Add(DemoLine(*s.last_demo), s.last_demo->status == DemoStatus::kComplete
+                                                           ? Style::kGood
+                                                           : Style::kWarn));
+  }
+  v.lines.emplace_back("");
+  v.lines.emplace_back("placement  complete discarded cut-short", Style::kHeading);
+  for (const PlacementCounts& c : s.demos) {
+    char buf[112];
+    std::snprintf(buf, sizeof buf, "%s %-9s %8d %9d %9d%s", c.placement == label ? ">" : " ",
+                  c.placement.c_str(), c.complete, c.discarded, CutShort(c, s),
+                  Recording(c, s) ? "  +1 now" : "");
+    v.lines.emplace_back(buf, c.placement == label ? Style::kBold : Style::kNormal);
+  }
+  if (s.estopped) {
+    v.lines.emplace_back("nothing moves until R, y release it", Style::kDim);
+  } else if (s.job == RigJob::kIdle) {
+    v.lines.emplace_back(s.sim ? "r: record by keys, e: the expert records one"
+                               : "r: record; reset the scene like the reference first",
+                         Style::kDim);
+  } else if (s.job == RigJob::kRecording) {
+    v.lines.emplace_back("centre the plant on the +, c closes once, Enter keeps", Style::kDim);
+  }
+  AddFault(v, s);
+  ImagePanel live{"live", s.live, s.live_version};
+  live.crosshair = true;  // the task: the plant on the image centre
+  v.images.push_back(live);
+  v.images.push_back({"reference " + label, s.reference, s.reference_version});
+  return v;
+}
+
+}  // namespace bc::app::console
