@@ -12,8 +12,19 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 QUIET NO_MODULE)
 bc_require(Eigen3_FOUND "Eigen 3" libeigen3-dev)
 
-find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs videoio)
-bc_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs, videoio)" libopencv-dev)
+# OpenCV: the four modules the station uses, each from its own Debian package
+# (libopencv-dev would bring every module, VTK among them). Debian ships
+# OpenCV's CMake package only in libopencv-dev, so each module's header and
+# library are looked up here.
+set(OpenCV_LIBS "")
+foreach(module core imgproc imgcodecs videoio)
+  find_path(BC_OPENCV_${module}_HEADER opencv2/${module}.hpp PATH_SUFFIXES opencv4)
+  find_library(BC_OPENCV_${module}_LIBRARY opencv_${module})
+  bc_require(BC_OPENCV_${module}_HEADER "OpenCV ${module} (header)" libopencv-${module}-dev)
+  bc_require(BC_OPENCV_${module}_LIBRARY "OpenCV ${module} (library)" libopencv-${module}-dev)
+  list(APPEND OpenCV_LIBS ${BC_OPENCV_${module}_LIBRARY})
+endforeach()
+set(OpenCV_INCLUDE_DIRS ${BC_OPENCV_core_HEADER})
 
 find_package(PkgConfig QUIET)
 bc_require(PKG_CONFIG_FOUND "pkg-config" pkg-config)
