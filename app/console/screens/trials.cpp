@@ -138,6 +138,11 @@ View TrialsScreen::Draw(const StationSnapshot& s) const {
         Line("trial" + of + ": ", Style::kWarn)
             .Add("place the plant like the reference, then press Enter", Style::kBold));
     v.lines.emplace_back("a ends the series; SPC stops the arm", Style::kDim);
+  } else if (s.job == RigJob::kTrial && s.ticks == 0) {
+    // The job is taken but no step has run (scene, model, the arm's
+    // engagement): RUNNING would claim a trial that may never start.
+    v.lines.push_back(Line("STARTING" + of + " ", Style::kWarn)
+                          .Add("the trial begins at its first step", Style::kDim));
   } else if (s.job == RigJob::kTrial) {
     const double left = std::max(0, s.trial_steps - s.ticks) * kTickSeconds;
     v.lines.push_back(

@@ -345,6 +345,9 @@ TEST(Trials, StartsNewestModelAndScoresOnlyWhenAsked) {
   EXPECT_EQ(Find<cmd::StartTrial>(out)->offset, -1.0);
   out.clear();
   s.job = RigJob::kTrial;
+  const std::string starting = t.Draw(s).Text();  // taken, no step yet
+  EXPECT_NE(starting.find("STARTING"), std::string::npos) << starting;
+  EXPECT_EQ(starting.find("RUNNING"), std::string::npos) << starting;
   s.ticks = 7;
   s.closures = 1;
   const std::string running = t.Draw(s).Text();
