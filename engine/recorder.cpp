@@ -1,7 +1,12 @@
 #include "engine/recorder.hpp"
 
-#include <chrono>
+#include <sched.h>
 
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+
+#include "engine/nn/thread_priority.hpp"
 #include "engine/safety.hpp"
 
 namespace bc {
@@ -19,6 +24,29 @@ double AchievedHz(int frames, std::int64_t first_ms, std::int64_t last_ms) {
 }
 }  // namespace
 
+LoopPriority::LoopPriority(bool raise) {
+  if (!raise) return;
+  old_policy_ = ::sched_getscheduler(0);
+  sched_param old{};
+  ::sched_getparam(0, &old);
+  old_priority_ = old.sched_priority;
+  sched_param fifo{};
+  fifo.sched_priority = kLoopFifoPriority;
+  if (::sched_setscheduler(0, SCHED_FIFO, &fifo) == 0) {
+    raised_ = true;
+    note_ = nn::ThisThreadScheduling();
+  } else {
+    note_ = nn::ThisThreadScheduling() + " (SCHED_FIFO refused: " + std::strerror(errno) + ")";
+  }
+}
+
+LoopPriority::~LoopPriority() {
+  if (!raised_) return;
+  sched_param old{};
+  old.sched_priority = old_priority_;
+  ::sched_setscheduler(0, old_policy_, &old);  // leaving FIFO is always permitted
+}
+
 Status WithFailedStop(const Status& first, const Status& stop) {
   if (stop) return first;
   if (first) return Status::Fault(StatusCode::kEstop, "emergency stop failed: " + stop.what());
@@ -35,6 +63,8 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
   Status fault;
   DemoStatus end = DemoStatus::kCutShort;
   const JointLimits& limits = arm.Limits();
+  const LoopPriority priority(options.realtime && !clock.IsVirtual());
+  result.loop_scheduling = priority.note();
 
   clock.Restart();
   int tick = 0;

@@ -5,6 +5,7 @@
 // and the simulator on a VirtualClock as fast as the CPU allows.
 #include <atomic>
 #include <functional>
+#include <string>
 
 #include "engine/arm.hpp"
 #include "engine/camera.hpp"
@@ -19,11 +20,44 @@ struct RecordOptions {
   int max_ticks = 900;  ///< hard cap (90 s at 10 Hz): a demo that never stops is cut short
   /// Called after each stored tick (console live view, progress). May be empty.
   std::function<void(const FrameRecord&)> on_tick;
+  /// On a wall clock, run the loop under LoopPriority (real-time scheduling
+  /// where permitted). Off: as the calling thread is (a benchmark's baseline).
+  bool realtime = true;
 };
 
 struct RecordResult {
   DemoInfo info;  ///< as finished: status, frame_count, achieved_hz, late_ticks, fault
   Status status;  ///< the fault that cut the demo short, if any
+  /// How the loop's thread was scheduled (LoopPriority::note()); empty on a
+  /// virtual clock.
+  std::string loop_scheduling;
+};
+
+/// Real-time scheduling for a loop on the wall clock, for the life of the
+/// guard: SCHED_FIFO at priority kLoopFifoPriority on the calling thread,
+/// so neither training (engine/nn/thread_priority.hpp) nor anything else at
+/// normal priority delays a tick; the loop sleeps most of each period, so it
+/// takes little CPU. Where FIFO is refused (no CAP_SYS_NICE, no RLIMIT_RTPRIO)
+/// the thread keeps its scheduling and note() says so. The destructor
+/// restores the policy the thread had. Not copyable.
+class LoopPriority {
+ public:
+  static constexpr int kLoopFifoPriority = 10;
+  /// `raise` false: changes nothing (a virtual clock, a baseline).
+  explicit LoopPriority(bool raise);
+  ~LoopPriority();
+  LoopPriority(const LoopPriority&) = delete;
+  LoopPriority& operator=(const LoopPriority&) = delete;
+  bool realtime() const { return raised_; }
+  /// "SCHED_FIFO priority 10", or the scheduling kept and why, e.g.
+  /// "SCHED_OTHER nice 0 (SCHED_FIFO refused: Operation not permitted)".
+  const std::string& note() const { return note_; }
+
+ private:
+  bool raised_ = false;
+  int old_policy_ = 0;
+  int old_priority_ = 0;
+  std::string note_;
 };
 
 /// Records one demo into `sink`. Never throws for driver faults: a fault in

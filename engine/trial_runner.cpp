@@ -18,9 +18,12 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
   ClosureDetector detector;
   int closures = 0;
 
+  const LoopPriority priority(options.realtime && !clock.IsVirtual());
+  result.loop_scheduling = priority.note();
+
   clock.Restart();
   for (int t = 0; t < options.steps; ++t) {
-    clock.WaitNextTick();
+    if (!clock.WaitNextTick()) ++result.late_ticks;
     if (abort != nullptr && abort->load()) {
       aborted = true;
       break;

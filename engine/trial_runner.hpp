@@ -5,6 +5,8 @@
 // are detected live; the Judge scores the whole log at the end.
 #include <atomic>
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "engine/arm.hpp"
 #include "engine/camera.hpp"
@@ -23,12 +25,18 @@ struct TrialOptions {
   const std::atomic<bool>* estop = nullptr;
   /// After each stored step (live view, closure counter). May be empty.
   std::function<void(const TrialStep&, const Frame&, int closures)> on_step;
+  /// On a wall clock, run the loop under LoopPriority (engine/recorder.hpp).
+  bool realtime = true;
 };
 
 struct TrialResult {
   TrialInfo info;  ///< as finished: outcome, reason, closures, scorer, fault
   std::vector<TrialStep> steps;
-  Status status;  ///< the fault, if one ended the trial
+  Status status;       ///< the fault, if one ended the trial
+  int late_ticks = 0;  ///< ticks the clock reported late (a wall clock only)
+  /// How the loop's thread was scheduled (LoopPriority::note()); empty on a
+  /// virtual clock.
+  std::string loop_scheduling;
 };
 
 /// Runs one trial. A fault (driver error, non-finite policy output, store

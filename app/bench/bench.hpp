@@ -23,4 +23,15 @@ nlohmann::json BenchTraining(int seconds_budget);
 ///                                                             (export.cpp)
 nlohmann::json BenchExport(int demos, int frames, const std::string& dir);
 
+/// The 10 Hz loops on the wall clock beside training on every core: a demo of
+/// `record_ticks` ticks recorded into a fresh store in `dir` and a trial of
+/// `trial_steps` steps (100: a whole trial), in the simulator. Three times:
+/// "before" (trainer and loop at inherited scheduling), "trainers_lowered"
+/// (trainer threads SCHED_BATCH nice 19) and "after" (that, and the loop
+/// SCHED_FIFO where permitted). Each loop: tick period p50/p99/max (ms),
+/// late ticks, periods over 110 ms, frame age p50/p99/max (ms from the grab
+/// to the end of the tick acting on it), its scheduling; load averages.
+/// About 3 x (record_ticks + trial_steps) / 10 seconds and warm-ups. (loop.cpp)
+nlohmann::json BenchLoop(int record_ticks, int trial_steps, const std::string& dir);
+
 }  // namespace bc::app

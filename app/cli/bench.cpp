@@ -1,4 +1,4 @@
-// `bcstation bench [--json] [--only store,render,train,export,sweep]`: speed figures of the
+// `bcstation bench [--json] [--only store,render,train,export,sweep,loop]`: speed figures of the
 // station's hot paths. Benchmarks measure; they assert nothing.
 #include "app/bench/bench.hpp"
 
@@ -17,6 +17,7 @@
 #include "app/cli/cli.hpp"
 #include "app/cli/flags.hpp"
 #include "app/common/error.hpp"
+#include "engine/trial_runner.hpp"
 
 namespace bc::app {
 namespace {
@@ -29,6 +30,7 @@ struct BenchArgs {
   int store_demos = 64;
   int export_demos = 80;
   int jobs = std::thread::hardware_concurrency() >= 2 ? 2 : 1;  // as experiment's default
+  int loop_ticks = 100;  // the loop benchmark's demo: 10 s at 10 Hz
 };
 
 /// The CPU as /proc/cpuinfo names it, and the OpenBLAS kernels a fair PyTorch
@@ -66,9 +68,10 @@ void RunBench(const BenchArgs& a) {
     return a.only.empty() || std::find(a.only.begin(), a.only.end(), name) != a.only.end();
   };
   for (const auto& n : a.only) {
-    if (n != "store" && n != "render" && n != "train" && n != "export" && n != "sweep") {
+    if (n != "store" && n != "render" && n != "train" && n != "export" && n != "sweep" &&
+        n != "loop") {
       throw CliError("--only: unknown benchmark '" + n +
-                     "' (use store, render, train, export, sweep)");
+                     "' (use store, render, train, export, sweep, loop)");
     }
   }
   nlohmann::json out = nlohmann::json::object();
@@ -112,6 +115,18 @@ void RunBench(const BenchArgs& a) {
     }
     std::filesystem::remove_all(dir);
   }
+  if (wanted("loop")) {
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("bcstation-bench-loop-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    try {
+      out["loop"] = BenchLoop(a.loop_ticks, TrialOptions{}.steps, dir.string());
+    } catch (...) {
+      std::filesystem::remove_all(dir);
+      throw;
+    }
+    std::filesystem::remove_all(dir);
+  }
   if (a.json) {
     std::cout << out.dump() << "\n";
     return;
@@ -133,9 +148,10 @@ void AddBenchCommand(CLI::App& app) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand("bench",
                                      "Measure training windows/s, control-step latency, render, "
-                                     "store and export speed, and the sweep's cost model");
+                                     "store and export speed, the sweep's cost model, and the 10 Hz "
+                                     "loops' timing beside training");
   cmd->add_flag("--json", args->json, "One JSON line instead of a listing");
-  cmd->add_option("--only", args->only, "Run only these: store, render, train, export, sweep")
+  cmd->add_option("--only", args->only, "Run only these: store, render, train, export, sweep, loop")
       ->delimiter(',');
   cmd->add_option("--train-seconds", args->train_seconds, "Time budget of the training benchmark")
       ->check(IntIn(1, 600));
@@ -148,6 +164,9 @@ void AddBenchCommand(CLI::App& app) {
       ->check(IntIn(1, 1000));
   cmd->add_option("--jobs", args->jobs, "Jobs of the sweep benchmark (default as experiment's)")
       ->check(IntIn(1, 64));
+  cmd->add_option("--loop-ticks", args->loop_ticks,
+                  "Ticks of the loop benchmark's demo (10 Hz, wall clock)")
+      ->check(IntIn(20, 6000));
   cmd->callback([args] { RunBench(*args); });
 }
 

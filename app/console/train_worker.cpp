@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "db/store.hpp"
+#include "engine/nn/thread_priority.hpp"
 
 namespace bc::app::console {
 
@@ -38,6 +39,10 @@ std::uint64_t TrainWorker::store_version() const {
 }
 
 void TrainWorker::Run(std::vector<TrainRequest> plan) {
+  // The operator records and runs trials while this trains: this thread and
+  // the trainer's workers run behind the rig's loop (issue 22).
+  nn::LowerThisThreadForTraining();
+  for (TrainRequest& q : plan) q.background = true;
   std::string message;
   int stored = 0;
   try {

@@ -86,6 +86,7 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
   options.hyper.epochs = request.epochs;
   options.min_steps = request.min_steps;
   options.threads = request.threads;
+  options.background = request.background;
   options.mode = request.iid_batches ? nn::BatchMode::kIid : nn::BatchMode::kFrameSharing;
   ModelRecord m;
   nn::TrainStats stats;

@@ -36,6 +36,9 @@ struct TrainRequest {
   /// main store, opened read-only); null: the store the model goes into.
   const db::Store* demo_store = nullptr;
   int threads = 2;  ///< training threads; the weights are the same for any count
+  /// Training threads behind every normal thread (nn::TrainOptions::background),
+  /// for training beside a recording or a trial; the weights do not change.
+  bool background = false;
 };
 
 struct TrainedModel {

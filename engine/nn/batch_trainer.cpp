@@ -7,14 +7,14 @@ namespace bc::nn {
 
 BatchTrainer::BatchTrainer(const NetShape& shape, int history, ActionRep rep,
                            const Normalisation& norm, std::span<const DemoData* const> demos,
-                           const ChunkCapacity& cap, int threads)
+                           const ChunkCapacity& cap, int threads, bool background)
     : shape_(shape),
       history_(history),
       rep_(rep),
       norm_(norm),
       demos_(demos.begin(), demos.end()),
       cap_(cap),
-      pool_(std::min(threads, cap.chunks)),
+      pool_(std::min(threads, cap.chunks), background),
       chunk_grads_(cap.chunks),
       dy_(pool_.threads()),
       chunk_sse_(cap.chunks) {

@@ -23,8 +23,10 @@ struct ChunkCapacity {
 
 class BatchTrainer {
  public:
+  /// `background`: the pool's workers run behind normal threads (WorkerPool).
   BatchTrainer(const NetShape& shape, int history, ActionRep rep, const Normalisation& norm,
-               std::span<const DemoData* const> demos, const ChunkCapacity& cap, int threads);
+               std::span<const DemoData* const> demos, const ChunkCapacity& cap, int threads,
+               bool background = false);
 
   /// grads = d(mean standardised MSE over the chunks' windows and joints)/d params;
   /// returns that loss. Never allocates.

@@ -114,7 +114,7 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
     cap.frames = kIidChunkWindows * h;
     cap.chunks = (o.hyper.batch + kIidChunkWindows - 1) / kIidChunkWindows;
   }
-  BatchTrainer trainer(shape, h, o.rep, m.norm, data.train, cap, o.threads);
+  BatchTrainer trainer(shape, h, o.rep, m.norm, data.train, cap, o.threads, o.background);
   Evaluator eval(shape, h, &trainer.pool());  // the trainer's threads, idle between steps
   const std::vector<float> init = InitParams(shape, o.hyper.seed);
   AlignedVector<float> params(init.begin(), init.end());

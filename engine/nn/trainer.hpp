@@ -33,6 +33,10 @@ struct TrainOptions {
   BatchMode mode = BatchMode::kFrameSharing;
   int runs_per_batch = 2;  ///< kFrameSharing: contiguous runs per step
   int threads = 2;
+  /// The trainer's worker threads run behind every normal thread (SCHED_BATCH,
+  /// nice 19: thread_priority.hpp), for training beside a 10 Hz loop. The
+  /// calling thread, which trains too, is the caller's to lower.
+  bool background = false;
 };
 
 /// Where one Train call's time went, and over how many windows (a window is

@@ -3,21 +3,26 @@
 // caller: Run(n, f) calls f(task, worker) for task = worker, worker + W, ...
 // on W workers (worker 0 is the calling thread) and returns when all are done.
 // Threads start in the constructor; Run never allocates. Run is not
-// re-entrant and is called from one thread.
+// re-entrant and is called from one thread. A background pool's workers run
+// behind every normal thread (thread_priority.hpp), so a 10 Hz loop beside
+// training keeps its ticks; the calling thread is the caller's to lower.
 #include <barrier>
 #include <exception>
 #include <thread>
 #include <utility>
 #include <vector>
 
+#include "engine/nn/thread_priority.hpp"
+
 namespace bc::nn {
 
 class WorkerPool {
  public:
-  explicit WorkerPool(int threads)
+  explicit WorkerPool(int threads, bool background = false)
       : threads_(threads < 1 ? 1 : threads), start_(threads_), done_(threads_), errors_(threads_) {
     for (int w = 1; w < threads_; ++w) {
-      workers_.emplace_back([this, w] {
+      workers_.emplace_back([this, w, background] {
+        if (background) LowerThisThreadForTraining();
         for (;;) {
           start_.arrive_and_wait();
           if (stop_) return;

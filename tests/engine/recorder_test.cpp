@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sched.h>
+
 #include <atomic>
+#include <chrono>
+#include <thread>
 
 #include "tests/engine/fakes.hpp"
 
@@ -211,6 +215,65 @@ TEST(RecordDemo, FaultsCarryTheirCode) {
   opt.max_ticks = 3;
   EXPECT_EQ(RecordDemo(arm, camera, teleop, clock, {}, sink, opt).status.code(),
             StatusCode::kTimeout);
+}
+
+// The loop's scheduling, as on_tick sees it, on a thread of its own so the
+// test runner's thread is never changed.
+struct LoopSeen {
+  int before = -1, during = -1, after = -1;
+  std::string note;
+};
+
+LoopSeen RecordOn(Clock& clock, bool realtime) {
+  LoopSeen seen;
+  std::thread([&] {
+    FakeArm arm;
+    FakeCamera camera(arm);
+    ScriptedTeleop teleop([](int t) { return TurnThenStop(t, 2); });
+    MemoryDemoSink sink;
+    RecordOptions options;
+    options.realtime = realtime;
+    options.on_tick = [&](const FrameRecord&) { seen.during = ::sched_getscheduler(0); };
+    seen.before = ::sched_getscheduler(0);
+    seen.note = RecordDemo(arm, camera, teleop, clock, {}, sink, options).loop_scheduling;
+    seen.after = ::sched_getscheduler(0);
+  }).join();
+  return seen;
+}
+
+TEST(Recorder, WallClockLoopRunsRealtimeWherePermittedAndRestoresTheThread) {
+  WallClock clock(std::chrono::milliseconds(5));
+  const LoopSeen seen = RecordOn(clock, true);
+  if (seen.note.rfind("SCHED_FIFO", 0) == 0) {
+    EXPECT_EQ(seen.note, "SCHED_FIFO priority 10");
+    EXPECT_EQ(seen.during, SCHED_FIFO);
+  } else {  // no CAP_SYS_NICE here: the loop keeps its scheduling and says why
+    EXPECT_NE(seen.note.find("(SCHED_FIFO refused: "), std::string::npos) << seen.note;
+    EXPECT_EQ(seen.during, seen.before);
+  }
+  EXPECT_EQ(seen.after, seen.before);
+}
+
+TEST(Recorder, VirtualClockOrRealtimeOffLeavesTheThreadAlone) {
+  VirtualClock virtual_clock;
+  const LoopSeen v = RecordOn(virtual_clock, true);
+  EXPECT_EQ(v.note, "");
+  EXPECT_EQ(v.during, v.before);
+  WallClock wall(std::chrono::milliseconds(5));
+  const LoopSeen w = RecordOn(wall, false);
+  EXPECT_EQ(w.note, "");
+  EXPECT_EQ(w.during, w.before);
+}
+
+TEST(Recorder, LoopPriorityGuardRestoresOnDestruction) {
+  std::thread([] {
+    const int before = ::sched_getscheduler(0);
+    {
+      const LoopPriority p(true);
+      EXPECT_EQ(::sched_getscheduler(0), p.realtime() ? SCHED_FIFO : before);
+    }
+    EXPECT_EQ(::sched_getscheduler(0), before);
+  }).join();
 }
 
 }  // namespace

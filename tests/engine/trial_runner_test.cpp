@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sched.h>
+
+#include <chrono>
 #include <limits>
+#include <thread>
 
 #include "engine/arm_component.hpp"
 #include "tests/engine/fakes.hpp"
@@ -215,6 +219,65 @@ TEST(RunTrial, OperatorJudgeAsksOnlyWhenOneClosure) {
   EXPECT_EQ(r.info.outcome, TrialOutcome::kSuccess);
   EXPECT_EQ(r.info.scorer, "operator");
   EXPECT_FALSE(sink.steps.front().truth.has_value());
+}
+
+/// A virtual clock whose every other tick comes late.
+class LateEveryOtherTick final : public Clock {
+ public:
+  std::int64_t NowMs() const override { return inner_.NowMs(); }
+  bool WaitNextTick() override {
+    inner_.WaitNextTick();
+    return ++n_ % 2 == 1;
+  }
+  void Restart() override {
+    inner_.Restart();
+    n_ = 0;
+  }
+  bool IsVirtual() const override { return true; }
+
+ private:
+  VirtualClock inner_;
+  int n_ = 0;
+};
+
+TEST(RunTrial, LateTicksAreCounted) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedPolicy policy;
+  GroundTruthJudge judge([&] { return TruthFor(arm); });
+  LateEveryOtherTick clock;
+  MemoryTrialSink sink;
+  TrialOptions opt;
+  opt.steps = 10;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink, opt);
+  EXPECT_EQ(r.late_ticks, 5);
+  EXPECT_EQ(r.loop_scheduling, "");  // a virtual clock: the thread is left alone
+}
+
+TEST(RunTrial, WallClockLoopRunsRealtimeWherePermittedAndRestoresTheThread) {
+  int before = -1, during = -1, after = -1;
+  std::string note;
+  std::thread([&] {
+    FakeArm arm;
+    FakeCamera camera(arm);
+    ScriptedPolicy policy;
+    GroundTruthJudge judge([&] { return TruthFor(arm); });
+    WallClock clock(std::chrono::milliseconds(5));
+    MemoryTrialSink sink;
+    TrialOptions opt;
+    opt.steps = 3;
+    opt.on_step = [&](const TrialStep&, const Frame&, int) { during = ::sched_getscheduler(0); };
+    before = ::sched_getscheduler(0);
+    note = RunTrial(arm, camera, policy, judge, clock, {}, sink, opt).loop_scheduling;
+    after = ::sched_getscheduler(0);
+  }).join();
+  if (note.rfind("SCHED_FIFO", 0) == 0) {
+    EXPECT_EQ(during, SCHED_FIFO);
+  } else {
+    EXPECT_NE(note.find("(SCHED_FIFO refused: "), std::string::npos) << note;
+    EXPECT_EQ(during, before);
+  }
+  EXPECT_EQ(after, before);
 }
 
 }  // namespace

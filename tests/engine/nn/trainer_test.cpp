@@ -57,6 +57,20 @@ TEST(NnTrainer, DeterministicForASeedAndThreadCount) {
   EXPECT_NE(Train(d.set, o).weights, a.weights);
 }
 
+TEST(TrainerThreads, BackgroundTrainingGivesTheSameWeights) {
+  // Scheduling moves when the workers run, never what they compute.
+  const Data d;
+  TrainOptions o;
+  o.hyper = Small();
+  o.min_steps = 12;
+  o.threads = 2;
+  const ModelRecord a = Train(d.set, o);
+  o.background = true;
+  const ModelRecord b = Train(d.set, o);
+  EXPECT_EQ(a.weights, b.weights);
+  EXPECT_EQ(a.test_mse, b.test_mse);
+}
+
 TEST(NnTrainer, SameWeightsWhateverTheHeapLayout) {
   // The full-size network, where buffers span many SIMD packets.
   const Data d;
