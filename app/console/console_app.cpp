@@ -40,17 +40,81 @@ View ConsoleApp::Draw() const {
   const Screen& screen = *screens_[static_cast<int>(screen_)];
   if (!help_open_) return screen.Draw(snapshot_);
   View v;
-  v.lines = HelpOverlay(screen_, [&](Action a) { return screen.Refusal(a, snapshot_); });
+  v.lines = HelpOverlay(screen_, [&](Action a) { return RefusalNow(screen, a, snapshot_); });
   return v;
 }
 
 std::vector<Line> ConsoleApp::KeyLine(int width, int rows) const {
+  if (snapshot_.question.open()) return QuestionLines(width);
   if (help_open_) return {Line("any key closes help")};
-  if (!snapshot_.confirm_quit.empty()) return {Line(snapshot_.confirm_quit, Style::kWarn)};
   const Screen& screen = *screens_[static_cast<int>(screen_)];
   return KeyLines(
-      screen_, width, rows, [&](Action a) { return screen.Refusal(a, snapshot_); },
+      screen_, width, rows, [&](Action a) { return RefusalNow(screen, a, snapshot_); },
       snapshot_.estopped);
+}
+
+std::vector<Line> ConsoleApp::QuestionLines(int width) const {
+  std::vector<Line> lines;
+  const Question& q = snapshot_.question;
+  if (!q.open()) return lines;
+  // Whole: wrapped at spaces within the width, the last row a column short.
+  for (const std::string& l : WrapWords(q.text, std::max(1, width - 1))) {
+    lines.emplace_back(l, Style::kWarn);
+  }
+  lines.emplace_back(q.kind == Question::Kind::kQuit
+                         ? "y or Ctrl-C: quit   SPC: STOP   any other key: stay"
+                         : "y: yes   SPC: STOP (no)   any other key: no",
+                     Style::kDim);
+  return lines;
+}
+
+void ConsoleApp::SetTerminalSize(int cols, int rows) {
+  const std::string small = TooSmallMessage(cols, rows);
+  if (small == snapshot_.too_small) return;
+  snapshot_.too_small = small;
+  if (small.empty()) return;
+  help_open_ = false;
+  // Only the stop and quit act here: a question they do not ask is not
+  // left open for a key typed at a screen that cannot show it.
+  if (snapshot_.question.open() && snapshot_.question.kind != Question::Kind::kQuit) {
+    const std::string declined = snapshot_.question.declined;
+    snapshot_.question = {};
+    snapshot_.notice = declined;
+  }
+}
+
+std::vector<Line> ConsoleApp::TooSmallView(int width) const {
+  std::vector<Line> lines;
+  const auto add = [&](const std::string& text, Style style) {
+    for (const std::string& l : WrapWords(text, std::max(1, width))) lines.emplace_back(l, style);
+  };
+  const StationSnapshot& s = snapshot_;
+  if (s.estopped) {
+    // R does not act at this size: the banner without "| R releases".
+    std::string banner = EstopBanner(s, 1000);
+    for (const std::string tail : {" | R releases", " | release? y/n"}) {
+      if (banner.ends_with(tail)) banner.resize(banner.size() - tail.size());
+    }
+    add(banner + " (R releases at 80x24 or larger)", Style::kBad);
+  } else {
+    add(std::string("no stop latched (") +
+            (s.job == RigJob::kIdle ? "idle" : JobName(s.job)) +
+            (s.train.running ? ", training" : "") + "): SPC stops the arm",
+        Style::kBold);
+  }
+  if (s.question.open()) {
+    for (const Line& l : QuestionLines(width)) lines.push_back(l);
+  }
+  add(s.too_small, Style::kNormal);
+  add("only SPC (stop) and q (quit) act at this size", Style::kDim);
+  if (!s.notice.empty() && !(s.question.open() && s.notice == s.question.text)) {
+    add(s.notice, Style::kWarn);
+  }
+  return lines;
+}
+
+const char* ConsoleApp::JobName(RigJob job) {
+  return job == RigJob::kRecording ? "recording" : job == RigJob::kTrial ? "trial running" : "idle";
 }
 
 bool ConsoleApp::HandleKey(int key) {
@@ -60,39 +124,44 @@ bool ConsoleApp::HandleKey(int key) {
     if (a == Action::kEmergencyStop) return HandleAction(*a);
     return true;
   }
-  if (!snapshot_.confirm_quit.empty()) {
-    snapshot_.confirm_quit.clear();
-    if (ConfirmsYes(key)) return false;
-    if (a != Action::kEmergencyStop) {
-      Execute(cmd::Notice{"quit cancelled"});
+  if (snapshot_.question.open()) {
+    // The one open question takes the key: y says yes, the stop stops (and
+    // cancels it), any other key is a no and is not acted on. Ctrl-C again
+    // answers the quit question yes: it forces the quit.
+    if (a == Action::kEmergencyStop) return HandleAction(*a);  // the stop cancels it
+    const Question q = std::exchange(snapshot_.question, {});
+    const bool yes = ConfirmsYes(key) || (q.kind == Question::Kind::kQuit && key == kKeyCtrlC);
+    if (!yes) {
+      Execute(cmd::Notice{q.declined});
       return true;
     }
+    switch (q.kind) {
+      case Question::Kind::kQuit:
+        quit_note_ = QuitKeeps(snapshot_);
+        return false;
+      case Question::Kind::kReleaseStop:
+        Execute(cmd::ReleaseStop{});
+        break;
+      case Question::Kind::kBringUp:
+        if (const bc::Status s = rig_.ConfirmBringUp(); !s) Execute(cmd::Notice{s.what()});
+        break;
+      case Question::Kind::kReplaceExport:
+        if (q.replace_with) Execute(*q.replace_with);
+        break;
+      case Question::Kind::kCancelTraining:
+        Execute(cmd::CancelTraining{});
+        break;
+      case Question::Kind::kNone:
+        break;
+    }
+    return true;
   }
-  if (!snapshot_.confirm_bring_up.empty()) {
-    // Home's question before the servos come up: only y brings them up; the
-    // stop key stops; any other key (a second Home too) moves nothing.
-    snapshot_.confirm_bring_up.clear();
-    if (ConfirmsYes(key)) {
-      if (const bc::Status s = rig_.ConfirmBringUp(); !s) Execute(cmd::Notice{s.what()});
-      return true;
-    }
-    if (a != Action::kEmergencyStop) {
-      Execute(cmd::Notice{"bring-up cancelled: nothing moved"});
-      return true;
-    }
-  }
-  if (snapshot_.confirm_release) {
-    // The answer to "release the E-STOP? y/n": only y releases; the stop key
-    // still stops; any other key keeps the stop and is not acted on.
-    snapshot_.confirm_release = false;
-    if (ConfirmsYes(key)) {
-      Execute(cmd::ReleaseStop{});
-      return true;
-    }
-    if (a != Action::kEmergencyStop) {
-      Execute(cmd::Notice{"release cancelled: E-STOP still latched"});
-      return true;
-    }
+  if (!snapshot_.too_small.empty()) {
+    // The size gate is the dispatch's, not only the drawing's: at a size that
+    // shows nothing but the stop, only the stop and quit (which asks) act.
+    if (a == Action::kEmergencyStop || a == Action::kQuit) return HandleAction(*a);
+    Execute(cmd::Notice{"refused: terminal too small; only SPC (stop) and q (quit) act"});
+    return true;
   }
   if (a == Action::kHelp) {
     help_open_ = true;
@@ -117,21 +186,19 @@ void ConsoleApp::Execute(const Command& c) {
         using T = std::decay_t<decltype(x)>;
         if constexpr (std::is_same_v<T, cmd::EmergencyStop>) {
           rig_.EmergencyStop();
-          snapshot_.confirm_release = false;
-          snapshot_.confirm_bring_up.clear();
+          CancelQuestion();         // a stop cancels any open question
           CopyStop(rig_.Status());  // the next key already sees the latch
-        } else if constexpr (std::is_same_v<T, cmd::AskRelease>) {
-          snapshot_.confirm_release = true;
-          snapshot_.notice = "release E-STOP? y releases, else kept";
+        } else if constexpr (std::is_same_v<T, cmd::Ask>) {
+          // Asked, never assumed: the answer is a key typed after it showed.
+          snapshot_.question = x.question;
+          snapshot_.notice = x.question.text;
+          drop_typeahead_ = true;
         } else if constexpr (std::is_same_v<T, cmd::ReleaseStop>) {
           const bc::Status s = rig_.ReleaseStop();
           CopyStop(rig_.Status());
           snapshot_.notice = s ? "E-STOP released; the arm has not moved" : s.what();
         } else if constexpr (std::is_same_v<T, cmd::Notice>) {
           snapshot_.notice = x.text;
-        } else if constexpr (std::is_same_v<T, cmd::AskQuit>) {
-          snapshot_.confirm_quit = x.question;
-          snapshot_.notice = x.question;
         } else if constexpr (std::is_same_v<T, cmd::SetPlacement>) {
           rig_.SetPlacement(x.offset);
         } else if constexpr (std::is_same_v<T, cmd::SetBench>) {
@@ -150,8 +217,9 @@ void ConsoleApp::Execute(const Command& c) {
           if (rig_.NeedsBringUp() && !snapshot_.estopped) {
             // Asked, never assumed: the answer is the next key, and keys
             // typed before the question showed are dropped (typeahead).
-            snapshot_.confirm_bring_up = rig_.BringUpQuestion();
-            snapshot_.notice = snapshot_.confirm_bring_up;
+            snapshot_.question = {Question::Kind::kBringUp, rig_.BringUpQuestion(),
+                                  "bring-up cancelled: nothing moved"};
+            snapshot_.notice = snapshot_.question.text;
             drop_typeahead_ = true;
           } else if (const bc::Status s = rig_.Home(); !s) {
             snapshot_.notice = s.what();
@@ -246,14 +314,23 @@ void ConsoleApp::Refresh() {
   }
 }
 
+void ConsoleApp::CancelQuestion() {
+  if (!snapshot_.question.open()) return;
+  snapshot_.notice = "E-STOP: " + std::exchange(snapshot_.question, {}).declined;
+}
+
 void ConsoleApp::CopyStop(const RigStatus& rs) {
+  // A stop latched elsewhere (the gamepad's button) cancels the question too.
+  if (rs.stops > snapshot_.stops) CancelQuestion();
   snapshot_.estopped = rs.estopped;
   snapshot_.stops = rs.stops;
   snapshot_.held_ok = rs.held_ok;
   snapshot_.stop_failed = rs.stop_failed;
   snapshot_.held = rs.held;
   snapshot_.estop_fault = rs.estop_fault;
-  if (!rs.estopped) snapshot_.confirm_release = false;
+  if (!rs.estopped && snapshot_.question.kind == Question::Kind::kReleaseStop) {
+    snapshot_.question = {};
+  }
 }
 
 void ConsoleApp::LoadStore() {

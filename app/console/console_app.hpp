@@ -30,11 +30,12 @@ class ConsoleApp {
   ConsoleApp(const ConsoleApp&) = delete;
   ConsoleApp& operator=(const ConsoleApp&) = delete;
 
-  /// One key (keys.hpp codes). False when the console should close. While
-  /// "release the E-STOP? y/n" is asked, the key is the answer: y releases,
-  /// the stop key stops, anything else keeps the stop. Likewise a quit
-  /// question: y quits, the stop key stops, anything else stays. While help is
-  /// open, any key closes it (the stop key also stops).
+  /// One key (keys.hpp codes). False when the console should close. While a
+  /// question is open (snapshot().question), the key is the answer: y says
+  /// yes, the stop key stops and cancels it, anything else is a no and is not
+  /// acted on; Ctrl-C (kKeyCtrlC) again answers the quit question yes. While
+  /// help is open, any key closes it (the stop key also stops). While the
+  /// terminal is too small (SetTerminalSize), only the stop and quit act.
   bool HandleKey(int key);
   /// One action on the current screen. False when the console should close.
   bool HandleAction(Action action);
@@ -42,8 +43,19 @@ class ConsoleApp {
   void Refresh();
   /// The current screen, or the help overlay while it is open.
   View Draw() const;
-  /// The key line of the current screen in its current state (KeyLines).
+  /// The key line of the current screen in its current state (KeyLines),
+  /// or, while a question is open, the modal line: the question whole
+  /// (wrapped within `width`, as many rows as it needs) and its answers.
   std::vector<Line> KeyLine(int width, int rows) const;
+  /// The terminal's size, before each key and draw: below 80x24 only the
+  /// stop and quit act (an open question other than quit's is cancelled).
+  void SetTerminalSize(int cols, int rows);
+  /// What a too-small terminal shows, within `width` columns: the stop's
+  /// state first, the quit question if open, the size, the last notice.
+  std::vector<Line> TooSmallView(int width) const;
+  /// After HandleKey returned false on a quit question's yes: what the quit
+  /// keeps ("the demo was kept as cut short (34 frames)"), for stderr.
+  const std::string& quit_note() const { return quit_note_; }
   bool help_open() const { return help_open_; }
   /// True once after a question that must be answered by a key typed after
   /// it showed: the terminal loop then drops keys already typed.
@@ -56,6 +68,10 @@ class ConsoleApp {
 
  private:
   void Execute(const Command& c);
+  std::vector<Line> QuestionLines(int width) const;
+  /// Closes the open question, if any, because a stop latched.
+  void CancelQuestion();
+  static const char* JobName(RigJob job);
   /// The stop's part of the rig status, into the snapshot.
   void CopyStop(const RigStatus& rs);
   void LoadStore();
@@ -64,6 +80,7 @@ class ConsoleApp {
   std::optional<Frame> FirstFrameAt(double offset);
 
   bool drop_typeahead_ = false;
+  std::string quit_note_;
   std::string db_path_;
   db::Store store_;  // the UI thread's connection
   RigWorker rig_;

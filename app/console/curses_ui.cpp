@@ -6,6 +6,7 @@
 #include <chrono>
 #include <clocale>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <cwchar>
@@ -17,11 +18,18 @@
 namespace bc::app::console {
 namespace {
 
-// A signal handler can only reach a flag with static storage; it is the one
-// piece of shared state here, and only ever set by the handlers.
-volatile std::sig_atomic_t g_stop_signal = 0;
+// A signal handler can only reach a flag with static storage; these are the
+// one piece of shared state here, and only ever set by the handlers.
+volatile std::sig_atomic_t g_stop_signal = 0;  // SIGTERM, SIGHUP: close now
+volatile std::sig_atomic_t g_interrupts = 0;   // Ctrl-C (SIGINT): a key, asked like q
 
-void OnSignal(int sig) { g_stop_signal = sig; }
+void OnSignal(int sig) {
+  if (sig == SIGINT) {
+    g_interrupts = g_interrupts + 1;
+  } else {
+    g_stop_signal = sig;
+  }
+}
 
 enum class ColourMode { kMono, kXterm256, kDirect };
 
@@ -182,16 +190,21 @@ class Terminal {
 
   void Draw(const ConsoleApp& app, bool force) {
     const int rows = LINES, cols = COLS;
-    if (const std::string small = TooSmallMessage(cols, rows); !small.empty()) {
-      DrawTooSmall(small);
+    if (!TooSmallMessage(cols, rows).empty()) {
+      DrawTooSmall(app);
       return;
     }
     const View view = app.Draw();
-    const int body = rows - 1 - kKeyRows;
+    // The key rows, or the modal line of an open question: as many rows as
+    // it needs, so a question is always shown whole.
+    const std::vector<Line> keys = app.KeyLine(cols, kKeyRows);
+    const int key_rows = std::max(kKeyRows, static_cast<int>(keys.size()));
+    const int body = rows - 1 - key_rows;
     // The text takes the columns its lines need (so hints are not cut), the
     // images beside it as many as fit at a useful size in the rest.
     int text_need = kMinTextCols;
     for (const Line& l : view.lines) text_need = std::max(text_need, DisplayWidth(l.Text()));
+    for (const Line& l : view.pinned) text_need = std::max(text_need, DisplayWidth(l.Text()));
     int count = static_cast<int>(view.images.size());
     int side = 0;
     while (count > 0) {
@@ -201,8 +214,9 @@ class Terminal {
       --count;
     }
     if (force || too_small_ || rows != rows_ || cols != cols_ || count != count_ || side != side_ ||
-        app.screen() != screen_) {
+        key_rows != key_rows_ || app.screen() != screen_) {
       too_small_ = false;
+      key_rows_ = key_rows;
       Layout(rows, cols, count, side);
       screen_ = app.screen();
       versions_.assign(count, ~0ull);
@@ -222,7 +236,7 @@ class Terminal {
       generation_ = cache_->generation();
       versions_.assign(count_, ~0ull);  // pairs were reused: redraw next tick
     }
-    DrawHelp(app);
+    DrawHelp(keys);
     doupdate();
   }
 
@@ -240,7 +254,7 @@ class Terminal {
     cols_ = cols;
     count_ = count;
     side_ = side;
-    const int body = std::max(1, rows - 1 - kKeyRows);
+    const int body = std::max(1, rows - 1 - key_rows_);
     const int image_cols = count > 0 ? count * side + (count - 1) : 0;
     const int text_cols = std::max(1, cols - image_cols - (count > 0 ? 1 : 0));
     text_ = newwin(body, text_cols, 1, 0);
@@ -289,8 +303,19 @@ class Terminal {
   void DrawText(const View& view) {
     werase(text_);
     const int h = getmaxy(text_), w = getmaxx(text_);
-    int y = 0;
+    // The pinned lines (the stop, a fault, the last notice) are never pushed
+    // off: the screen's own text is cut to leave them room.
+    const int pinned = std::min(h, static_cast<int>(view.pinned.size()));
+    const int room = h - pinned;
+    std::vector<const Line*> shown;
     for (const Line& line : view.lines) {
+      if (static_cast<int>(shown.size()) >= room) break;
+      shown.push_back(&line);
+    }
+    for (int i = 0; i < pinned; ++i) shown.push_back(&view.pinned[i]);
+    int y = 0;
+    for (const Line* lp : shown) {
+      const Line& line = *lp;
       if (y >= h) break;
       int x = 0;
       for (const Span& sp : line.spans) {
@@ -349,19 +374,19 @@ class Terminal {
     wnoutrefresh(win);
   }
 
-  /// The key line: up to kKeyRows rows, wrapped whole items (keys.hpp KeyLines).
-  void DrawHelp(const ConsoleApp& app) {
+  /// The key line (wrapped whole items, keys.hpp KeyLines) or the modal line.
+  void DrawHelp(const std::vector<Line>& lines) {
     // The last cell of the screen is left alone: writing it would scroll.
-    const std::vector<Line> lines = app.KeyLine(COLS, kKeyRows);
-    for (int r = 0; r < kKeyRows; ++r) {
-      const int y = LINES - kKeyRows + r;
+    const int rows = key_rows_;
+    for (int r = 0; r < rows; ++r) {
+      const int y = LINES - rows + r;
       move(y, 0);
       clrtoeol();
       if (r >= static_cast<int>(lines.size())) continue;
       int x = 0;
       for (const Span& sp : lines[r].spans) {
         const std::wstring t = Widen(sp.text);
-        const int n = std::min(static_cast<int>(t.size()), COLS - (r + 1 == kKeyRows) - x);
+        const int n = std::min(static_cast<int>(t.size()), COLS - (r + 1 == rows) - x);
         if (n <= 0) break;
         const attr_t a = sp.style == Style::kDim ? A_DIM
                          : sp.style == Style::kWarn
@@ -376,13 +401,27 @@ class Terminal {
     wnoutrefresh(stdscr);
   }
 
-  void DrawTooSmall(const std::string& message) {
+  /// Below 80x24: the stop's state first, then the quit question if open,
+  /// the size and what acts (ConsoleApp::TooSmallView), top-down from the
+  /// middle up as far as needed, the stop never cut.
+  void DrawTooSmall(const ConsoleApp& app) {
     if (!too_small_) DropWindows();
     too_small_ = true;
     erase();
-    const int y = std::max(0, LINES / 2);
-    const int x = std::max(0, (COLS - static_cast<int>(message.size())) / 2);
-    mvaddnstr(y, x, message.c_str(), std::max(0, COLS - x));
+    const std::vector<Line> lines = app.TooSmallView(std::max(1, COLS - 1));
+    const int n = static_cast<int>(lines.size());
+    int y = std::max(0, std::min(LINES / 2 - n / 2, LINES - n));
+    for (const Line& l : lines) {
+      if (y >= LINES) break;
+      const std::wstring w = Widen(l.Text());
+      const int len = std::min(static_cast<int>(w.size()), std::max(0, COLS - 1));
+      const int x = std::max(0, (COLS - len) / 2);
+      const attr_t a = l.spans.empty() ? A_NORMAL : StyleAttr(l.spans.front().style, mode_ != ColourMode::kMono);
+      attron(a);
+      mvaddnwstr(y, x, w.c_str(), len);
+      attroff(a);
+      ++y;
+    }
     wnoutrefresh(stdscr);
     doupdate();
   }
@@ -394,6 +433,7 @@ class Terminal {
   std::vector<WINDOW*> images_;
   std::vector<std::uint64_t> versions_;
   int rows_ = -1, cols_ = -1, count_ = -1, side_ = -1;
+  int key_rows_ = kKeyRows;
   ScreenId screen_ = ScreenId::kStation;
   bool too_small_ = false;
   SCREEN* term_screen_ = nullptr;  ///< owned when opened with newterm (direct colour)
@@ -403,6 +443,7 @@ class Terminal {
 
 void RunCursesConsole(ConsoleApp& app) {
   g_stop_signal = 0;
+  g_interrupts = 0;
   struct sigaction sa {};
   sa.sa_handler = OnSignal;
   sigemptyset(&sa.sa_mask);
@@ -418,9 +459,24 @@ void RunCursesConsole(ConsoleApp& app) {
     const auto period = std::chrono::milliseconds(100);
     auto next_tick = SteadyClock::now();
     bool resized = true;
+    std::sig_atomic_t interrupts_seen = 0;
+    const auto answer = [&](int key) {  // a key, then the screen answers it at once
+      app.SetTerminalSize(COLS, LINES);
+      if (!app.HandleKey(key)) return false;
+      if (app.TakeTypeaheadDrop()) flushinp();
+      app.Refresh();
+      term.Draw(app, false);  // answer a key at once, not at the next tick
+      return true;
+    };
     while (true) {
-      if (g_stop_signal != 0) break;  // quit?
-      if (resized) {                  // resized?
+      if (g_stop_signal != 0) break;  // closed (SIGTERM, SIGHUP)?
+      if (g_interrupts != interrupts_seen) {  // Ctrl-C: the quit key, asked like q
+        interrupts_seen = g_interrupts;
+        if (!answer(kKeyCtrlC)) break;
+        continue;
+      }
+      if (resized) {  // resized?
+        app.SetTerminalSize(COLS, LINES);
         app.Refresh();
         term.Draw(app, true);
         resized = false;
@@ -446,12 +502,10 @@ void RunCursesConsole(ConsoleApp& app) {
       }
       const int key = Translate(ch);
       if (key == TranslateFailed) continue;
-      if (!app.HandleKey(key)) break;
-      if (app.TakeTypeaheadDrop()) flushinp();
-      app.Refresh();
-      term.Draw(app, false);  // answer a key at once, not at the next tick
+      if (!answer(key)) break;
     }
   }  // endwin before the workers are joined: the terminal is back even if a join is slow
+  if (!app.quit_note().empty()) std::fprintf(stderr, "bcstation: quit: %s\n", app.quit_note().c_str());
   app.Shutdown();
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);

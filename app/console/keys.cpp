@@ -92,10 +92,7 @@ std::vector<KeyBinding> Own(ScreenId screen) {
       return {
           {kKeyLeft, Action::kValueDown, "Lt/Rt", "format", "export format: CSV, LaTeX, Markdown"},
           {kKeyRight, Action::kValueUp, nullptr, nullptr},
-          {kKeyEnter, Action::kExport, "Enter", "export", "write Table I to the path shown"},
-          // Only while "replace <path>? y/n" is asked; the question names them.
-          {'y', Action::kConfirm, nullptr, nullptr},
-          {'n', Action::kDecline, nullptr, nullptr}};
+          {kKeyEnter, Action::kExport, "Enter", "export", "write Table I to the path shown"}};
   }
   return {};
 }
@@ -178,6 +175,11 @@ bool MovesArm(ScreenId screen, Action action) {
     default:
       return false;
   }
+}
+
+bool EndsRigJob(ScreenId screen, Action action) {
+  return (screen == ScreenId::kCollect && action == Action::kStopKeep) ||
+         (screen == ScreenId::kTrials && action == Action::kCancel);
 }
 
 bool ConfirmsYes(int key) { return key == 'y' || key == 'Y'; }

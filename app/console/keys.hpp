@@ -82,8 +82,6 @@ enum class Action {
   kRerun,  ///< reruns the placement (sim: the scene) of an aborted or e-stopped trial
   // reports
   kExport,
-  kConfirm,  ///< "y" to a question the screen asks
-  kDecline,  ///< "n"
 };
 
 struct KeyBinding {
@@ -102,6 +100,9 @@ std::optional<Action> MapKey(ScreenId screen, int key);
 /// trial, its rerun, home, teleop, re-record): refused while the stop is latched.
 /// Training, scoring, aborting, halting and screen changes are not.
 bool MovesArm(ScreenId screen, Action action);
+/// True when `action` on `screen` ends the rig's job (keep a demo, abort a
+/// trial): under a stop there is none left to end.
+bool EndsRigJob(ScreenId screen, Action action);
 /// The answer to a y/n question: only 'y' or 'Y' is yes.
 bool ConfirmsYes(int key);
 /// The labelled keys, global ones (e-stop first) then the screen's, whole

@@ -18,6 +18,7 @@ std::string Line::Text() const {
 std::string View::Text() const {
   std::string s;
   for (const Line& l : lines) s += l.Text() + "\n";
+  for (const Line& l : pinned) s += l.Text() + "\n";
   for (const ImagePanel& p : images) s += "[" + p.caption + "]\n";
   return s;
 }

@@ -50,6 +50,9 @@ struct ImagePanel {
 struct View {
   std::vector<Line> lines;         ///< the screen's text, top to bottom
   std::vector<ImagePanel> images;  ///< 0..2 panels, beside the text
+  /// Lines after `lines` that are never pushed off: when the text runs past
+  /// its window, the terminal cuts `lines` to make room for these.
+  std::vector<Line> pinned;
   /// All text of the view (tests).
   std::string Text() const;
 };

@@ -216,7 +216,7 @@ std::vector<std::string> ReportsScreen::ExportPaths(const std::string& name) {
 
 std::string ReportsScreen::Refusal(Action action, const StationSnapshot& s) const {
   // Table I has a row per trained model: with none it is empty.
-  if (action == Action::kExport && !confirming_ && s.models.empty()) {
+  if (action == Action::kExport && s.models.empty()) {
     return "nothing to export: no models or trials yet";
   }
   return "";
@@ -224,11 +224,6 @@ std::string ReportsScreen::Refusal(Action action, const StationSnapshot& s) cons
 
 KeyResult ReportsScreen::HandleKey(Action action, const StationSnapshot& s,
                                    std::vector<Command>& out) {
-  if (confirming_) {  // any answer but "y" keeps the file
-    confirming_ = false;
-    if (action == Action::kConfirm) out.push_back(cmd::Export{kFormats[format_], path(s), true});
-    return KeyResult::Changed();
-  }
   if (!Refusal(action, s).empty()) return KeyResult::Unchanged();
   switch (action) {
     case Action::kValueUp:
@@ -238,7 +233,11 @@ KeyResult ReportsScreen::HandleKey(Action action, const StationSnapshot& s,
     case Action::kExport:
       if (std::find(s.existing_exports.begin(), s.existing_exports.end(), path(s)) !=
           s.existing_exports.end()) {
-        confirming_ = true;
+        // The console asks (one question at a time, on its modal line): only
+        // y replaces the file; a stop or any other key keeps it.
+        out.push_back(cmd::Ask{{Question::Kind::kReplaceExport, "replace " + path(s) + "? y/n",
+                                "export cancelled: " + path(s) + " kept",
+                                cmd::Export{kFormats[format_], path(s), true}}});
       } else {
         out.push_back(cmd::Export{kFormats[format_], path(s)});
       }
@@ -253,8 +252,8 @@ View ReportsScreen::Draw(const StationSnapshot& s) const {
   v.lines.emplace_back("Reports: Table I (MSE x1e-3, success k/n)", Style::kHeading);
   AddField(v, true, "export as", kFormatNames[format_]);
   v.lines.push_back(Line("  to             ", Style::kDim).Add(path(s)));
-  if (confirming_) {
-    v.lines.emplace_back("replace " + path(s) + "? y/n", Style::kWarn);
+  if (s.question.kind == Question::Kind::kReplaceExport) {
+    v.lines.emplace_back(s.question.text, Style::kWarn);
   } else if (s.models.empty()) {
     v.lines.emplace_back("nothing to export: no models or trials yet", Style::kDim);
   } else {

@@ -42,24 +42,15 @@ std::string Sparkline(const std::deque<double>& values, int width) {
 std::optional<KeyResult> HandleGlobal(Action action, ScreenId current, const StationSnapshot& s,
                                       std::vector<Command>& out) {
   const int i = static_cast<int>(current);
-  if (s.estopped && MovesArm(current, action)) {
-    out.push_back(cmd::Notice{kEstopRefusal});
+  if (const std::string why = StopRefusal(current, action, s); !why.empty()) {
+    out.push_back(cmd::Notice{why});
     return KeyResult::Changed();
   }
   switch (action) {
     case Action::kQuit:
-      // Nothing is lost by a key: what quitting would end is asked first.
-      if (s.train.running) {
-        out.push_back(cmd::AskQuit{"training runs: quit and lose it? y/n"});
-        return KeyResult::Changed();
-      }
-      if (s.job == RigJob::kRecording) {
-        out.push_back(cmd::AskQuit{"recording: quit and keep " + std::to_string(s.ticks) +
-                                   " frames as cut short? y/n"});
-        return KeyResult::Changed();
-      }
-      if (s.job == RigJob::kTrial) {
-        out.push_back(cmd::AskQuit{"trial running: quit and store it as aborted? y/n"});
+      // Nothing is lost by a key (q or Ctrl-C): what quitting would end is asked first.
+      if (const std::string q = QuitQuestion(s); !q.empty()) {
+        out.push_back(cmd::Ask{{Question::Kind::kQuit, q, "quit cancelled"}});
         return KeyResult::Changed();
       }
       return KeyResult::Closed();
@@ -70,7 +61,9 @@ std::optional<KeyResult> HandleGlobal(Action action, ScreenId current, const Sta
       if (!s.estopped) {
         out.push_back(cmd::Notice{"no emergency stop is latched"});
       } else {
-        out.push_back(cmd::AskRelease{});
+        out.push_back(cmd::Ask{{Question::Kind::kReleaseStop,
+                                "release the E-STOP? y releases (nothing moves), else kept",
+                                "release cancelled: E-STOP still latched"}});
       }
       return KeyResult::Changed();
     case Action::kNextScreen:
@@ -94,10 +87,46 @@ std::optional<KeyResult> HandleGlobal(Action action, ScreenId current, const Sta
 
 std::string Screen::Refusal(Action, const StationSnapshot&) const { return ""; }
 
+std::string QuitQuestion(const StationSnapshot& s) {
+  if (s.train.running) return "training runs: quit and lose it? y/n";
+  if (s.job == RigJob::kRecording) {
+    return "recording: quit and keep " + std::to_string(s.ticks) + " frames as cut short? y/n";
+  }
+  if (s.job == RigJob::kTrial) return "trial running: quit and store it as aborted? y/n";
+  return "";
+}
+
+std::string QuitKeeps(const StationSnapshot& s) {
+  std::vector<std::string> parts;
+  if (s.train.running) parts.push_back("the training run was cancelled (models stored so far kept)");
+  if (s.job == RigJob::kRecording) {
+    parts.push_back("the demo was kept as cut short (" + std::to_string(s.ticks) + " frames)");
+  }
+  if (s.job == RigJob::kTrial) parts.push_back("the trial was stored as aborted");
+  std::string out;
+  for (const std::string& p : parts) out += (out.empty() ? "" : "; ") + p;
+  return out.empty() ? "nothing was running" : out;
+}
+
+std::string StopRefusal(ScreenId screen, Action action, const StationSnapshot& s) {
+  if (!s.estopped) return "";
+  if (MovesArm(screen, action)) return kEstopRefusal;
+  return "";
+}
+
+std::string RefusalNow(const Screen& screen, Action action, const StationSnapshot& s) {
+  if (std::string why = StopRefusal(screen.id(), action, s); !why.empty()) return why;
+  std::string why = screen.Refusal(action, s);
+  // A key that ends the rig's job (keep a demo, abort a trial) has nothing to
+  // end once the stop ended it: say the stop, not "start one with ...".
+  if (!why.empty() && s.estopped && EndsRigJob(screen.id(), action)) return kEstopRefusal;
+  return why;
+}
+
 KeyResult Dispatch(Screen& screen, Action action, const StationSnapshot& s,
                    std::vector<Command>& out) {
   if (std::optional<KeyResult> r = HandleGlobal(action, screen.id(), s, out)) return *r;
-  if (const std::string why = screen.Refusal(action, s); !why.empty()) {
+  if (const std::string why = RefusalNow(screen, action, s); !why.empty()) {
     out.push_back(cmd::Notice{why});
     return KeyResult::Changed();
   }
@@ -106,7 +135,8 @@ KeyResult Dispatch(Screen& screen, Action action, const StationSnapshot& s,
 
 std::string EstopBanner(const StationSnapshot& s, int width) {
   if (!s.estopped || width <= 0) return "";
-  const std::string tail = s.confirm_release ? " | release? y/n" : " | R releases";
+  const std::string tail =
+      s.question.kind == Question::Kind::kReleaseStop ? " | release? y/n" : " | R releases";
   std::vector<std::string> choices;  // best first
   if (s.held_ok) {
     const std::string full = "E-STOP: held at " + PoseText(s.held, false);

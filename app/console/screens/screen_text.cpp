@@ -63,15 +63,13 @@ std::string EstopLine(const StationSnapshot& s) {
 }
 
 void AddFault(View& v, const StationSnapshot& s) {
-  if (s.estopped) v.lines.emplace_back(EstopLine(s), Style::kBad);
-  if (!s.last_fault.empty()) v.lines.emplace_back("last fault: " + s.last_fault, Style::kBad);
-  if (s.notice.empty()) return;
-  if (s.notice == s.confirm_bring_up) {
-    // A question is shown whole: wrapped to the narrowest console (80 columns).
-    for (const std::string& l : WrapWords(s.notice, 78)) v.lines.emplace_back(l, Style::kWarn);
-    return;
-  }
-  v.lines.emplace_back(s.notice, Style::kWarn);
+  // Pinned: drawn under the screen's text even when that text runs past the
+  // window, so a stop, a fault or the answer to a key is never pushed off.
+  if (s.estopped) v.pinned.emplace_back(EstopLine(s), Style::kBad);
+  if (!s.last_fault.empty()) v.pinned.emplace_back("last fault: " + s.last_fault, Style::kBad);
+  // The open question is on the modal line: not twice.
+  if (s.notice.empty() || (s.question.open() && s.notice == s.question.text)) return;
+  v.pinned.emplace_back(s.notice, Style::kWarn);
 }
 
 std::string JobText(const StationSnapshot& s) {

@@ -52,6 +52,23 @@ KeyResult Dispatch(Screen& screen, Action action, const StationSnapshot& s,
 std::optional<KeyResult> HandleGlobal(Action action, ScreenId current, const StationSnapshot& s,
                                       std::vector<Command>& out);
 
+/// The stop's gate, the same for dispatch, the key line and help: under a
+/// latched stop an action that moves the arm (MovesArm) says kEstopRefusal;
+/// else "".
+std::string StopRefusal(ScreenId screen, Action action, const StationSnapshot& s);
+
+/// Why `action` does nothing now on `screen`: the stop's gate, then the
+/// screen's own reason (a key that ends the rig's job says the stop when the
+/// stop ended it). Dispatch refuses exactly these, and the console draws the
+/// key line and help from it, so a key drawn as available acts.
+std::string RefusalNow(const Screen& screen, Action action, const StationSnapshot& s);
+
+/// What quitting now would lose or cut short, asked as y/n ("training runs:
+/// quit and lose it? y/n"); "" when nothing runs (quit at once).
+std::string QuitQuestion(const StationSnapshot& s);
+/// What a quit now keeps, for the line printed once the terminal is back.
+std::string QuitKeeps(const StationSnapshot& s);
+
 /// The header under a latched stop, what the arm did, within `width` columns:
 /// "E-STOP: held at base +0.20 shoulder -0.25 ..." (shorter names when narrow),
 /// or that the stop failed. Empty when not stopped.
@@ -177,8 +194,7 @@ class ReportsScreen : public Screen {
   static std::vector<std::string> ExportPaths(const std::string& name);
 
  private:
-  int format_ = 0;           // csv, latex, markdown
-  bool confirming_ = false;  // asking "replace <path>? y/n"
+  int format_ = 0;  // csv, latex, markdown
 };
 
 class StationScreen : public Screen {

@@ -8,6 +8,15 @@
 
 namespace bc::app::console {
 
+namespace {
+/// The fraction of the run done, 0..1.
+double Done(const nn::TrainProgress& p) {
+  return p.epochs > 0
+             ? (p.epoch - 1 + static_cast<double>(p.batch) / std::max(1, p.batches)) / p.epochs
+             : 0.0;
+}
+}  // namespace
+
 std::vector<int> TrainScreen::DemoChoices(const StationSnapshot& s) {
   const int most = MaxTrainDemos(s.pool);
   std::vector<int> choices;
@@ -107,9 +116,17 @@ KeyResult TrainScreen::HandleKey(Action action, const StationSnapshot& s,
     case Action::kStart:
       out.push_back(cmd::StartTraining{Plan(s)});
       return KeyResult::Changed();
-    case Action::kCancel:
-      out.push_back(cmd::CancelTraining{});
+    case Action::kCancel: {
+      // Asked first: a cancelled run is lost (models of the plan stored so far stay).
+      const TrainState& t = s.train;
+      const nn::TrainProgress& p = t.progress;
+      const double done = Done(p);
+      std::string q = "cancel training " + t.what + " at " + Fmt("%.0f%%", 100 * done);
+      if (p.epochs > 0) q += " (epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs) + ")";
+      q += " and lose it? y/n";
+      out.push_back(cmd::Ask{{Question::Kind::kCancelTraining, q, "training goes on"}});
       return KeyResult::Changed();
+    }
     default:
       return KeyResult::Unchanged();
   }
@@ -159,10 +176,7 @@ View TrainScreen::Draw(const StationSnapshot& s) const {
   const TrainState& t = s.train;
   if (t.running) {
     const nn::TrainProgress& p = t.progress;
-    const double done =
-        p.epochs > 0
-            ? (p.epoch - 1 + static_cast<double>(p.batch) / std::max(1, p.batches)) / p.epochs
-            : 0.0;
+    const double done = Done(p);
     v.lines.push_back(
         Line("training ", Style::kWarn)
             .Add(t.what + "  (" + std::to_string(t.job) + "/" + std::to_string(t.jobs) + ")"));

@@ -206,12 +206,12 @@ TEST(ConsoleStop, ReleaseNeedsRThenYAndMovesNothing) {
   app.Refresh();
   EXPECT_TRUE(app.snapshot().estopped);
   app.HandleKey('R');
-  EXPECT_TRUE(app.snapshot().confirm_release);
+  EXPECT_EQ(app.snapshot().question.kind, Question::Kind::kReleaseStop);
   EXPECT_NE(app.snapshot().notice.find("y releases"), std::string::npos);
   app.HandleKey('n');  // anything but y keeps the stop
   app.Refresh();
   EXPECT_TRUE(app.snapshot().estopped);
-  EXPECT_FALSE(app.snapshot().confirm_release);
+  EXPECT_FALSE(app.snapshot().question.open());
   EXPECT_EQ(app.snapshot().notice, "release cancelled: E-STOP still latched");
   app.HandleKey('R');
   app.HandleKey('r');  // not an answer: keeps the stop and starts nothing
@@ -233,6 +233,35 @@ TEST(ConsoleStop, ReleaseNeedsRThenYAndMovesNothing) {
     return app.snapshot().job == RigJob::kRecording;
   }));
   app.HandleKey(' ');
+}
+
+// Issue 22, 4: the key line and help read the stop's gate, as the dispatch does.
+TEST(ConsoleStop, KeysTheStopRefusesAreDimmedAndHelpAndAbortSayTheStop) {
+  TempDb db("dimmed");
+  ConsoleApp app(Sim(db));
+  app.HandleKey('2');
+  app.HandleKey(' ');
+  app.Refresh();
+  ASSERT_TRUE(app.snapshot().estopped);
+  bool seen = false;
+  for (const Line& l : app.KeyLine(200, 2)) {
+    for (const Span& sp : l.spans) {
+      if (sp.text == "r:record" || sp.text == "e:expert" || sp.text == "h:home") {
+        EXPECT_EQ(sp.style, Style::kDim) << sp.text;
+        seen = true;
+      }
+    }
+  }
+  EXPECT_TRUE(seen);
+  app.HandleKey('?');
+  const std::string help = app.Draw().Text();
+  const std::size_t record = help.find("record a demo");
+  ASSERT_NE(record, std::string::npos) << help;
+  EXPECT_NE(help.find(std::string("now: ") + kEstopRefusal, record), std::string::npos) << help;
+  app.HandleKey('x');  // closes help
+  app.HandleKey('4');
+  app.HandleKey('a');
+  EXPECT_EQ(app.snapshot().notice, kEstopRefusal);
 }
 
 }  // namespace

@@ -175,15 +175,15 @@ TEST(Quit, AsksUnderTrainingAndRecordingSayingWhatIsKept) {
   EXPECT_EQ(HandleGlobal(Action::kQuit, ScreenId::kCollect, s, out)->kind, KeyResult::kClosed);
   s.train.running = true;
   EXPECT_EQ(HandleGlobal(Action::kQuit, ScreenId::kTrain, s, out)->kind, KeyResult::kChanged);
-  ASSERT_NE(Find<cmd::AskQuit>(out), nullptr);
-  EXPECT_EQ(Find<cmd::AskQuit>(out)->question, "training runs: quit and lose it? y/n");
+  ASSERT_NE(Find<cmd::Ask>(out), nullptr);
+  EXPECT_EQ(Find<cmd::Ask>(out)->question.text, "training runs: quit and lose it? y/n");
   out.clear();
   s.train.running = false;
   s.job = RigJob::kRecording;
   s.ticks = 37;
   EXPECT_EQ(HandleGlobal(Action::kQuit, ScreenId::kStation, s, out)->kind, KeyResult::kChanged);
-  ASSERT_NE(Find<cmd::AskQuit>(out), nullptr);
-  EXPECT_EQ(Find<cmd::AskQuit>(out)->question,
+  ASSERT_NE(Find<cmd::Ask>(out), nullptr);
+  EXPECT_EQ(Find<cmd::Ask>(out)->question.text,
             "recording: quit and keep 37 frames as cut short? y/n");
 }
 

@@ -75,42 +75,30 @@ TEST(ReportsExport, ANewFileIsExportedAtOnce) {
   EXPECT_FALSE(Has(r.Draw(s).Text(), "replace"));
 }
 
-TEST(ReportsExport, AnExistingFileIsReplacedOnlyAfterYes) {
+TEST(ReportsExport, AnExistingFileIsAskedAboutByTheConsoleNotTheScreen) {
   ReportsScreen r;
   StationSnapshot s = WithModel();
   s.existing_exports = {"exports/table1.csv"};
   std::vector<Command> out;
   EXPECT_EQ(r.HandleKey(Action::kExport, s, out).kind, KeyResult::kChanged);
-  EXPECT_TRUE(out.empty());
-  EXPECT_TRUE(Has(r.Draw(s).Text(), "replace exports/table1.csv? y/n")) << r.Draw(s).Text();
-  r.HandleKey(Action::kConfirm, s, out);
-  ASSERT_NE(Find<cmd::Export>(out), nullptr);
-  EXPECT_EQ(Find<cmd::Export>(out)->path, "exports/table1.csv");
-  EXPECT_TRUE(Find<cmd::Export>(out)->replace);
-  EXPECT_FALSE(Has(r.Draw(s).Text(), "replace exports/table1.csv?"));
-}
-
-TEST(ReportsExport, NoOrAnyOtherKeyKeepsTheFile) {
-  ReportsScreen r;
-  StationSnapshot s = WithModel();
-  s.existing_exports = {"exports/table1.csv", "exports/table1.tex"};
-  std::vector<Command> out;
-  r.HandleKey(Action::kExport, s, out);
-  r.HandleKey(Action::kDecline, s, out);
-  EXPECT_TRUE(out.empty());
+  EXPECT_EQ(Find<cmd::Export>(out), nullptr);
+  const cmd::Ask* ask = Find<cmd::Ask>(out);
+  ASSERT_NE(ask, nullptr);
+  EXPECT_EQ(ask->question.kind, Question::Kind::kReplaceExport);
+  EXPECT_EQ(ask->question.text, "replace exports/table1.csv? y/n");
+  ASSERT_TRUE(ask->question.replace_with.has_value());
+  EXPECT_EQ(ask->question.replace_with->path, "exports/table1.csv");
+  EXPECT_TRUE(ask->question.replace_with->replace);
+  // The screen holds no question of its own: with none open it draws none.
   EXPECT_FALSE(Has(r.Draw(s).Text(), "replace"));
-  r.HandleKey(Action::kExport, s, out);
-  r.HandleKey(Action::kValueUp, s, out);  // not an answer: nothing replaced, format unchanged
-  EXPECT_TRUE(out.empty());
-  EXPECT_EQ(r.path(s), "exports/table1.csv");
-  // y with no question pending does nothing.
-  r.HandleKey(Action::kConfirm, s, out);
-  EXPECT_TRUE(out.empty());
+  s.question = ask->question;
+  EXPECT_TRUE(Has(r.Draw(s).Text(), "replace exports/table1.csv? y/n")) << r.Draw(s).Text();
 }
 
-TEST(ReportsExport, YAndNAreBoundOnTheReportsScreen) {
-  EXPECT_EQ(MapKey(ScreenId::kReports, 'y'), Action::kConfirm);
-  EXPECT_EQ(MapKey(ScreenId::kReports, 'n'), Action::kDecline);
+TEST(ReportsExport, YAndNAreNotReportsKeys) {
+  // y and n answer the console's open question, whatever the screen.
+  EXPECT_EQ(MapKey(ScreenId::kReports, 'y'), std::nullopt);
+  EXPECT_EQ(MapKey(ScreenId::kReports, 'n'), std::nullopt);
   EXPECT_EQ(MapKey(ScreenId::kTrials, 'y'), Action::kScoreSuccess);
 }
 

@@ -111,16 +111,16 @@ TEST(ConsoleHome, ASecondHomeOrAnyOtherKeyIsNoAnswerOnlyYBringsTheServosUp) {
   {
     ConsoleApp app(HardwareConsole(db, servos, arm));
     app.HandleKey('h');
-    const std::string q = app.snapshot().confirm_bring_up;
+    const std::string q = app.snapshot().question.text;
     EXPECT_NE(q.find("? y/n"), std::string::npos) << q;
     EXPECT_EQ(app.snapshot().notice, q);
     EXPECT_TRUE(app.TakeTypeaheadDrop());  // keys typed before it showed are dropped
     app.HandleKey('h');                    // a repeated Home cancels, moves nothing
-    EXPECT_TRUE(app.snapshot().confirm_bring_up.empty());
+    EXPECT_FALSE(app.snapshot().question.open());
     EXPECT_EQ(app.snapshot().notice, "bring-up cancelled: nothing moved");
     app.HandleKey('h');
     app.HandleKey(' ');  // the stop answers no question and cancels it
-    EXPECT_TRUE(app.snapshot().confirm_bring_up.empty());
+    EXPECT_FALSE(app.snapshot().question.open());
     app.HandleKey('y');  // "y" now is no answer to anything that moves
     std::this_thread::sleep_for(std::chrono::milliseconds(150));
     EXPECT_EQ(servos.bring_ups.load(), 0);
@@ -131,7 +131,7 @@ TEST(ConsoleHome, ASecondHomeOrAnyOtherKeyIsNoAnswerOnlyYBringsTheServosUp) {
     app.Refresh();
     ASSERT_FALSE(app.snapshot().estopped);
     app.HandleKey('h');
-    ASSERT_FALSE(app.snapshot().confirm_bring_up.empty());
+    ASSERT_EQ(app.snapshot().question.kind, Question::Kind::kBringUp);
     app.HandleKey('y');
     WaitFor([&] { return servos.bring_ups.load() > 0; });
     EXPECT_EQ(servos.bring_ups.load(), 1);

@@ -327,7 +327,12 @@ TEST(Train, CancelOnlyWhileRunningAndProgressIsDrawn) {
   s.train.losses = {1.0, 0.5, 0.25};
   EXPECT_EQ(t.HandleKey(Action::kStart, s, out).kind, KeyResult::kUnchanged);
   t.HandleKey(Action::kCancel, s, out);
-  EXPECT_NE(Find<cmd::CancelTraining>(out), nullptr);
+  // c asks first (issue 22): the console cancels only on y.
+  EXPECT_EQ(Find<cmd::CancelTraining>(out), nullptr);
+  ASSERT_NE(Find<cmd::Ask>(out), nullptr);
+  EXPECT_EQ(Find<cmd::Ask>(out)->question.kind, Question::Kind::kCancelTraining);
+  EXPECT_EQ(Find<cmd::Ask>(out)->question.text,
+            "cancel training delta N=2 at 38% (epoch 2/4) and lose it? y/n");
   const std::string text = t.Draw(s).Text();
   EXPECT_NE(text.find("[###########...................]  38%"), std::string::npos) << text;
   EXPECT_NE(text.find("ETA 42.0 s"), std::string::npos);
@@ -523,11 +528,11 @@ TEST(EStop, ReleaseKeyAsksOnlyUnderAStop) {
   StationScreen st;
   std::vector<Command> out;
   Dispatch(st, Action::kReleaseStop, Idle(), out);
-  EXPECT_EQ(Find<cmd::AskRelease>(out), nullptr);
+  EXPECT_EQ(Find<cmd::Ask>(out), nullptr);
   EXPECT_EQ(NoticeOf(out), "no emergency stop is latched");
   out.clear();
   Dispatch(st, Action::kReleaseStop, Stopped(), out);
-  EXPECT_NE(Find<cmd::AskRelease>(out), nullptr);
+  EXPECT_NE(Find<cmd::Ask>(out), nullptr);
   EXPECT_EQ(Find<cmd::ReleaseStop>(out), nullptr);  // releasing needs the y as well
   for (int i = 0; i < kScreenCount; ++i) {
     EXPECT_EQ(MapKey(static_cast<ScreenId>(i), 'R'), Action::kReleaseStop);
@@ -590,7 +595,7 @@ TEST(EStop, BannerSaysWhatTheArmDidWithinTheWidth) {
   EXPECT_EQ(narrow,
             "E-STOP: held at base +0.20 shld -0.25 elbw -0.25 wrst +1.00 rot +0.00 grip +0.00");
   EXPECT_LE(narrow.size(), 80u);
-  s.confirm_release = true;
+  s.question = {Question::Kind::kReleaseStop, "release?", "kept"};
   EXPECT_NE(EstopBanner(s, 120).find("release? y/n"), std::string::npos);
   s.held_ok = false;
   s.stop_failed = true;
