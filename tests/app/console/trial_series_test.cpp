@@ -244,5 +244,34 @@ TEST(GamepadEStop, DuringASeriesEndsTheTrialEStoppedAndNothingFurtherStarts) {
   EXPECT_EQ(store.ListTrials().size(), 1u);
 }
 
+// Issue 22, 1: a stop latched by the gamepad, not a key, cancels the open
+// question too: a y typed after it answers nothing.
+TEST(GamepadEStop, CancelsTheConsolesOpenQuestion) {
+  TempDb db("question");
+  std::atomic<bool> pressed{false};
+  std::atomic<int> polls{0};
+  ConsoleOptions options;
+  options.db_path = db.path();
+  options.gamepad = std::make_unique<FakeGamepad>(pressed, polls);
+  ConsoleApp app(std::move(options));
+  app.HandleKey('2');
+  app.HandleKey('r');
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().job == RigJob::kRecording;
+  }));
+  app.HandleKey('q');
+  ASSERT_EQ(app.snapshot().question.kind, Question::Kind::kQuit);
+  pressed = true;
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().estopped;
+  }));
+  EXPECT_FALSE(app.snapshot().question.open());
+  EXPECT_EQ(app.snapshot().notice, "E-STOP: quit cancelled");
+  EXPECT_TRUE(app.HandleKey('y'));  // answers nothing: the console stays open
+  app.Shutdown();
+}
+
 }  // namespace
 }  // namespace bc::app::console
