@@ -33,6 +33,30 @@ struct TrainArgs {
   bool quiet = false;
 };
 
+/// What will run, before it runs: `--min-steps` raises the epochs when an
+/// epoch has few batches, and a budget under a third of the defaults'
+/// (`--epochs 30 --min-steps 300` for these batches) gets a warning.
+void PrintTrainingPlan(const TrainArgs& a, const nn::TrainProgress& p) {
+  const long steps = long(p.epochs) * long(p.batches);
+  std::string plan = "train: " + std::to_string(p.epochs) + " epochs of " +
+                     std::to_string(p.batches) + " batches, " + std::to_string(steps) +
+                     " Adam steps";
+  if (p.epochs > a.epochs) {
+    plan += " (--min-steps " + std::to_string(a.min_steps) + " needs more than --epochs " +
+            std::to_string(a.epochs) + ")";
+  }
+  std::fprintf(stderr, "%s\n", plan.c_str());
+  const TrainArgs defaults;
+  const long default_steps =
+      std::max(long(defaults.epochs) * long(p.batches), long(defaults.min_steps));
+  if (3 * steps < default_steps) {
+    std::fprintf(stderr,
+                 "warning: %ld Adam steps is under a third of the defaults' %ld (--epochs %d "
+                 "--min-steps %d); the model will likely be undertrained\n",
+                 steps, default_steps, defaults.epochs, defaults.min_steps);
+  }
+}
+
 void RunTrain(const TrainArgs& a) {
   TrainRequest req;
   req.rep = ParseRep(a.rep);
@@ -45,7 +69,12 @@ void RunTrain(const TrainArgs& a) {
   req.iid_batches = a.iid;
   db::Store store = db::Store::OpenForWriting(a.db, db::Store::IfMissing::kRefuse);
   ProgressLine line(!a.quiet);
+  bool planned = false;
   const auto progress = [&](const nn::TrainProgress& p) {
+    if (!planned) {  // the first step: the trainer has fixed its epochs and batches
+      planned = true;
+      PrintTrainingPlan(a, p);
+    }
     const double done = (p.epoch - 1 + static_cast<double>(p.batch) / std::max(1, p.batches)) /
                         std::max(1, p.epochs);
     char buf[160];

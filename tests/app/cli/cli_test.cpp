@@ -175,6 +175,22 @@ TEST_F(Cli, CorruptSafetensorsImportIsRefused) {
   EXPECT_NE(Bcstation("models list --db " + db_).out.find("no models"), std::string::npos);
 }
 
+// What will run is said before it runs: --min-steps raising the epochs, and a
+// budget far below the defaults' as a warning.
+TEST_F(Cli, TrainSaysWhatWillRunAndWarnsOfASmallBudget) {
+  ASSERT_EQ(Bcstation("collect --sim --count 5 --quiet --db " + db_).code, 0);
+  const RunResult r =
+      Bcstation("train --rep delta --demos 2 --epochs 1 --min-steps 20 --quiet --db " + db_);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("train: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" Adam steps (--min-steps 20 needs more than --epochs 1)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("warning: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("under a third of the defaults'"), std::string::npos) << r.out;
+  EXPECT_LT(r.out.find("train: "), r.out.find("model 1:")) << r.out;  // before the result
+}
+
 TEST_F(Cli, CollectTrainTrialReportEndToEnd) {
   ASSERT_EQ(Bcstation("collect --sim --count 10 --quiet --db " + db_).code, 0);
   const RunResult train =

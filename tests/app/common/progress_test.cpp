@@ -87,8 +87,9 @@ TEST_F(ProgressThroughAPipe, CollectAndTrainWriteAFewWholeLines) {
       bc::testing::Bcstation("train --rep delta --demos 2 --epochs 2 --min-steps 10 --db " + db_);
   ASSERT_EQ(train.code, 0) << train.out;
   EXPECT_EQ(Count(train.out, '\r'), 0) << train.out;
-  // At most 0%..100% and the last, plus the two summary lines.
-  EXPECT_LE(bc::testing::Lines(train.out), 14) << train.out;
+  // At most 0%..100% and the last, plus the plan and its budget warning
+  // before, and the two summary lines after.
+  EXPECT_LE(bc::testing::Lines(train.out), 16) << train.out;
   EXPECT_LT(train.out.size(), 2000u) << train.out;
   EXPECT_NE(train.out.find("[####################] epoch"), std::string::npos)
       << train.out;  // the last
