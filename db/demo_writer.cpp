@@ -107,9 +107,10 @@ Status DemoWriter::Finish(const DemoInfo& final_info) {
       if (!print.empty()) fingerprint = print.Value();
       Statement st(db_,
                    "UPDATE demos SET status = ?, ended_ms = ?, achieved_hz = ?, late_ticks = ?,"
-                   " fault = ?, notes = ?, fingerprint = ? WHERE id = ?");
+                   " worst_period_ms = ?, fault = ?, notes = ?, fingerprint = ? WHERE id = ?");
       st.AddAll(ToString(final_info.status), final_info.ended_ms, final_info.achieved_hz,
-                final_info.late_ticks, final_info.fault, final_info.notes, fingerprint, id_)
+                final_info.late_ticks, final_info.worst_period_ms, final_info.fault,
+                final_info.notes, fingerprint, id_)
           .Run();
       finished_ = true;
       return Status::Ok();

@@ -55,8 +55,10 @@ class ExperimentRules {
   virtual ~ExperimentRules() = default;
   /// The plan of `cell` of `experiment`. `demos`: the rows of the store
   /// that holds the pool's frames, or null when no store at hand does.
-  /// Throws (any std::exception, one line) when the settings are malformed.
-  virtual CellPlan Plan(const ExperimentRecord& experiment, const ExperimentCell& cell,
+  /// Throws (any std::exception, one line) when the settings are malformed;
+  /// empty for an experiment without a plan (the console's work, its cells
+  /// added as the operator trains).
+  virtual std::optional<CellPlan> Plan(const ExperimentRecord& experiment, const ExperimentCell& cell,
                         const std::vector<DemoInfo>* demos) const = 0;
 };
 

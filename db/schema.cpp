@@ -250,6 +250,34 @@ ALTER TABLE demos ADD COLUMN fingerprint INTEGER;
 UPDATE demos SET origin = 'imported' WHERE notes LIKE 'imported from %';
 CREATE INDEX demos_by_fingerprint ON demos(fingerprint) WHERE fingerprint IS NOT NULL;
 )sql"},
+    // The console issue's record. Demo source: who drove the arm ('sim
+    // operator', 'keyboard', 'gamepad', 'file' for an import); clock: 'wall'
+    // (the real 10 Hz) or 'virtual' (the simulator's, as fast as it runs);
+    // worst_period_ms: the longest tick on the wall clock. NULL or '': not
+    // known (stored before). Trials gain the same loop timing. A demo's
+    // exclusions are a log, never edited: the newest row per demo says
+    // whether it is excluded and why. A model retrained into a cell that
+    // held one supersedes it: the old model keeps its rows and trials, is
+    // listed as superseded and never counted.
+    {7, R"sql(
+ALTER TABLE demos ADD COLUMN source TEXT NOT NULL DEFAULT '';
+ALTER TABLE demos ADD COLUMN clock TEXT CHECK (clock IS NULL OR clock IN ('wall', 'virtual'));
+ALTER TABLE demos ADD COLUMN worst_period_ms REAL;
+UPDATE demos SET source = 'file' WHERE origin = 'imported';
+UPDATE demos SET source = 'sim operator' WHERE origin = 'recorded' AND operator_name = 'expert-sim';
+ALTER TABLE trials ADD COLUMN clock TEXT CHECK (clock IS NULL OR clock IN ('wall', 'virtual'));
+ALTER TABLE trials ADD COLUMN late_ticks INTEGER;
+ALTER TABLE trials ADD COLUMN worst_period_ms REAL;
+CREATE TABLE demo_exclusions (
+  demo_id INTEGER NOT NULL REFERENCES demos(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL CHECK (seq >= 1),
+  excluded INTEGER NOT NULL CHECK (excluded IN (0, 1)),
+  reason TEXT NOT NULL CHECK (excluded = 0 OR length(trim(reason)) > 0),
+  at_ms INTEGER NOT NULL,
+  PRIMARY KEY (demo_id, seq)
+);
+ALTER TABLE models ADD COLUMN superseded_by INTEGER REFERENCES models(id) ON DELETE SET NULL;
+)sql"},
 };
 
 static_assert(

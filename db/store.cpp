@@ -29,19 +29,24 @@ constexpr const char* kDemoColumns =
     "d.id, d.placement, d.offset, d.start_j0, d.start_j1, d.start_j2, d.start_j3, d.start_j4,"
     " d.start_j5, d.operator_name, d.driver, d.started_ms, d.ended_ms, d.status,"
     " (SELECT count(*) FROM frames f WHERE f.demo_id = d.id), d.achieved_hz, d.late_ticks,"
-    " d.seed, d.config, d.fault, d.notes, d.writer_pid, d.bench, d.origin FROM demos d";
+    " d.seed, d.config, d.fault, d.notes, d.writer_pid, d.bench, d.origin, d.source, d.clock,"
+    " d.worst_period_ms, x.excluded, x.reason, x.at_ms FROM demos d"
+    " LEFT JOIN demo_exclusions x ON x.demo_id = d.id AND x.seq ="
+    " (SELECT max(y.seq) FROM demo_exclusions y WHERE y.demo_id = d.id)";
 
 constexpr const char* kTrialColumns =
     "t.id, t.model_id, t.experiment_id, t.placement, t.offset, t.driver, t.started_ms,"
     " t.ended_ms, (SELECT count(*) FROM trial_steps s WHERE s.trial_id = t.id), t.outcome,"
     " t.reason, t.scorer, t.seed, t.fault, t.notes, t.writer_pid, t.time_to_centre_s,"
-    " t.base_path, t.max_base_step, t.base_overshoots, t.final_base, t.bench FROM trials t";
+    " t.base_path, t.max_base_step, t.base_overshoots, t.final_base, t.bench, t.clock,"
+    " t.late_ticks, t.worst_period_ms FROM trials t";
 
 // Everything but the weights blob, which GetModel reads on its own.
 constexpr const char* kModelColumns =
     "id, arch, rep, hyper_json, split_seed, norm_json, weight_count, weight_checksum,"
     " curve_json, best_epoch, train_mse, train_mse_joints, val_mse, val_mse_joints, test_mse,"
-    " test_mse_joints, wall_seconds, code_version, created_ms, experiment_id, notes FROM models";
+    " test_mse_joints, wall_seconds, code_version, created_ms, experiment_id, notes,"
+    " superseded_by FROM models";
 
 constexpr const char* kExperimentColumns =
     "id, name, config_json, status, created_ms, finished_ms, notes FROM experiments";
@@ -102,6 +107,12 @@ DemoInfo ReadDemo(const Connection& db, const Statement& st) {
   if (!st.IsNull(c)) d.bench = st.Text(c);
   ++c;
   d.imported = st.Text(c++) == "imported";
+  d.source = st.Text(c++);
+  if (!st.IsNull(c)) d.clock = st.Text(c);
+  ++c;
+  if (!st.IsNull(c)) d.worst_period_ms = st.Double(c);
+  ++c;
+  if (!st.IsNull(c) && st.Int(c) == 1) d.excluded = DemoInfo::Exclusion{st.Text(c + 1), st.Int(c + 2)};
   return d;
 }
 
@@ -136,6 +147,9 @@ TrialInfo ReadTrial(const Connection& db, const Statement& st) {
     t.behaviour = b;
   }
   if (!st.IsNull(c + 5)) t.bench = st.Text(c + 5);
+  if (!st.IsNull(c + 6)) t.clock = st.Text(c + 6);
+  if (!st.IsNull(c + 7)) t.late_ticks = static_cast<int>(st.Int(c + 7));
+  if (!st.IsNull(c + 8)) t.worst_period_ms = st.Double(c + 8);
   return t;
 }
 
@@ -174,6 +188,7 @@ ModelRow ReadModel(const Connection& db, const Statement& st) {
     m.created_ms = st.Int(c++);
     m.experiment_id = st.OptionalInt(c++);
     m.notes = st.Text(c++);
+    m.superseded_by = st.OptionalInt(c++);
   } catch (const StoreError&) {
     throw;
   } catch (const std::exception& e) {
@@ -409,15 +424,17 @@ std::unique_ptr<DemoWriter> Store::BeginDemo(const DemoInfo& info, FlushPolicy f
   Statement st(*db_,
                "INSERT INTO demos (placement, offset, start_j0, start_j1, start_j2, start_j3,"
                " start_j4, start_j5, operator_name, driver, started_ms, ended_ms, status,"
-               " achieved_hz, late_ticks, seed, config, fault, notes, writer_pid, bench, origin)"
+               " achieved_hz, late_ticks, seed, config, fault, notes, writer_pid, bench, origin,"
+               " source, clock, worst_period_ms)"
                " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'recording', ?, ?, ?, ?, ?, ?, ?, ?,"
-               " ?)");
+               " ?, ?, ?, ?)");
   st.AddAll(info.placement, info.offset);
   AddJoints(st, info.start_pose);
   st.AddAll(info.operator_name, info.driver, info.started_ms, info.ended_ms, info.achieved_hz,
             info.late_ticks, info.seed, info.config, info.fault, info.notes,
             static_cast<std::int64_t>(getpid()), OptionalText(info.bench),
-            info.imported ? "imported" : "recorded");
+            info.imported ? "imported" : "recorded", info.source, OptionalText(info.clock),
+            info.worst_period_ms);
   st.Run();
   return std::unique_ptr<DemoWriter>(new DemoWriter(*db_, db_->LastInsertId(), flush));
 }
@@ -627,10 +644,11 @@ std::unique_ptr<TrialWriter> Store::BeginTrial(const TrialInfo& info, FlushPolic
   Statement st(*db_,
                "INSERT INTO trials (model_id, experiment_id, placement, offset, driver,"
                " started_ms, ended_ms, outcome, reason, scorer, seed, fault, notes, writer_pid,"
-               " bench) VALUES (?, ?, ?, ?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?, ?)");
+               " bench, clock) VALUES (?, ?, ?, ?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?, ?, ?)");
   st.AddAll(info.model_id, info.experiment_id, info.placement, info.offset, info.driver,
             info.started_ms, info.ended_ms, ToString(info.reason), info.scorer, info.seed,
-            info.fault, info.notes, static_cast<std::int64_t>(getpid()), OptionalText(info.bench));
+            info.fault, info.notes, static_cast<std::int64_t>(getpid()), OptionalText(info.bench),
+            OptionalText(info.clock));
   st.Run();
   const std::int64_t id = db_->LastInsertId();
   InsertClosures(*db_, id, info.closures);

@@ -80,6 +80,22 @@ class Store {
   /// reading any image; empty for a demo without frames.
   std::optional<Joints> LastJoints(std::int64_t demo_id) const;
   void SetDemoStatus(std::int64_t id, DemoStatus s);
+  /// Who drove the demo (DemoInfo::source), once the recording knows.
+  void SetDemoSource(std::int64_t id, const std::string& source);
+  /// Excludes a demo from training, new experiments' pools and exports,
+  /// with why (one line, not empty); including it again undoes that. Each
+  /// is a new row of the demo's exclusion log, so nothing is lost. "no demo
+  /// 12"; excluding an excluded demo (or including an included one) is
+  /// StoreError naming its state. Returns the demo as it now is.
+  DemoInfo ExcludeDemo(std::int64_t id, const std::string& reason);
+  DemoInfo IncludeDemo(std::int64_t id);
+  /// Every row of a demo's exclusion log, oldest first: (excluded, reason, at_ms).
+  struct ExclusionEntry {
+    bool excluded = false;
+    std::string reason;
+    std::int64_t at_ms = 0;
+  };
+  std::vector<ExclusionEntry> ExclusionLog(std::int64_t demo_id) const;
   /// Demo id by content fingerprint (db/demo_fingerprint.hpp) for every demo
   /// with frames: the stored one, or for demos stored before schema 6 (or
   /// cut short) computed from their frames' checksums and joints.
@@ -98,6 +114,17 @@ class Store {
   /// the claim is held: StoreError when it was taken over or the cell has a
   /// model already (models.cell_id is unique).
   std::int64_t InsertModel(const ModelRecord& m, const CellClaim* cell = nullptr);
+  /// Stores `m` as the one model of its cell in experiment m.experiment_id,
+  /// an experiment the operator works in by hand (no claims): the cell of
+  /// (m.train_demo_ids.size(), m.rep, m.hyper.seed), added (done) when
+  /// missing. A model the cell held is superseded: kept with its split and
+  /// trials, no longer the cell's, its superseded_by naming the new model.
+  /// One transaction. Returns the new model's id and the superseded one's.
+  struct CellModel {
+    std::int64_t id = 0;
+    std::optional<std::int64_t> superseded;
+  };
+  CellModel InsertCellModel(const ModelRecord& m);
   /// With weights; a blob whose size or checksum is wrong is StoreError.
   ModelRecord GetModel(std::int64_t id) const;
   std::vector<ModelRecord> ListModels() const;  ///< by id, weights left empty

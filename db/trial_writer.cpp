@@ -102,7 +102,8 @@ Status TrialWriter::Finish(const TrialInfo& final_info) {
       Statement st(db_,
                    "UPDATE trials SET ended_ms = ?, outcome = ?, reason = ?, scorer = ?, fault = ?,"
                    " notes = ?, time_to_centre_s = ?, base_path = ?, max_base_step = ?,"
-                   " base_overshoots = ?, final_base = ? WHERE id = ?");
+                   " base_overshoots = ?, final_base = ?, late_ticks = ?, worst_period_ms = ?"
+                   " WHERE id = ?");
       st.AddAll(final_info.ended_ms, ToString(final_info.outcome), ToString(final_info.reason),
                 final_info.scorer, final_info.fault, final_info.notes);
       if (const auto& b = final_info.behaviour) {
@@ -111,6 +112,7 @@ Status TrialWriter::Finish(const TrialInfo& final_info) {
       } else {
         st.AddAll(std::nullopt, std::nullopt, std::nullopt, std::nullopt, std::nullopt);
       }
+      st.AddAll(final_info.late_ticks, final_info.worst_period_ms);
       st.Add(id_).Run();
       Statement clear(db_, "DELETE FROM trial_closures WHERE trial_id = ?");
       clear.Add(id_).Run();

@@ -50,7 +50,29 @@ struct DemoInfo {
   /// Stored by `dataset import` (demos.origin 'imported'), not recorded by
   /// this station; set by the importer, never from a file's attributes.
   bool imported = false;
+  /// Who drove the arm: DemoSource's text ("sim operator", "keyboard",
+  /// "gamepad", "file"); empty when not known (stored before schema 7).
+  std::string source;
+  /// "wall" (real time, 10 Hz asked) or "virtual" (the simulator's clock);
+  /// empty when not known.
+  std::string clock;
+  /// The longest tick on the wall clock, ms; empty on the virtual clock and
+  /// when not measured.
+  std::optional<double> worst_period_ms;
+  /// Set while the demo is excluded from training, experiments and exports
+  /// (demo_exclusions' newest row); the demo itself is never deleted.
+  struct Exclusion {
+    std::string reason;
+    std::int64_t at_ms = 0;
+  };
+  std::optional<Exclusion> excluded;
 };
+
+/// The values of DemoInfo::source.
+inline constexpr const char* kSourceSimOperator = "sim operator";
+inline constexpr const char* kSourceKeyboard = "keyboard";
+inline constexpr const char* kSourceGamepad = "gamepad";
+inline constexpr const char* kSourceFile = "file";
 
 /// One 100 ms tick of a demo: the frame seen, the joints read (a[t]) and the
 /// operator's command that produced a[t+1].
@@ -121,6 +143,9 @@ struct ModelRecord {
   std::int64_t created_ms = 0;
   std::optional<std::int64_t> experiment_id;
   std::string notes;
+  /// The model retrained into this model's cell after it: this one is kept
+  /// with its trials but never counted.
+  std::optional<std::int64_t> superseded_by;
 };
 
 /// A trial's outcome. Success and failure are evidence about the model and
@@ -204,6 +229,11 @@ struct TrialInfo {
   /// Measured at the end of the trial; empty while running, for a trial
   /// without steps, and for trials stored before schema 3.
   std::optional<BehaviourMetrics> behaviour;
+  /// The loop's timing, as DemoInfo's: "wall" or "virtual" (empty: not
+  /// known), ticks that ran late and the longest wall-clock tick (ms).
+  std::string clock;
+  std::optional<int> late_ticks;
+  std::optional<double> worst_period_ms;
 };
 
 /// What ended a trial that was not judged on its closures, for `db check`

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <string>
 
 #include "reports/escape.hpp"
 
@@ -48,15 +49,22 @@ std::string RenderCard(const CardData& c) {
   o << "# Dataset card: experiment " << c.experiment_id;
   if (!c.name.empty()) o << " (" << Cell(c.name) << ")";
   o << "\n\n";
-  o << "A behaviour-cloning sweep of the delta-vs-position experiment recorded and run by "
-       "bcstation. Status: "
+  o << (c.console ? "Behaviour-cloning work of the delta-vs-position experiment done by hand at "
+                    "the bcstation console: models trained and trials run by the operator, "
+                    "counted one model per cell (demo count, representation, seed). Status: "
+                  : "A behaviour-cloning sweep of the delta-vs-position experiment recorded and "
+                    "run by bcstation. Status: ")
     << Cell(c.status);
   if (!c.created_utc.empty()) o << "; started " << c.created_utc;
   if (!c.finished_utc.empty()) o << ", finished " << c.finished_utc;
   o << ".\n\n";
 
   o << "## How to reproduce\n\n```\n" << c.reproduce << "\n```\n\n";
-  if (c.pool_imported) {
+  if (c.console) {
+    o << "Each model stores its settings, split and demos, and each trial its scene seed, so "
+         "each can be rerun alone (`bcstation train`, `bcstation trial`); the whole was chosen "
+         "by hand.\n\n";
+  } else if (c.pool_imported) {
     o << "The pool holds imported demos (see Demos), which no command records: the command "
          "rebuilds this experiment only in a store that holds the same imported demos.\n\n";
   } else {
@@ -80,7 +88,9 @@ std::string RenderCard(const CardData& c) {
   o << "\n";
 
   o << "## Demos\n\nThe pool: " << c.pool
-    << " demos, every one complete (an experiment records until it has enough).\n\n";
+    << (c.console ? " demos, the ones its models were split from.\n\n"
+                  : " demos, every one complete (an experiment records until it has "
+                    "enough).\n\n");
   CountTable(o, c.pool_counts);
   if (!c.pool_sources.empty()) {
     o << "\nWhere they came from:\n\n";
@@ -91,18 +101,26 @@ std::string RenderCard(const CardData& c) {
          "what the pool needed):\n\n";
     CountTable(o, c.other_counts);
   }
+  if (!c.exclusions.empty()) {
+    o << "\nExcluded by the operator (kept in the store; no model trained after its exclusion "
+         "uses it, no new pool or export takes it):\n\n";
+    for (const std::string& line : c.exclusions) o << "- " << Cell(line) << "\n";
+  }
   o << "\n## Split\n\n80/10/10 by demo, seed " << c.split_seed << ": " << c.split_train
     << " train, " << c.split_val << " validation, " << c.split_test
     << " test. A model of N demos trains on N of the training demos (a nested draw), is "
        "selected on the validation demos and reported on the test demos.\n\n";
 
   const HyperParams& h = c.hyper;
-  o << "## Hyper-parameters\n\n"
+  o << "## Hyper-parameters\n\n";
+  if (c.console) o << "Of the model trained on the most demos; each model stores its own.\n\n";
+  o << ""
     << "| history H | conv channels | feature | LSTM hidden | learning rate | batch | epochs | "
        "min Adam steps |\n|---:|---|---:|---:|---:|---:|---:|---:|\n"
     << "| " << h.history << " | " << h.conv1 << ", " << h.conv2 << ", " << h.conv3 << ", "
     << h.conv4 << " | " << h.feature << " | " << h.hidden << " | " << h.lr << " | " << h.batch
-    << " | " << h.epochs << " | " << c.min_steps << " |\n\n";
+    << " | " << h.epochs << " | " << (c.min_steps >= 0 ? std::to_string(c.min_steps) : "-")
+    << " |\n\n";
 
   o << "## Models\n\nMSE x1e-3 (rad^2); weights checksum XXH64 over the float32 weights.\n\n"
     << "| id | rep | demos | seed | best epoch | train MSE | val MSE | test MSE | weights XXH64 "
@@ -114,12 +132,19 @@ std::string RenderCard(const CardData& c) {
       << "` |\n";
   }
 
+  if (!c.superseded.empty()) {
+    o << "\nSuperseded by a retrain in their cell (kept, never counted; their " << c.superseded_trials
+      << " trials are not in the counts below):\n\n";
+    for (const std::string& line : c.superseded) o << "- " << Cell(line) << "\n";
+  }
+
   const CardTrials& t = c.trials;
   o << "\n## Trials\n\n"
     << t.total << " trials: " << t.success << " success, " << t.failure << " failure (these "
     << t.success + t.failure << " are counted in k/n: " << t.demonstrated
     << " at the demonstrated placements, " << t.intermediate << " between them), " << t.aborted
-    << " aborted and " << t.estopped << " e-stopped (not counted; rerun by the experiment), "
+    << " aborted and " << t.estopped
+    << (c.console ? " e-stopped (not counted), " : " e-stopped (not counted; rerun by the experiment), ")
     << t.running << " left running.\n\n";
 
   o << "## Results\n\n" << c.results_markdown << "\n";

@@ -55,7 +55,15 @@ struct CardData {
   int split_train = 0, split_val = 0, split_test = 0;
   HyperParams hyper;
   int min_steps = 0;
-  std::vector<CardModel> models;
+  std::vector<CardModel> models;  ///< the counted ones: one per cell
+  /// Models a retrain superseded in their cell ("model 4 (delta, 8 demos,
+  /// seed 0): superseded by model 6"): kept, their trials never counted.
+  std::vector<std::string> superseded;
+  int superseded_trials = 0;  ///< trials of superseded models (not in `trials`)
+  /// Demos of the pool or its bench the operator excluded, each with why.
+  std::vector<std::string> exclusions;
+  /// The console's work (app/sweep/console_work.hpp): no command reruns it.
+  bool console = false;
   CardTrials trials;
   std::string results_markdown;  ///< the report's tables, Markdown
 };

@@ -1,6 +1,8 @@
 // `bcstation report [--experiment ID] --format F [-o FILE]`: the results tables;
 // `report --figure KIND --format pgfplots|svg|png [-o FILE]`: the figures;
-// `report --card --experiment ID`: an experiment's dataset card.
+// `report --card [--experiment ID]`: an experiment's dataset card. Without
+// --experiment each reports the newest experiment (a sweep or the console's
+// work); --all, the whole store.
 #include <cstdio>
 #include <memory>
 
@@ -20,6 +22,7 @@ namespace {
 struct ReportArgs {
   std::string db = kDefaultDb;
   std::int64_t experiment = 0;
+  bool all = false;
   std::string format;   ///< empty: table (pgfplots with --figure)
   std::string section;  ///< empty: all
   std::string figure;   ///< empty: tables
@@ -30,8 +33,24 @@ struct ReportArgs {
   bool force = false;
 };
 
+/// The experiment a report covers: --experiment, else the newest; none
+/// with --all (or when the store holds no experiment).
+std::optional<std::int64_t> Scope(const db::Store& store, const ReportArgs& a) {
+  if (a.experiment > 0) {
+    store.GetExperiment(a.experiment);  // "no experiment 12", before any work
+    return a.experiment;
+  }
+  if (a.all) return std::nullopt;
+  return DefaultReportScope(store);
+}
+
+/// " (experiment 3)" for the line that names what was written.
+std::string ScopeNote(const std::optional<std::int64_t>& experiment) {
+  return experiment ? " (experiment " + std::to_string(*experiment) + ")" : " (the whole store)";
+}
+
 void RunCard(const ReportArgs& a) {
-  if (a.experiment <= 0) throw CliError("--card needs --experiment ID: a card is one experiment's");
+  if (a.all) throw CliError("--card is one experiment's: leave out --all");
   if (!a.figure.empty() || !a.section.empty() || !a.format.empty() || a.paper ||
       !a.models.empty()) {
     throw CliError(
@@ -40,13 +59,15 @@ void RunCard(const ReportArgs& a) {
   const OutputPolicy policy{a.force, a.db};
   if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
   db::Store store = db::Store::OpenReadOnly(a.db);
-  const std::string text = reports::RenderCard(LoadCardData(store, a.experiment));
+  const std::optional<std::int64_t> experiment = Scope(store, a);
+  if (!experiment) throw CliError(a.db + " holds no experiment; a card is one experiment's");
+  const std::string text = reports::RenderCard(LoadCardData(store, *experiment));
   if (a.output.empty()) {
     std::fputs(text.c_str(), stdout);
     return;
   }
   WriteOutputFile(a.output, text, policy);
-  std::printf("wrote %s\n", a.output.c_str());
+  std::printf("wrote %s%s\n", a.output.c_str(), ScopeNote(experiment).c_str());
 }
 
 void RunFigure(const ReportArgs& a) {
@@ -70,8 +91,7 @@ void RunFigure(const ReportArgs& a) {
   const OutputPolicy policy{a.force, a.db};
   if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
   db::Store store = db::Store::OpenReadOnly(a.db);
-  std::optional<std::int64_t> experiment;
-  if (a.experiment > 0) experiment = a.experiment;
+  const std::optional<std::int64_t> experiment = Scope(store, a);
   reports::FigureOptions options;
   options.paper = a.paper;
   options.models = a.models;
@@ -93,7 +113,7 @@ void RunFigure(const ReportArgs& a) {
   } catch (const reports::FigureError& e) {
     throw CliError(std::string("figure ") + a.figure + ": " + e.what());
   }
-  std::printf("wrote %s\n", a.output.c_str());
+  std::printf("wrote %s%s\n", a.output.c_str(), ScopeNote(experiment).c_str());
 }
 
 void RunReport(const ReportArgs& a) {
@@ -124,8 +144,7 @@ void RunReport(const ReportArgs& a) {
   const OutputPolicy policy{a.force, a.db};
   if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
   db::Store store = db::Store::OpenReadOnly(a.db);
-  std::optional<std::int64_t> experiment;
-  if (a.experiment > 0) experiment = a.experiment;
+  const std::optional<std::int64_t> experiment = Scope(store, a);
   const std::string text =
       reports::RenderReport(LoadReportData(store, experiment), *format, *section);
   if (a.output.empty()) {
@@ -133,7 +152,7 @@ void RunReport(const ReportArgs& a) {
     return;
   }
   WriteOutputFile(a.output, text, policy);
-  std::printf("wrote %s\n", a.output.c_str());
+  std::printf("wrote %s%s\n", a.output.c_str(), ScopeNote(experiment).c_str());
 }
 
 }  // namespace
@@ -144,8 +163,13 @@ void AddReportCommand(CLI::App& app) {
   CLI::App* report =
       app.add_subcommand("report", "Table I, the other results tables and the figures");
   AddDbOption(*report, r->db);
-  report->add_option("--experiment", r->experiment, "Experiment id (default: the whole store)")
-      ->check(RecordId());
+  CLI::Option* experiment =
+      report->add_option("--experiment", r->experiment,
+                         "Experiment id (default: the newest, a sweep or the console's work)")
+          ->check(RecordId());
+  report->add_flag("--all", r->all,
+                   "The whole store: per cell its newest model nothing supersedes")
+      ->excludes(experiment);
   report->add_option("--format", r->format,
                      "table (default), markdown, csv or latex; with --figure: pgfplots "
                      "(default), svg or png");
@@ -160,7 +184,7 @@ void AddReportCommand(CLI::App& app) {
   report->add_option("-o,--output", r->output, "Write to FILE instead of standard output");
   report->add_flag("--force", r->force, "With -o: replace the file if it exists");
   report->add_flag("--card", r->card,
-                   "The experiment's dataset card, Markdown (needs --experiment)");
+                   "The experiment's dataset card, Markdown (default: the newest experiment)");
   report->callback([r] { RunReport(*r); });
 }
 

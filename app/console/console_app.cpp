@@ -6,6 +6,7 @@
 #include "app/common/output_file.hpp"
 #include "app/services/benches.hpp"
 #include "app/services/report_data.hpp"
+#include "app/sweep/console_work.hpp"
 #include "reports/format.hpp"
 
 namespace bc::app::console {
@@ -225,7 +226,20 @@ void ConsoleApp::Execute(const Command& c) {
             snapshot_.notice = s.what();
           }
         } else if constexpr (std::is_same_v<T, cmd::StartTraining>) {
-          if (!trainer_.Start(x.plan)) snapshot_.notice = "training is already running";
+          // Console work forms an experiment: each model is its cell's one
+          // model, a retrain supersedes (app/sweep/console_work.hpp).
+          std::vector<TrainRequest> plan = x.plan;
+          try {
+            const std::int64_t work = ConsoleExperiment(store_, rig_.driver());
+            for (TrainRequest& q : plan) {
+              q.experiment_id = work;
+              q.supersede = true;
+              q.driver = rig_.driver();
+            }
+            if (!trainer_.Start(std::move(plan))) snapshot_.notice = "training is already running";
+          } catch (const std::exception& e) {
+            snapshot_.notice = std::string("training not started: ") + e.what();
+          }
         } else if constexpr (std::is_same_v<T, cmd::CancelTraining>) {
           trainer_.Cancel();
         } else if constexpr (std::is_same_v<T, cmd::StartTrial>) {

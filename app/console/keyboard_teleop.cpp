@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "engine/records.hpp"
+
 namespace bc::app::console {
 
 KeyboardTeleop::KeyboardTeleop(std::unique_ptr<Teleop> gamepad) : gamepad_(std::move(gamepad)) {}
@@ -36,6 +38,7 @@ void KeyboardTeleop::Reset() {
   ticks_.fill(0);
   direction_ = {};
   buttons_ = 0;
+  keys_moved_ = pad_moved_ = false;
 }
 
 Status KeyboardTeleop::Poll(TeleopCommand& out) {
@@ -47,7 +50,11 @@ Status KeyboardTeleop::Poll(TeleopCommand& out) {
   }
   std::lock_guard lock(mutex_);
   for (int j = 0; j < kJointCount; ++j) {
+    if (out.velocity[j] != 0.0) pad_moved_ = true;
+  }
+  for (int j = 0; j < kJointCount; ++j) {
     if (ticks_[j] > 0) {
+      keys_moved_ = true;
       out.velocity[j] += direction_[j] * kSpeed[j];
       --ticks_[j];
     }
@@ -62,6 +69,14 @@ void KeyboardTeleop::PollGamepad() {
   TeleopCommand c;
   gamepad_->Poll(c);  // a failed read reports nothing pressed; the next poll tries again
   if ((c.buttons & kButtonEStop) != 0 && on_gamepad_estop_) on_gamepad_estop_();
+}
+
+std::string KeyboardTeleop::Source() const {
+  std::lock_guard lock(mutex_);
+  if (keys_moved_ && pad_moved_) return std::string(kSourceKeyboard) + " + " + kSourceGamepad;
+  if (pad_moved_) return kSourceGamepad;
+  if (keys_moved_ || !gamepad_) return kSourceKeyboard;
+  return std::string(kSourceKeyboard) + " + " + kSourceGamepad;
 }
 
 std::string KeyboardTeleop::Describe() const {

@@ -46,6 +46,9 @@ class KeyboardTeleop final : public Teleop {
   void set_on_gamepad_estop(std::function<void()> f) { on_gamepad_estop_ = std::move(f); }
   std::string Describe() const override;
   bool has_gamepad() const { return gamepad_ != nullptr; }
+  /// Who moved the arm since Reset: "keyboard", "gamepad" or "keyboard +
+  /// gamepad" (DemoInfo::source); with no motion at all, the devices there.
+  std::string Source() const;
 
  private:
   std::unique_ptr<Teleop> gamepad_;
@@ -54,6 +57,7 @@ class KeyboardTeleop final : public Teleop {
   std::array<int, kJointCount> ticks_{};
   Joints direction_{};
   std::uint32_t buttons_ = 0;
+  bool keys_moved_ = false, pad_moved_ = false;  // since Reset
 };
 
 }  // namespace bc::app::console

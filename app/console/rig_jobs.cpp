@@ -42,6 +42,7 @@ void RigWorker::Record(const Job& job) {
   if (hardware_) {
     if (!Engage(*hw_arm_)) return;
     DemoInfo info = BaseDemo(job.offset, hardware_->driver);
+    info.clock = "wall";
     info.config = hardware_->config;
     info.notes = keyboard_.Describe();
     WallClock clock;
@@ -53,6 +54,7 @@ void RigWorker::Record(const Job& job) {
                                             job.bench.value());
     if (!Engage(scene->arm)) return;
     DemoInfo info = BaseDemo(job.offset, "sim");
+    info.clock = "wall";  // the operator drives the simulator in real time
     info.seed = seed;
     info.bench = RecordBench(store_, scene->world.options().bench);  // the scene's bench
     info.config = scene->world.ConfigJson();
@@ -60,6 +62,15 @@ void RigWorker::Record(const Job& job) {
     r = RecordDemoToStore(store_, scene->arm, scene->world.camera(), keyboard_, *scene->clock, info,
                           options, &stop_);
     EndSimJob(std::move(scene));
+  }
+  if (r.info.id != 0) {
+    // Who drove it is known only now: the keys, the gamepad or both.
+    try {
+      store_.SetDemoSource(r.info.id, keyboard_.Source());
+      r.info.source = keyboard_.Source();
+    } catch (const db::StoreError& e) {
+      if (r.status) r.status = bc::Status::Fault(StatusCode::kStore, e.what());
+    }
   }
   std::lock_guard lock(mutex_);
   status_.last_demo = r.info;
@@ -76,6 +87,8 @@ void RigWorker::Expert(const Job& job) {
   sim::ExpertTeleop expert(scene->world, seed);
   DemoInfo info = BaseDemo(job.offset, "sim");
   info.operator_name = "expert-sim";
+  info.source = kSourceSimOperator;
+  info.clock = "virtual";
   info.seed = seed;
   info.bench = RecordBench(store_, scene->world.options().bench);  // the scene's bench
   info.config = scene->world.ConfigJson();

@@ -148,6 +148,8 @@ class RigWorker {
   KeyboardTeleop& keyboard() { return keyboard_; }
 
   bool sim() const { return hardware_ == nullptr; }
+  /// The driver stored with this rig's demos and trials ("sim", "ssc32").
+  std::string driver() const { return hardware_ ? hardware_->driver : "sim"; }
   std::string ArmDescription() const;
   std::string CameraDescription() const;
   /// Ends the job in progress (a demo is kept, marked cut short) and joins.

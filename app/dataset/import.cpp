@@ -237,6 +237,7 @@ DemoInfo ImportedInfo(const ImportPlan& plan, const ImportDemo& in,
   info.placement = PlacementLabel(in.offset);
   info.start_pose = in.start;
   info.operator_name = text("operator", "import");
+  info.source = kSourceFile;  // never from the file's attributes
   info.driver = text("driver", "import");
   info.started_ms = whole("started_ms", 0, kMaxImportUnixMs, now);
   info.ended_ms = whole("ended_ms", info.started_ms, kMaxImportUnixMs,

@@ -35,6 +35,8 @@ std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const Placeme
     info.placement = PlacementLabel(info.offset);
     info.start_pose = world.StartPose();
     info.operator_name = "expert-sim";
+    info.source = kSourceSimOperator;
+    info.clock = "virtual";
     info.driver = "sim";
     info.started_ms = UnixMsNow();
     info.seed = demo_seed;

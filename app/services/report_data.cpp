@@ -13,6 +13,17 @@ namespace {
 /// The models an experiment's report counts: each cell's model; for an
 /// experiment stored before cells (schema 1), the oldest model per
 /// (representation, seed, training-set size).
+/// The whole store's: per cell the newest model nothing supersedes.
+std::set<std::int64_t> CountedStoreModels(const db::Store& store) {
+  std::map<std::tuple<ActionRep, std::uint64_t, std::size_t>, std::int64_t> newest;
+  for (const ModelRecord& m : store.ListModels()) {  // by id: the newest last
+    if (!m.superseded_by) newest[{m.rep, m.hyper.seed, m.train_demo_ids.size()}] = m.id;
+  }
+  std::set<std::int64_t> out;
+  for (const auto& [cell, id] : newest) out.insert(id);
+  return out;
+}
+
 std::set<std::int64_t> CountedModels(const db::Store& store, std::int64_t experiment_id) {
   std::set<std::int64_t> out;
   const std::vector<db::ExperimentCell> cells = store.ListExperimentCells(experiment_id);
@@ -42,16 +53,18 @@ reports::ReportData LoadReportData(const db::Store& store,
   }
   // An experiment counts one model per cell, and only that model's trials.
   const std::set<std::int64_t> counted =
-      experiment_id ? CountedModels(store, *experiment_id) : std::set<std::int64_t>{};
+      experiment_id ? CountedModels(store, *experiment_id) : CountedStoreModels(store);
   for (ModelRecord& m : store.ListModels()) {
-    if (!experiment_id || counted.count(m.id) != 0) data.models.push_back(std::move(m));
+    if (counted.count(m.id) != 0) data.models.push_back(std::move(m));
   }
   if (experiment_id) {
     for (TrialInfo& t : CountedTrials(store.ListTrials(experiment_id))) {
       if (counted.count(t.model_id) != 0) data.trials.push_back(std::move(t));
     }
   } else {
-    data.trials = store.ListTrials(experiment_id);
+    for (TrialInfo& t : store.ListTrials()) {
+      if (counted.count(t.model_id) != 0) data.trials.push_back(std::move(t));
+    }
   }
   for (const TrialInfo& t : data.trials) {
     const std::vector<TrialStep> steps = store.LoadTrialSteps(t.id);
@@ -68,6 +81,12 @@ reports::ReportData LoadReportData(const db::Store& store,
     }
   }
   return data;
+}
+
+std::optional<std::int64_t> DefaultReportScope(const db::Store& store) {
+  const std::vector<ExperimentRecord> all = store.ListExperiments();
+  if (all.empty()) return std::nullopt;
+  return all.back().id;
 }
 
 std::vector<TrialInfo> CountedTrials(const std::vector<TrialInfo>& trials) {

@@ -11,9 +11,15 @@
 namespace bc::app {
 
 /// Models, trials and (sim) final centring errors of one experiment, or of
-/// the whole store when `experiment_id` is empty.
+/// the whole store when `experiment_id` is empty. Either way one model per
+/// cell (demo count, representation, seed): an experiment's cell models; in
+/// the whole store the newest model of each cell that nothing supersedes.
 reports::ReportData LoadReportData(const db::Store& store,
                                    std::optional<std::int64_t> experiment_id);
+
+/// What a report covers without --experiment: the newest experiment (a
+/// sweep or the console's work), or the whole store when it holds none.
+std::optional<std::int64_t> DefaultReportScope(const db::Store& store);
 
 /// Trials of one experiment to report: per (model, seed, placement) the
 /// newest scored one; a trial left aborted or e-stopped by an interrupted run

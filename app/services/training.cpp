@@ -42,6 +42,7 @@ TrainingDemos ChooseTrainingDemos(const std::vector<DemoInfo>& listed, const Tra
   for (const DemoInfo& d : listed) {
     if (d.status != DemoStatus::kComplete || d.frame_count < 2) continue;
     if (!pool.empty() && pool.count(d.id) == 0) continue;
+    if (pool.empty() && d.excluded) continue;
     if (!request.driver.empty() && d.driver != request.driver) continue;
     drivers.insert(d.driver);
     demos.push_back(d);
@@ -112,7 +113,13 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
   TrainedModel out;
   {
     const CostScope cost(Cost::kModelStore);
-    out.id = store.InsertModel(m, request.cell);
+    if (request.supersede && request.cell == nullptr && m.experiment_id) {
+      const db::Store::CellModel stored = store.InsertCellModel(m);
+      out.id = stored.id;
+      out.superseded = stored.superseded;
+    } else {
+      out.id = store.InsertModel(m, request.cell);
+    }
   }
   m.id = out.id;
   out.record = std::move(m);

@@ -32,6 +32,9 @@ struct TrainRequest {
   /// The claimed experiment cell the model is trained for (stored as that
   /// cell's one model; StoreError when the claim was taken over). May be null.
   const db::CellClaim* cell = nullptr;
+  /// Stored as the one model of its cell in experiment_id, work the operator
+  /// does by hand: a model the cell held is superseded (Store::InsertCellModel).
+  bool supersede = false;
   /// The store the demos and their frames are read from (a cluster worker's
   /// main store, opened read-only); null: the store the model goes into.
   const db::Store* demo_store = nullptr;
@@ -43,12 +46,14 @@ struct TrainRequest {
 
 struct TrainedModel {
   std::int64_t id = 0;
+  std::optional<std::int64_t> superseded;  ///< the cell's earlier model (supersede)
   ModelRecord record;
 };
 
 /// The demos a request trains on: the split of the eligible `listed` demos
-/// (complete, 2 frames or more, of the pool and driver asked for) and the N
-/// drawn for training. `where` names the store in a refusal (CliError).
+/// (complete, 2 frames or more, of the pool and driver asked for; without a
+/// pool, not excluded: an experiment's pool is fixed when it starts) and the
+/// N drawn for training. `where` names the store in a refusal (CliError).
 struct TrainingDemos {
   nn::DemoSplit split;
   std::vector<std::int64_t> train;

@@ -10,6 +10,7 @@
 #include "app/common/progress.hpp"
 #include "app/services/provenance.hpp"
 #include "app/services/report_data.hpp"
+#include "app/sweep/console_work.hpp"
 #include "app/sweep/experiment.hpp"
 #include "db/frame_checksum.hpp"
 #include "reports/format.hpp"
@@ -56,26 +57,72 @@ std::string StatusName(DemoStatus s) { return std::string(ToString(s)); }
 
 reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
   const ExperimentRecord e = store.GetExperiment(id);
-  const ExperimentConfig config = ExperimentConfig::FromJson(e.config_json);
   reports::CardData c;
+  c.console = IsConsoleWork(e);
   c.experiment_id = id;
   c.name = e.name;
   c.status = e.status;
   c.created_utc = Utc(e.created_ms);
   c.finished_utc = Utc(e.finished_ms);
-  c.reproduce = ReproduceCommand(config);
   c.software = CodeVersion();
-  if (const auto bench = store.BenchJson(config.bench.Id())) {
-    c.bench_json = nlohmann::json::parse(*bench).dump(2);  // stored by this station: valid
+
+  // The counted models: each cell's one. The rest of the experiment's were
+  // superseded by a retrain in their cell.
+  std::set<std::int64_t> counted;
+  for (const db::ExperimentCell& cell : store.ListExperimentCells(id)) {
+    if (cell.model_id) counted.insert(*cell.model_id);
+  }
+  std::vector<ModelRecord> models;
+  for (ModelRecord& m : store.ListModels()) {
+    if (m.experiment_id == id) models.push_back(std::move(m));
+  }
+  if (counted.empty()) {  // stored before cells: every model counts
+    for (const ModelRecord& m : models) counted.insert(m.id);
   }
 
-  const std::set<std::int64_t> pool(config.demo_ids.begin(), config.demo_ids.end());
-  std::set<std::string> benches{config.bench.Id()}, calibrations;
+  std::set<std::int64_t> pool;
+  std::string main_bench;
+  if (c.console) {
+    // Console work has no fixed pool: its demos are the ones its models were split from.
+    for (const ModelRecord& m : models) {
+      if (counted.count(m.id) == 0) continue;
+      for (const auto* part : {&m.train_demo_ids, &m.val_demo_ids, &m.test_demo_ids}) {
+        pool.insert(part->begin(), part->end());
+      }
+    }
+    std::set<std::string> pool_benches;
+    for (const std::int64_t d : pool) {
+      const std::string b = store.GetDemo(d).bench;
+      pool_benches.insert(b.empty() ? "randomised" : b);
+    }
+    if (pool_benches.size() == 1) main_bench = *pool_benches.begin();
+    c.reproduce = "none: the console's work, chosen by hand (see below)";
+    c.min_steps = -1;  // the console's choice, not stored with the model
+  } else {
+    const ExperimentConfig config = ExperimentConfig::FromJson(e.config_json);
+    pool.insert(config.demo_ids.begin(), config.demo_ids.end());
+    main_bench = config.bench.Id();
+    c.reproduce = ReproduceCommand(config);
+    c.min_steps = config.min_steps;
+  }
+  if (!main_bench.empty()) {
+    if (const auto bench = store.BenchJson(main_bench)) {
+      c.bench_json = nlohmann::json::parse(*bench).dump(2);  // stored by this station: valid
+    }
+  }
+
+  std::set<std::string> benches, calibrations;
+  if (!main_bench.empty()) benches.insert(main_bench);
   std::map<std::string, int> recorded;  // "driver sim, bench bench:1" -> demos of the pool
   for (const DemoInfo& d : store.ListDemos()) {
     const std::string bench = d.bench.empty() ? "randomised" : d.bench;
     const bool in_pool = pool.count(d.id) > 0;
-    if (!in_pool && (d.driver != "sim" || bench != config.bench.Id() || d.imported)) continue;
+    if (!in_pool && (d.driver != "sim" || bench != main_bench || d.imported)) continue;
+    if (d.excluded) {
+      c.exclusions.push_back("demo " + std::to_string(d.id) + " (" + d.placement + ", " +
+                             StatusName(d.status) + (in_pool ? ", in the pool" : "") +
+                             "): excluded " + Utc(d.excluded->at_ms) + ": " + d.excluded->reason);
+    }
     if (in_pool) {
       benches.insert(bench);
       if (d.driver != "sim") calibrations.insert(d.config);
@@ -105,8 +152,17 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
 
   std::set<std::string> versions;
   int widest = -1;
-  for (const ModelRecord& m : store.ListModels()) {
-    if (m.experiment_id != id) continue;
+  for (const ModelRecord& m : models) {
+    if (counted.count(m.id) == 0) {
+      c.superseded.push_back("model " + std::to_string(m.id) + " (" +
+                             std::string(ToString(m.rep)) + ", " +
+                             std::to_string(m.train_demo_ids.size()) + " demos, seed " +
+                             std::to_string(m.hyper.seed) + ", " + std::to_string(m.hyper.epochs) +
+                             " epochs): superseded" +
+                             (m.superseded_by ? " by model " + std::to_string(*m.superseded_by)
+                                              : std::string()));
+      continue;
+    }
     const ModelRecord full = store.GetModel(m.id);
     const auto* bytes = reinterpret_cast<const std::uint8_t*>(full.weights.data());
     c.models.push_back(
@@ -126,9 +182,12 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
   }
   c.model_code_versions.assign(versions.begin(), versions.end());
   c.split_train = c.pool - c.split_val - c.split_test;
-  c.min_steps = config.min_steps;
 
   for (const TrialInfo& t : store.ListTrials(id)) {
+    if (counted.count(t.model_id) == 0) {
+      ++c.superseded_trials;
+      continue;
+    }
     ++c.trials.total;
     switch (t.outcome) {
       case TrialOutcome::kSuccess:

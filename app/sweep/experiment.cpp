@@ -60,6 +60,9 @@ ExperimentConfig ExperimentConfig::FromJson(const std::string& text) {
   ExperimentConfig c;
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
+    if (j.is_object() && j.value("kind", "") == "console") {
+      throw CliError("it is the console's work, not a sweep: nothing plans, resumes or works it");
+    }
     c.counts = j.at("counts").get<std::vector<int>>();
     c.reps.clear();
     for (const std::string& r : j.at("reps").get<std::vector<std::string>>()) {

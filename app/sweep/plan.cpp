@@ -29,6 +29,7 @@ std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
     // An imported demo may say driver sim, but no command here records it
     // again: a pool of recorded demos is what the card's command rebuilds.
     if (d.imported) continue;
+    if (d.excluded) continue;  // the operator took it out, with a reason
     if ((d.bench.empty() ? randomised : d.bench) != bench.Id()) continue;  // never mix benches
     if (d.offset <= -1.0 && static_cast<int>(left.size()) < want_each) left.push_back(d.id);
     if (d.offset >= 1.0 && static_cast<int>(right.size()) < c.pool - want_each) {

@@ -1,5 +1,6 @@
 #include "app/sweep/rules.hpp"
 
+#include "app/sweep/console_work.hpp"
 #include "app/sweep/plan.hpp"
 #include "engine/trial_runner.hpp"
 
@@ -18,8 +19,10 @@ TrainRequest CellTrainRequest(const ExperimentConfig& config, const db::Experime
   return req;
 }
 
-db::CellPlan SweepRules::Plan(const ExperimentRecord& experiment, const db::ExperimentCell& cell,
-                              const std::vector<DemoInfo>* demos) const {
+std::optional<db::CellPlan> SweepRules::Plan(const ExperimentRecord& experiment,
+                                             const db::ExperimentCell& cell,
+                                             const std::vector<DemoInfo>* demos) const {
+  if (IsConsoleWork(experiment)) return std::nullopt;  // the operator's choices, nothing planned
   const ExperimentConfig config = ExperimentConfig::FromJson(experiment.config_json);
   db::CellPlan plan;
   for (const TrialPlanItem& t : TrialPlan(config, cell.seed))

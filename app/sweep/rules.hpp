@@ -16,8 +16,9 @@ TrainRequest CellTrainRequest(const ExperimentConfig& config, const db::Experime
 
 class SweepRules final : public db::ExperimentRules {
  public:
-  /// Throws CliError when the stored settings are malformed.
-  db::CellPlan Plan(const ExperimentRecord& experiment, const db::ExperimentCell& cell,
+  /// Throws CliError when the stored settings are malformed; empty for
+  /// console work (app/sweep/console_work.hpp).
+  std::optional<db::CellPlan> Plan(const ExperimentRecord& experiment, const db::ExperimentCell& cell,
                     const std::vector<DemoInfo>* demos) const override;
 };
 

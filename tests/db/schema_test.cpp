@@ -48,7 +48,7 @@ TEST_F(StoreTest, MigratesEmptyFileAndReopens) {
 }
 
 TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
-  static_assert(kSchemaVersion == 6, "a new migration needs its own test here");
+  static_assert(kSchemaVersion == 7, "a new migration needs its own test here");
   const std::string path = PathIn("v1.db");
   {
     Connection raw(path, true);
@@ -129,6 +129,36 @@ TEST_F(StoreTest, MigratesSchemaFiveToSixMarkingImportedDemos) {
   const auto again = store.ContentFingerprints();
   ASSERT_EQ(again.size(), 1u);  // the same content: one fingerprint
   EXPECT_EQ(again.begin()->first, prints.begin()->first);
+}
+
+// Schema 7 gives demos their source (sim operator, file; who drove a console
+// demo before it is not known), clock and worst tick, trials their loop
+// timing (not known before), demos an exclusion log and models
+// superseded_by; no row is lost.
+TEST_F(StoreTest, MigratesSchemaSixToSevenNamingDemoSources) {
+  const std::string path = PathIn("v6.db");
+  {
+    Connection raw(path, true);
+    MakeOlderStore(raw, 6);
+    raw.Exec(
+        "INSERT INTO demos (id, placement, offset, operator_name, driver, started_ms, ended_ms,"
+        " status, late_ticks, seed, config, fault, notes, writer_pid, origin) VALUES"
+        " (1, 'left', -1, 'expert-sim', 'sim', 1, 2, 'complete', 0, 0, '', '', '', 0, 'recorded'),"
+        " (2, 'left', -1, 'import', 'sim', 1, 2, 'complete', 0, 0, '', '', 'imported', 0,"
+        " 'imported'),"
+        " (3, 'right', 1, 'console', 'sim', 1, 2, 'complete', 3, 0, '', '', '', 0, 'recorded')");
+  }
+  Store store(path);
+  EXPECT_EQ(UserVersion(path), kSchemaVersion);
+  EXPECT_EQ(store.GetDemo(1).source, kSourceSimOperator);
+  EXPECT_EQ(store.GetDemo(2).source, kSourceFile);
+  EXPECT_EQ(store.GetDemo(3).source, "");  // keyboard or gamepad: schema 6 did not say
+  EXPECT_EQ(store.GetDemo(3).late_ticks, 3);
+  EXPECT_EQ(store.GetDemo(3).clock, "");
+  EXPECT_FALSE(store.GetDemo(3).worst_period_ms);
+  EXPECT_FALSE(store.GetDemo(3).excluded);
+  EXPECT_TRUE(store.ExclusionLog(3).empty());
+  EXPECT_TRUE(store.Check().problems.empty());
 }
 
 // Schema 3 rebuilds the trials table (a wider outcome CHECK): every trial,

@@ -34,8 +34,8 @@ inline HyperParams MergeHyper() {
 /// The plan of the fixture's one cell, as the sweep's rules would give it.
 class MergeRules final : public db::ExperimentRules {
  public:
-  db::CellPlan Plan(const ExperimentRecord&, const db::ExperimentCell& cell,
-                    const std::vector<DemoInfo>* demos) const override {
+  std::optional<db::CellPlan> Plan(const ExperimentRecord&, const db::ExperimentCell& cell,
+                                   const std::vector<DemoInfo>* demos) const override {
     db::CellPlan p;
     p.trials = {{-1.0, 11}, {1.0, 12}};
     p.bench = "bench:1";
@@ -147,9 +147,10 @@ inline void MakeMergeShard(const std::string& main, const std::string& path, boo
     if (done) {
       auto claim = s.ClaimCell(1);
       const db::CellPlan plan =
-          MergeRules().Plan(s.GetExperiment(1), claim->cell(), nullptr);
+          MergeRules().Plan(s.GetExperiment(1), claim->cell(), nullptr).value();
       const std::vector<DemoInfo> rows = m.ListDemos();
-      const db::CellPlan split = MergeRules().Plan(s.GetExperiment(1), claim->cell(), &rows);
+      const db::CellPlan split =
+          MergeRules().Plan(s.GetExperiment(1), claim->cell(), &rows).value();
       ModelRecord model;
       model.hyper = plan.hyper;
       model.experiment_id = 1;

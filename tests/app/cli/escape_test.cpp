@@ -106,10 +106,10 @@ TEST_F(CliEscape, StoredTextReachesTheTerminalAsVisibleEscapes) {
       "report --experiment " + exp + " --format markdown",
       "report --experiment " + exp + " --format latex",
       "report --experiment " + exp + " --format latex --table trials",
-      "report --table trials",
-      "report --format markdown --table trials",
-      "report --format latex --table trials",
-      "report --format csv --table trials"};
+      "report --table trials --all",
+      "report --format markdown --table trials --all",
+      "report --format latex --table trials --all",
+      "report --format csv --table trials --all"};
   for (const std::string& args : commands) {
     const std::string out = Run(args);
     EXPECT_FALSE(HasTerminalControl(out)) << args << ":\n" << out;
@@ -121,7 +121,7 @@ TEST_F(CliEscape, StoredTextReachesTheTerminalAsVisibleEscapes) {
   EXPECT_NE(Run("db check").find("(servo \\x1b[2J\\x0d\\x0ahealthy)"), std::string::npos);
   EXPECT_NE(Run("trials show " + trial).find("(scored \\x1b[2Jauto)"), std::string::npos);
   EXPECT_NE(Run("trials list").find("\\x1b[2Jauto"), std::string::npos);
-  EXPECT_NE(Run("report --table trials").find("\\x1b[2Jauto"), std::string::npos);
+  EXPECT_NE(Run("report --table trials --all").find("\\x1b[2Jauto"), std::string::npos);
 }
 
 TEST_F(CliEscape, ExperimentNameCannotInjectLatexLines) {
@@ -150,12 +150,12 @@ TEST_F(CliEscape, ExperimentNameCannotInjectLatexLines) {
 TEST_F(CliEscape, CsvAndMarkdownKeepHostileTextInItsCell) {
   MakeHostileStore();
   // The whole store's report: the hostile trial belongs to no counted cell.
-  const std::string csv = Run("report --format csv --table trials");
+  const std::string csv = Run("report --format csv --table trials --all");
   EXPECT_NE(csv.find(",\"'=HYPERLINK(\"\"http://evil\"\",\"\"left\"\")|\n| 9 |\","),
             std::string::npos)
       << csv;
   EXPECT_NE(csv.find(",\\x1b[2Jauto,"), std::string::npos) << csv;
-  const std::string md = Run("report --format markdown --table trials");
+  const std::string md = Run("report --format markdown --table trials --all");
   std::istringstream rows(md);
   std::string row;
   int n = 0;
