@@ -35,6 +35,9 @@ struct CheckReport {
   std::vector<TrialInfo> interrupted_trials;
   /// aborted, e-stopped, or a failure with reason fault.
   std::vector<TrialInfo> cut_short_trials;
+  /// Excluded by the operator, with why (kept; no new training, pool or
+  /// export takes them).
+  std::vector<DemoInfo> excluded_demos;
 
   /// Frames (demo and trial-step) stored under schema 1, without a checksum:
   /// not verified.

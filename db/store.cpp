@@ -873,10 +873,11 @@ void Store::CheckRecords(CheckReport& r, const ExperimentRules* rules) const {
   r.trials_by_outcome = CountBy(*db_, "SELECT outcome, count(*) FROM trials GROUP BY outcome");
   for (DemoInfo& d : ListDemos()) {
     if (d.status == DemoStatus::kRecording && !WriterAlive(d.writer_pid)) {
-      r.interrupted_demos.push_back(std::move(d));
+      r.interrupted_demos.push_back(d);
     } else if (d.status == DemoStatus::kCutShort) {
-      r.cut_short_demos.push_back(std::move(d));
+      r.cut_short_demos.push_back(d);
     }
+    if (d.excluded) r.excluded_demos.push_back(std::move(d));
   }
   for (TrialInfo& t : ListTrials()) {
     if (t.outcome == TrialOutcome::kRunning && !WriterAlive(t.writer_pid)) {

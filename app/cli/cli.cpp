@@ -19,10 +19,11 @@ int RunCli(int argc, char** argv) {
   });
   app.set_version_flag("--version",
                        std::string(BCSTATION_VERSION) + " (" BCSTATION_GIT_VERSION ")");
-  // In the order `--help` lists them; AddDbCommands makes `demos` before
+  // In the order `--help` lists them; AddDemosCommands makes `demos` before
   // AddCollectCommand adds `demos show` to it.
   AddConsoleCommand(app);
   AddDbCommands(app);
+  AddDemosCommands(app);
   AddCollectCommand(app);
   AddTrainCommands(app);
   AddTrialCommands(app);

@@ -5,7 +5,8 @@
 
 namespace bc::app {
 
-void AddDbCommands(CLI::App& app);      // db check, demos list/show      (db.cpp)
+void AddDbCommands(CLI::App& app);      // db check, db migrate           (db.cpp)
+void AddDemosCommands(CLI::App& app);   // demos list, exclude, include   (demos.cpp)
 void AddCollectCommand(CLI::App& app);  // collect, demos show            (collect.cpp)
 void AddBenchCommand(CLI::App& app);    // bench                          (bench.cpp)
 void AddHwCommands(CLI::App& app);      // hw check, calibrate            (hw.cpp)

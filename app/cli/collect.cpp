@@ -171,7 +171,7 @@ void AddCollectCommand(CLI::App& app) {
   auto s = std::make_shared<ShowArgs>();
   CLI::App* demos = nullptr;
   try {
-    demos = app.get_subcommand("demos");  // made by AddDbCommands (demos list)
+    demos = app.get_subcommand("demos");  // made by AddDemosCommands (demos list)
   } catch (const CLI::OptionNotFound&) {
     demos = app.add_subcommand("demos", "Recorded demonstrations");
     demos->require_subcommand(1);

@@ -1,4 +1,4 @@
-// `bcstation db check` and `bcstation demos list`: read-only views of a store.
+// `bcstation db check` and `db migrate`.
 #include <cstdio>
 #include <ctime>
 #include <iostream>
@@ -80,26 +80,17 @@ void PrintCheck(const std::string& path, const db::CheckReport& r) {
               << reports::TerminalText(StopDescription(t)) << "), " << t.step_count << " steps kept"
               << (counted ? "" : ", not counted in k/n") << "\n";
   }
+  for (const DemoInfo& d : r.excluded_demos) {
+    std::cout << "excluded: demo " << d.id << " (" << reports::TerminalText(d.placement) << ", "
+              << ToString(d.status) << ") since " << LocalTime(d.excluded->at_ms) << ": "
+              << reports::TerminalText(d.excluded->reason) << "\n";
+  }
   for (const std::string& p : r.problems) {
     std::cout << "problem: " << reports::TerminalText(p) << "\n";  // may quote stored text
   }
   std::cout << (r.healthy ? "healthy"
                           : "unhealthy: " + std::to_string(r.problems.size()) + " problem(s)")
             << "\n";
-}
-
-void ListDemos(const db::Store& store) {
-  for (const DemoInfo& d : store.ListDemos()) {
-    const bool interrupted = d.status == DemoStatus::kRecording && !db::WriterAlive(d.writer_pid);
-    char line[160];
-    std::snprintf(line, sizeof line, "%6lld  %-6s  %5d frames  %5.1f Hz  %-11s  %s",
-                  static_cast<long long>(d.id), reports::TerminalText(d.placement).c_str(),
-                  d.frame_count, d.achieved_hz,
-                  interrupted ? "interrupted" : ToString(d.status).data(),
-                  LocalTime(d.started_ms).c_str());
-    // Where it came from: an imported demo says so, whatever its file claimed.
-    std::cout << line << (d.imported ? "  imported" : "") << "\n";
-  }
 }
 
 }  // namespace
@@ -136,16 +127,6 @@ void AddDbCommands(CLI::App& app) {
     std::cout << "store: " << store.path() << " (schema " << db::kSchemaVersion << ")\n";
   });
 
-  auto* demos = app.add_subcommand("demos", "Recorded demonstrations");
-  demos->require_subcommand(1);
-  auto* list = demos->add_subcommand(
-      "list",
-      "One line per demo: id, placement, frames, achieved Hz, status (\"interrupted\" = "
-      "recording by a process that is gone), start date (local time), and \"imported\" for a "
-      "demo dataset import stored");
-  auto list_db = std::make_shared<std::string>();
-  AddDbOption(*list, *list_db);
-  list->callback([list_db] { ListDemos(db::Store::OpenReadOnly(*list_db)); });
 }
 
 }  // namespace bc::app

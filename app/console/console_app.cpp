@@ -152,6 +152,26 @@ bool ConsoleApp::HandleKey(int key) {
       case Question::Kind::kCancelTraining:
         Execute(cmd::CancelTraining{});
         break;
+      case Question::Kind::kKeepUnclosed:
+        Execute(cmd::StopRecording{true, false});
+        break;
+      case Question::Kind::kExcludeDemo:
+      case Question::Kind::kIncludeDemo:
+        try {
+          const DemoInfo d = q.kind == Question::Kind::kExcludeDemo
+                                 ? store_.ExcludeDemo(q.demo_id, q.reason)
+                                 : store_.IncludeDemo(q.demo_id);
+          Execute(cmd::Notice{"demo " + std::to_string(d.id) +
+                              (d.excluded ? " excluded: " + d.excluded->reason
+                                          : std::string(" included again"))});
+          LoadStore();
+          if (snapshot_.last_demo && snapshot_.last_demo->id == d.id) {
+            snapshot_.last_demo->excluded = d.excluded;
+          }
+        } catch (const std::exception& e) {
+          Execute(cmd::Notice{e.what()});
+        }
+        break;
       case Question::Kind::kNone:
         break;
     }
@@ -279,6 +299,7 @@ void ConsoleApp::Refresh() {
   snapshot_.job = rs.job;
   snapshot_.ticks = rs.ticks;
   snapshot_.closures = rs.closures;
+  snapshot_.centred_closures = rs.centred_closures;
   snapshot_.trial_steps = rs.trial_steps;
   snapshot_.awaiting_score = rs.awaiting_score;
   CopyStop(rs);
@@ -286,6 +307,12 @@ void ConsoleApp::Refresh() {
   snapshot_.joints_ok = rs.joints_ok;
   snapshot_.last_fault = rs.fault;
   snapshot_.last_demo = rs.last_demo;
+  if (snapshot_.last_demo) {  // as the store has it now (X may have excluded it since)
+    const auto at = exclusions_.find(snapshot_.last_demo->id);
+    if (at != exclusions_.end()) snapshot_.last_demo->excluded = at->second;
+  }
+  snapshot_.last_demo_closures = rs.last_demo_closures;
+  snapshot_.last_demo_centred = rs.last_demo_centred;
   snapshot_.last_trial = rs.last_trial;
   snapshot_.series_total = rs.series_total;
   snapshot_.series_run = rs.series_run;
@@ -352,11 +379,19 @@ void ConsoleApp::LoadStore() {
     std::map<std::string, PlacementCounts> by;
     snapshot_.demo_total = 0;
     snapshot_.pool.clear();
+    exclusions_.clear();
     for (const DemoInfo& d : store_.ListDemos()) {
-      if (d.status == DemoStatus::kComplete)
-        snapshot_.pool.push_back({d.id, d.offset, d.frame_count});
+      exclusions_[d.id] = d.excluded;
+      if (d.driver != rig_.driver()) continue;  // what this console trains on
       PlacementCounts& c = by[d.placement];
       c.placement = d.placement;
+      ++snapshot_.demo_total;
+      if (d.excluded) {
+        ++c.excluded;
+        continue;
+      }
+      if (d.status == DemoStatus::kComplete)
+        snapshot_.pool.push_back({d.id, d.offset, d.frame_count});
       switch (d.status) {
         case DemoStatus::kComplete:
           ++c.complete;
@@ -371,7 +406,6 @@ void ConsoleApp::LoadStore() {
           ++c.recording;
           break;
       }
-      ++snapshot_.demo_total;
     }
     snapshot_.demos.clear();
     for (auto& [label, c] : by) snapshot_.demos.push_back(c);
@@ -386,12 +420,19 @@ void ConsoleApp::LoadStore() {
       s.demos = static_cast<int>(m.train_demo_ids.size());
       s.test_mse = m.test_mse.overall;
       s.success = kn[m.id];
+      s.superseded_by = m.superseded_by;
       snapshot_.models.push_back(s);
     }
     snapshot_.trial_total = static_cast<int>(trials.size());
     snapshot_.recent_trials.assign(trials.end() - std::min<std::size_t>(trials.size(), 8),
                                    trials.end());
-    snapshot_.table1 = reports::BuildTable1(LoadReportData(store_, std::nullopt));
+    // Table I of this console's work (one model per cell), else what
+    // `report` shows by default.
+    std::optional<std::int64_t> scope = DefaultReportScope(store_);
+    for (const ExperimentRecord& e : store_.ListExperiments()) {
+      if (IsConsoleWork(e) && ConsoleWorkDriver(e) == rig_.driver()) scope = e.id;
+    }
+    snapshot_.table1 = reports::BuildTable1(LoadReportData(store_, scope));
   } catch (const std::exception& e) {
     snapshot_.last_fault = e.what();
   }

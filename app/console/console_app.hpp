@@ -2,6 +2,7 @@
 // The console without the terminal: the screens, the rig and training
 // workers, and the UI thread's own store. The curses layer feeds it keys and
 // draws what Draw() returns; tests drive it the same way, headless.
+#include <map>
 #include <array>
 #include <memory>
 #include <string>
@@ -89,6 +90,8 @@ class ConsoleApp {
   CollectScreen* collect_ = nullptr;
   ScreenId screen_ = ScreenId::kStation;
   StationSnapshot snapshot_;
+  /// Each demo's exclusion as the store last said (LoadStore).
+  std::map<std::int64_t, std::optional<DemoInfo::Exclusion>> exclusions_;
   std::uint64_t seen_rig_version_ = ~0ull, seen_train_version_ = ~0ull;
   double reference_offset_ = 99.0;
   bool help_open_ = false;

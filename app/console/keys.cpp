@@ -53,6 +53,7 @@ std::vector<KeyBinding> Own(ScreenId screen) {
           // Unlabelled: the key rows and the help overlay are full; the
           // screen's header shows the bench and "b bench".
           {'b', Action::kNextBench, nullptr, nullptr},
+          {'X', Action::kExcludeDemo, nullptr, nullptr},  // "X exclude" in the header, as b
           {kKeyLeft, Action::kBaseLeft, "\u2190\u2192", "base", "Left/Right: base (turn)"},
           {kKeyRight, Action::kBaseRight, nullptr, nullptr},
           {kKeyUp, Action::kWristUp, "\u2191\u2193", "wrist", "Up/Down: wrist (tilt)"},

@@ -61,6 +61,7 @@ enum class Action {
   kNextPlacement,  ///< toggles left/right
   kPickOffset,     ///< cycles the intermediate offsets
   kNextBench,      ///< cycles the benches sim demos are recorded on
+  kExcludeDemo,    ///< asks to exclude (or include again) the last demo
   kExpertDemo,
   kHome,
   kHalt,

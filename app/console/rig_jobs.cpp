@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <optional>
 
 #include "app/console/rig_worker.hpp"
 #include "app/console/sim_scene.hpp"
@@ -11,11 +13,13 @@
 #include "app/services/provenance.hpp"
 #include "app/services/recording.hpp"
 #include "app/services/trials.hpp"
+#include "app/sweep/console_work.hpp"
 #include "drivers/sim/expert_teleop.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
 #include "engine/judge.hpp"
 #include "engine/safety.hpp"
+#include "engine/trial_rules.hpp"
 
 namespace bc::app::console {
 
@@ -33,10 +37,17 @@ DemoInfo BaseDemo(double offset, const std::string& driver) {
 void RigWorker::Record(const Job& job) {
   keyboard_.Reset();
   RecordOptions options;
-  options.on_tick = [this](const FrameRecord& f) {
+  ClosureDetector closures;
+  std::function<std::optional<GroundTruth>()> truth;  // the simulator's; none on the arm
+  options.on_tick = [this, &closures, &truth](const FrameRecord& f) {
     Publish(&f.frame, &f.joints);
+    const bool closed = closures.Update(f.joints[kGripper]);
+    const std::optional<GroundTruth> now = closed && truth ? truth() : std::nullopt;
     std::lock_guard lock(mutex_);
     status_.ticks = f.index + 1;
+    if (!closed) return;
+    ++status_.closures;
+    if (now && IsCentred(*now)) ++status_.centred_closures;
   };
   RecordResult r;
   if (hardware_) {
@@ -53,6 +64,11 @@ void RigWorker::Record(const Job& job) {
     auto scene = std::make_unique<SimScene>(job.offset, seed, std::make_unique<WallClock>(),
                                             job.bench.value());
     if (!Engage(scene->arm)) return;
+    {
+      std::lock_guard lock(mutex_);
+      status_.centred_closures = 0;
+    }
+    truth = [&world = scene->world]() -> std::optional<GroundTruth> { return world.Truth(); };
     DemoInfo info = BaseDemo(job.offset, "sim");
     info.clock = "wall";  // the operator drives the simulator in real time
     info.seed = seed;
@@ -74,6 +90,8 @@ void RigWorker::Record(const Job& job) {
   }
   std::lock_guard lock(mutex_);
   status_.last_demo = r.info;
+  status_.last_demo_closures = status_.closures;
+  status_.last_demo_centred = status_.centred_closures;
   status_.last_demo_end = std::chrono::steady_clock::now();
   if (!r.status) SetFaultLocked(r.status);
   ++status_.store_version;
@@ -94,17 +112,28 @@ void RigWorker::Expert(const Job& job) {
   info.config = scene->world.ConfigJson();
   info.notes = expert.Describe();
   RecordOptions options;
-  options.on_tick = [this](const FrameRecord& f) {
+  ClosureDetector closures;
+  {
+    std::lock_guard lock(mutex_);
+    status_.centred_closures = 0;
+  }
+  options.on_tick = [this, &closures, &world = scene->world](const FrameRecord& f) {
     Publish(&f.frame, &f.joints);
     keyboard_.PollGamepad();  // the expert reads no teleop: the gamepad's e-stop still stops it
+    const bool closed = closures.Update(f.joints[kGripper]);
+    const bool centred = closed && IsCentred(world.Truth());
     std::lock_guard lock(mutex_);
     status_.ticks = f.index + 1;
+    status_.closures += closed;
+    status_.centred_closures += centred;
   };
   const RecordResult r = RecordDemoToStore(store_, scene->arm, scene->world.camera(), expert,
                                            *scene->clock, info, options, &stop_);
   EndSimJob(std::move(scene));
   std::lock_guard lock(mutex_);
   status_.last_demo = r.info;
+  status_.last_demo_closures = status_.closures;
+  status_.last_demo_centred = status_.centred_closures;
   status_.last_demo_end = std::chrono::steady_clock::now();
   if (!r.status) SetFaultLocked(r.status);
   ++status_.store_version;
@@ -183,6 +212,8 @@ std::optional<TrialOutcome> RigWorker::Trial(const Job& job, bool& faulted) {
   TrialInfo info;
   info.offset = job.offset;
   info.placement = PlacementLabel(job.offset);
+  // A trial of a model of the console's work belongs to that experiment.
+  info.experiment_id = ConsoleExperimentOf(store_, model);
   if (hardware_) {
     if (!Engage(*hw_arm_)) return std::nullopt;
     OperatorJudge judge([this] {

@@ -381,6 +381,7 @@ void RigWorker::RunJob(const Job& job) {
     std::lock_guard lock(mutex_);
     status_.ticks = 0;
     status_.closures = 0;
+    status_.centred_closures = -1;
     status_.job = job.kind == Job::kTrial ? RigJob::kTrial : RigJob::kRecording;
     if (job.kind == Job::kHome) status_.job = RigJob::kIdle;
   }

@@ -61,7 +61,10 @@ struct RigOptions {
 struct RigStatus {
   RigJob job = RigJob::kIdle;
   int ticks = 0;
-  int closures = 0;
+  int closures = 0;           ///< of the trial or demo in progress
+  /// Of the demo in progress: closures made with the plant centred (sim
+  /// ground truth); -1 where nothing can tell (the real arm).
+  int centred_closures = -1;
   int trial_steps = 100;
   bool awaiting_score = false;
   bool estopped = false;     ///< latched: nothing moves until ReleaseStop
@@ -76,6 +79,9 @@ struct RigStatus {
   bool fault_is_stop = false;  ///< `fault` only says the emergency stop ended the job
   std::string notice;
   std::optional<DemoInfo> last_demo;
+  /// The last demo's closures and centred closures (as closures and
+  /// centred_closures were when it ended).
+  int last_demo_closures = 0, last_demo_centred = -1;
   std::optional<std::chrono::steady_clock::time_point> last_demo_end;
   std::optional<TrialInfo> last_trial;
   /// The trial series (N trials per Enter) in progress or last run.

@@ -87,6 +87,9 @@ struct Question {
     kBringUp,         ///< Home's question before unpowered servos come up
     kReplaceExport,   ///< "replace <path>? y/n": y writes `replace_with`
     kCancelTraining,  ///< "cancel training ...? y/n": y cancels the run
+    kKeepUnclosed,    ///< Enter on a demo that never closed while centred: y keeps it
+    kExcludeDemo,     ///< "exclude demo 12 ...? y/n": y excludes `demo_id` for `reason`
+    kIncludeDemo,     ///< "include demo 12 again? y/n"
   };
   Question() = default;
   Question(Kind k, std::string question, std::string if_declined,
@@ -99,6 +102,8 @@ struct Question {
   std::string text;      ///< the question as shown ("replace exports/x.csv? y/n")
   std::string declined;  ///< the notice after any answer but y
   std::optional<Export> replace_with;  ///< kReplaceExport: the export y runs
+  std::int64_t demo_id = 0;            ///< kExcludeDemo, kIncludeDemo
+  std::string reason;                  ///< kExcludeDemo: stored with the exclusion
   bool open() const { return kind != Kind::kNone; }
 };
 
@@ -119,6 +124,7 @@ using Command =
 struct PlacementCounts {
   std::string placement;  ///< PlacementLabel
   int complete = 0, discarded = 0, cut_short = 0, recording = 0;
+  int excluded = 0;  ///< of any status, excluded by the operator (not in the other counts)
 };
 
 struct ModelSummary {
@@ -127,6 +133,7 @@ struct ModelSummary {
   int demos = 0;                  ///< training-set size
   double test_mse = 0.0;          ///< rad^2
   reports::SuccessCount success;  ///< k/n, and the aborted and e-stopped trials beside it
+  std::optional<std::int64_t> superseded_by;  ///< a retrain in its cell: kept, not counted
 };
 
 struct TrainState {
@@ -169,10 +176,12 @@ struct StationSnapshot {
   RigJob job = RigJob::kIdle;
   int ticks = 0;                    ///< of the demo or trial in progress
   std::string recording_placement;  ///< PlacementLabel of the demo being recorded (not cut short)
-  int closures = 0;                 ///< trial in progress
+  int closures = 0;                 ///< trial or demo in progress
+  int centred_closures = -1;        ///< demo in progress, plant centred; -1: cannot tell
   int trial_steps = 100;
   bool awaiting_score = false;        ///< hardware trial ended: operator must score
   std::optional<DemoInfo> last_demo;  ///< as finished
+  int last_demo_closures = 0, last_demo_centred = -1;  ///< as closures, centred_closures
   double since_last_demo_s = -1.0;    ///< reset timer; < 0 before the first demo
   std::optional<TrialInfo> last_trial;
   // the trial series (N trials per Enter) in progress or last run

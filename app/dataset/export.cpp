@@ -22,21 +22,24 @@ constexpr const char* kActionDefinition =
     "actions[t] = joint_pos[t+1] - joint_pos[t] (delta) or joint_pos[t+1] (position), radians, "
     "the station's training targets; the last step holds still (delta 0, position joint_pos[T-1])";
 
-/// The demos `selection` names, in id order; CliError when it names none,
-/// or an id the store does not hold or that has no frames.
+/// The demos `selection` names, in id order, never an excluded one (`demos
+/// exclude`): complete and all pass over them, an id of one is refused.
+/// CliError when it names none, or an id the store does not hold or that has
+/// no frames.
 std::vector<DemoInfo> SelectDemos(const db::Store& store, const DemoSelection& selection) {
   std::vector<DemoInfo> all = store.ListDemos();
   std::vector<DemoInfo> out;
   if (selection.kind != DemoSelection::Kind::kIds) {
     const bool complete = selection.kind == DemoSelection::Kind::kComplete;
     for (DemoInfo& d : all) {
-      if (d.frame_count < 1) continue;
+      if (d.frame_count < 1 || d.excluded) continue;
       if (complete && d.status != DemoStatus::kComplete) continue;
       out.push_back(std::move(d));
     }
     if (out.empty()) {
       throw CliError(std::string("--demos ") + (complete ? "complete" : "all") + ": no " +
-                     (complete ? "complete " : "") + "demos with frames in " + store.path());
+                     (complete ? "complete " : "") + "demos with frames (and not excluded) in " +
+                     store.path());
     }
     return out;
   }
@@ -47,6 +50,10 @@ std::vector<DemoInfo> SelectDemos(const db::Store& store, const DemoSelection& s
   for (DemoInfo& d : all) {
     if (!ids.count(d.id)) continue;
     if (d.frame_count < 1) throw CliError("demo " + std::to_string(d.id) + " has no frames");
+    if (d.excluded) {
+      throw CliError("demo " + std::to_string(d.id) + " is excluded (" + d.excluded->reason +
+                     "); bcstation demos include " + std::to_string(d.id) + " exports it again");
+    }
     ids.erase(d.id);
     out.push_back(std::move(d));
   }

@@ -29,6 +29,11 @@ std::string ConsoleWorkJson(const std::string& driver) {
 
 bool IsConsoleWork(const ExperimentRecord& e) { return ReadSettings(e).has_value(); }
 
+std::string ConsoleWorkDriver(const ExperimentRecord& e) {
+  const auto s = ReadSettings(e);
+  return s ? s->driver : std::string();
+}
+
 std::int64_t ConsoleExperiment(db::Store& store, const std::string& driver) {
   const std::vector<ExperimentRecord> all = store.ListExperiments();
   for (auto e = all.rbegin(); e != all.rend(); ++e) {

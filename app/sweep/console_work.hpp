@@ -22,6 +22,8 @@ std::string ConsoleWorkJson(const std::string& driver);
 
 /// True when `e` is console work (ConsoleWorkJson), not a sweep.
 bool IsConsoleWork(const ExperimentRecord& e);
+/// The driver of console work; empty for any other experiment.
+std::string ConsoleWorkDriver(const ExperimentRecord& e);
 
 /// The console work with `driver` ("sim", "ssc32"): the store's newest
 /// such experiment, else a new one, "console work", running.

@@ -33,6 +33,15 @@ bool IsJointKey(Action a) {
 }
 
 constexpr int kSides = 2;  // PlacementChoices: left, right, then the intermediate offsets
+
+/// Why a demo with these closures would teach the wrong thing ("never
+/// closed", "closed only off centre"), or empty. `centred` < 0: nothing
+/// can tell where the plant was (the real arm): only a closure is asked for.
+std::string NotClosedCentred(int closures, int centred) {
+  if (closures == 0) return "never closed";
+  if (centred == 0) return "closed only off centre";
+  return "";
+}
 }  // namespace
 
 std::string CollectScreen::Refusal(Action action, const StationSnapshot& s) const {
@@ -54,6 +63,10 @@ std::string CollectScreen::Refusal(Action action, const StationSnapshot& s) cons
       return recording ? "recording: the bench changes after Enter or d" : "";
     case Action::kHome:
       return Busy(s);
+    case Action::kExcludeDemo:
+      if (recording) return "recording: Enter keeps, d discards; X then excludes it";
+      if (!s.last_demo) return "no demo recorded yet this session: demos exclude ID --reason";
+      return "";
     default:
       if (IsJointKey(action) && !recording) return "not recording: r starts a demo";
       return "";
@@ -65,6 +78,22 @@ bool CollectScreen::Observe(const StationSnapshot& s) {
       s.last_demo ? std::optional<std::int64_t>(s.last_demo->id) : std::nullopt;
   const bool first = !seen_any_;
   seen_any_ = true;
+  if (first && placement_ < kSides) {
+    // A new session goes on where the store is: the side with fewer
+    // complete demos next (left on a tie), not always left.
+    int left = 0, right = 0;
+    for (const PlacementCounts& c : s.demos) {
+      if (c.placement == PlacementLabel(-1.0)) left = c.complete;
+      if (c.placement == PlacementLabel(1.0)) right = c.complete;
+    }
+    const int side = right < left ? 1 : 0;
+    seen_demo_ = id;
+    if (side != placement_) {
+      placement_ = side;
+      return true;
+    }
+    return false;
+  }
   if (id == seen_demo_) return false;
   seen_demo_ = id;
   // After keep: next side. Only a demo kept in this session moves it.
@@ -84,8 +113,37 @@ KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
       out.push_back(cmd::StartRecording{offset(), action == Action::kExpertDemo});
       return KeyResult::Changed();
     case Action::kStopKeep:
+      // A demo that never closed on the centred plant teaches the wrong
+      // thing: asked first (kept only on y).
+      if (const std::string why = NotClosedCentred(s.closures, s.centred_closures); !why.empty()) {
+        out.push_back(cmd::Ask{{Question::Kind::kKeepUnclosed,
+                                "demo " + why + ": keep it anyway? y/n",
+                                "still recording: centre the plant, c closes once, Enter keeps"}});
+        return KeyResult::Changed();
+      }
       out.push_back(cmd::StopRecording{true, false});
       return KeyResult::Changed();  // the side follows when the kept demo is seen (Observe)
+    case Action::kExcludeDemo: {
+      const DemoInfo& d = *s.last_demo;
+      const std::string name = "demo " + std::to_string(d.id);
+      if (d.excluded) {
+        cmd::Question q{Question::Kind::kIncludeDemo,
+                        "include " + name + " again (train, pools, exports)? y/n",
+                        name + " stays excluded"};
+        q.demo_id = d.id;
+        out.push_back(cmd::Ask{q});
+        return KeyResult::Changed();
+      }
+      const std::string why = NotClosedCentred(s.last_demo_closures, s.last_demo_centred);
+      cmd::Question q{Question::Kind::kExcludeDemo,
+                      "exclude " + name + " from training, pools and exports" +
+                          (why.empty() ? "" : " (" + why + ")") + "? y/n",
+                      name + " kept as it was"};
+      q.demo_id = d.id;
+      q.reason = "at the console: " + (why.empty() ? std::string("the operator's judgement") : why);
+      out.push_back(cmd::Ask{q});
+      return KeyResult::Changed();
+    }
     case Action::kDiscardRerecord:
       out.push_back(cmd::StopRecording{false, true});
       return KeyResult::Changed();
@@ -127,7 +185,8 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
   v.lines.push_back(
       Line("        ", Style::kDim)
           .Add(placement_ < kSides ? "after keep: next side" : "after keep: stays", Style::kDim)
-          .Add(s.sim ? "  n side  p offset  b bench" : "  n side  p offset", Style::kDim));
+          .Add(s.sim ? "  n side  p offset  b bench  X exclude" : "  n side  p offset  X exclude",
+               Style::kDim));
   Line state("state   ", Style::kDim);
   if (s.estopped) {
     state.Add(kEstopRefusal, Style::kBad);  // never "ready" under a stop
@@ -150,11 +209,11 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
                                                            : Style::kWarn));
   }
   v.lines.emplace_back("");
-  v.lines.emplace_back("placement  complete discarded cut-short", Style::kHeading);
+  v.lines.emplace_back("placement  complete discarded cut-short excluded", Style::kHeading);
   for (const PlacementCounts& c : s.demos) {
     char buf[112];
-    std::snprintf(buf, sizeof buf, "%s %-9s %8d %9d %9d%s", c.placement == label ? ">" : " ",
-                  c.placement.c_str(), c.complete, c.discarded, CutShort(c, s),
+    std::snprintf(buf, sizeof buf, "%s %-9s %8d %9d %9d %8d%s", c.placement == label ? ">" : " ",
+                  c.placement.c_str(), c.complete, c.discarded, CutShort(c, s), c.excluded,
                   Recording(c, s) ? "  +1 now" : "");
     v.lines.emplace_back(buf, c.placement == label ? Style::kBold : Style::kNormal);
   }

@@ -86,10 +86,14 @@ std::string JobText(const StationSnapshot& s) {
 
 std::string DemoLine(const DemoInfo& d) {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "demo %lld %s %s, %d frames, %.1f Hz",
-                static_cast<long long>(d.id), d.placement.c_str(),
-                std::string(ToString(d.status)).c_str(), d.frame_count, d.achieved_hz);
-  return buf;
+  std::snprintf(buf, sizeof buf, "demo %lld %s %s, %d frames, ", static_cast<long long>(d.id),
+                d.placement.c_str(), std::string(ToString(d.status)).c_str(), d.frame_count);
+  std::string out = buf;
+  // The simulator's own clock runs as fast as it computes: no rate to show.
+  out += d.clock == "virtual" ? std::string("virtual clock") : Fmt("%.1f Hz", d.achieved_hz);
+  if (!d.source.empty()) out += ", " + d.source;
+  if (d.excluded) out += ", EXCLUDED";
+  return out;
 }
 
 std::string TrialLine(const TrialInfo& t) {
@@ -118,6 +122,9 @@ std::string ModelLine(const ModelSummary& m) {
                 static_cast<long long>(m.id), std::string(ToString(m.rep)).c_str(), m.demos,
                 m.test_mse * 1e3, m.success.successes, m.success.trials);
   const int stopped = m.success.aborted + m.success.estopped;
+  if (m.superseded_by) {
+    return std::string(buf) + " superseded by " + std::to_string(*m.superseded_by);
+  }
   return stopped > 0 ? buf + std::string(" (+") + std::to_string(stopped) + " stopped)" : buf;
 }
 

@@ -57,6 +57,22 @@ class Tmux {
   std::string last_;
 };
 
+/// Enter keeps the demo being recorded; one that never closed while centred
+/// is asked about first ("keep it anyway? y/n"), answered y.
+void KeepDemo(Tmux& tmux) {
+  tmux.Keys("Enter");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const std::string screen = tmux.Screen();
+    if (screen.find("keep it anyway? y/n") != std::string::npos) {
+      tmux.Keys("y");
+      return;
+    }
+    if (screen.find("RECORDING") == std::string::npos) return;  // kept without a question
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
 TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
   const std::filesystem::path dir =
@@ -78,7 +94,7 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   ASSERT_TRUE(tmux.WaitFor("tick 5")) << tmux.last();
   tmux.Keys("c");
   ASSERT_TRUE(tmux.WaitFor("grip +1.")) << tmux.last();
-  tmux.Keys("Enter");
+  KeepDemo(tmux);
   ASSERT_TRUE(tmux.WaitFor("demo 1 left complete")) << tmux.last();
   ASSERT_TRUE(tmux.WaitFor("placement right")) << tmux.last();
   tmux.Keys("r");
@@ -87,7 +103,7 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   ASSERT_TRUE(tmux.WaitFor("tick 5")) << tmux.last();
   tmux.Keys("c");
   ASSERT_TRUE(tmux.WaitFor("grip +1.")) << tmux.last();
-  tmux.Keys("Enter");
+  KeepDemo(tmux);
   ASSERT_TRUE(tmux.WaitFor("demo 2 right complete")) << tmux.last();
   // A third by the scripted expert (training needs 3 for train/val/test).
   tmux.Keys("e");
@@ -215,7 +231,15 @@ TEST(ConsoleEndToEnd, HelpOverlayKeyLineAndSmallTerminal) {
   tmux.Keys("n");
   ASSERT_TRUE(tmux.WaitFor("quit cancelled")) << tmux.last();
   EXPECT_TRUE(tmux.Alive());
+  // It never closed: Enter asks before keeping it; n goes on recording.
   tmux.Keys("Enter");
+  ASSERT_TRUE(tmux.WaitFor("demo never closed: keep it anyway? y/n")) << tmux.last();
+  tmux.Keys("n");
+  ASSERT_TRUE(tmux.WaitFor("still recording")) << tmux.last();
+  EXPECT_NE(tmux.last().find("RECORDING"), std::string::npos) << tmux.last();
+  tmux.Keys("Enter");
+  ASSERT_TRUE(tmux.WaitFor("keep it anyway? y/n")) << tmux.last();
+  tmux.Keys("y");
   ASSERT_TRUE(tmux.WaitFor("demo 1 left complete")) << tmux.last();
 
   Shell(tmux.Cmd() + " resize-window -t bc -x 50 -y 12");
@@ -390,6 +414,66 @@ TEST(ConsoleEndToEnd, AbortedAndStoppedTrialsAreNotCountedAndASeriesRunsN) {
   }
   EXPECT_NE(trials[2].seed, trials[3].seed);
   std::filesystem::remove_all(dir);
+}
+
+// A kept demo can be excluded at the console, asked first and with its
+// reason stored; the counts show it and training leaves it out. X again
+// includes it. A restart goes on at the side with fewer demos.
+TEST(ConsoleEndToEnd, XExcludesTheLastDemoAndARestartGoesOnAtTheSideWithFewer) {
+  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("bc-exclude-e2e-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string db = (dir / "station.db").string();
+  const std::string start = " 'TERM=xterm-256color " + std::string(bc::testing::BinaryPath()) +
+                            " console --seed 5 --db " + db + "'";
+  {
+    Tmux tmux;
+    Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() + start);
+    ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
+    tmux.Keys("2");
+    ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
+    tmux.Keys("e");
+    ASSERT_TRUE(tmux.WaitFor("demo 1 left complete")) << tmux.last();
+    tmux.Keys("e");
+    ASSERT_TRUE(tmux.WaitFor("demo 2 right complete")) << tmux.last();
+    tmux.Keys("X");
+    ASSERT_TRUE(tmux.WaitFor("exclude demo 2 from training, pools and exports")) << tmux.last();
+    tmux.Keys("y");
+    ASSERT_TRUE(tmux.WaitFor("demo 2 excluded: at the console:")) << tmux.last();
+    ASSERT_TRUE(tmux.WaitFor("EXCLUDED")) << tmux.last();
+    tmux.Keys("X");
+    ASSERT_TRUE(tmux.WaitFor("include demo 2 again")) << tmux.last();
+    tmux.Keys("y");
+    ASSERT_TRUE(tmux.WaitFor("demo 2 included again")) << tmux.last();
+    tmux.Keys("X");
+    ASSERT_TRUE(tmux.WaitFor("exclude demo 2")) << tmux.last();
+    tmux.Keys("y");
+    ASSERT_TRUE(tmux.WaitFor("demo 2 excluded")) << tmux.last();
+    tmux.Keys("e");
+    ASSERT_TRUE(tmux.WaitFor("demo 3 left complete")) << tmux.last();
+    tmux.Keys("q");
+    for (int i = 0; i < 50 && tmux.Alive(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  {
+    const db::Store store = db::Store::OpenReadOnly(db);
+    const DemoInfo d = store.GetDemo(2);
+    ASSERT_TRUE(d.excluded);
+    EXPECT_EQ(store.ExclusionLog(2).size(), 3u);  // excluded, included, excluded: all kept
+    EXPECT_EQ(d.source, kSourceSimOperator);
+  }
+  // Left has 2 complete demos, right none that counts (demo 2 is excluded):
+  // the restart goes on at right, the side with fewer, not at left.
+  Tmux tmux;
+  Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() + start);
+  ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
+  tmux.Keys("2");
+  ASSERT_TRUE(tmux.WaitFor("placement right")) << tmux.last();
+  tmux.Keys("e");
+  ASSERT_TRUE(tmux.WaitFor("demo 4 right complete")) << tmux.last();
 }
 
 }  // namespace

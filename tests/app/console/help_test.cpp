@@ -31,7 +31,7 @@ std::string Text(const std::vector<Line>& lines) {
 StationSnapshot Idle() {
   StationSnapshot s;
   s.demos = {{"left", 5, 0, 0, 0}, {"right", 5, 0, 0, 0}};
-  s.models = {{1, ActionRep::kDelta, 2, 1e-3, {0, 0}}};
+  s.models = {{1, ActionRep::kDelta, 2, 1e-3, {0, 0}, {}}};
   return s;
 }
 

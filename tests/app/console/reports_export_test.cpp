@@ -36,7 +36,7 @@ bool Has(const std::string& text, const std::string& part) {
 
 StationSnapshot WithModel() {
   StationSnapshot s;
-  s.models = {{1, ActionRep::kDelta, 2, 1e-3, {0, 0}}};
+  s.models = {{1, ActionRep::kDelta, 2, 1e-3, {0, 0}, {}}};
   return s;
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <tuple>
 
 namespace bc::app::console {
 namespace {
@@ -19,7 +20,7 @@ const T* Find(const std::vector<Command>& out) {
 StationSnapshot Idle() {
   StationSnapshot s;
   s.demos = {{"left", 5, 0, 0, 0}, {"right", 5, 1, 0, 0}};
-  s.models = {{1, ActionRep::kDelta, 2, 1e-3, {0, 0}}, {2, ActionRep::kPosition, 4, 2e-3, {3, 5}}};
+  s.models = {{1, ActionRep::kDelta, 2, 1e-3, {0, 0}, {}}, {2, ActionRep::kPosition, 4, 2e-3, {3, 5}, {}}};
   return s;
 }
 
@@ -75,6 +76,8 @@ TEST(Collect, RecordStopKeepAlternatesPlacement) {
   EXPECT_EQ(Find<cmd::Teleop>(out)->direction, 1.0);
   out.clear();
   EXPECT_EQ(c.HandleKey(Action::kRecord, s, out).kind, KeyResult::kUnchanged);  // already recording
+  s.closures = 1;  // closed once, centred
+  s.centred_closures = 1;
   c.HandleKey(Action::kStopKeep, s, out);
   ASSERT_NE(Find<cmd::StopRecording>(out), nullptr);
   EXPECT_TRUE(Find<cmd::StopRecording>(out)->keep);
@@ -90,6 +93,77 @@ TEST(Collect, RecordStopKeepAlternatesPlacement) {
   EXPECT_EQ(c.offset(), 1.0);
   EXPECT_FALSE(c.Observe(s));  // the same demo moves it once
   EXPECT_EQ(c.offset(), 1.0);
+}
+
+// Enter kept a demo that never closed as complete, without a word: now it
+// asks, and only y keeps it (the console answers y with StopRecording).
+TEST(Collect, KeepingADemoThatNeverClosedWhileCentredAsksFirst) {
+  CollectScreen c;
+  StationSnapshot s = Idle();
+  s.job = RigJob::kRecording;
+  for (const auto& [closures, centred, says] :
+       {std::tuple{0, 0, "never closed"}, std::tuple{2, 0, "closed only off centre"},
+        std::tuple{0, -1, "never closed"}}) {
+    s.closures = closures;
+    s.centred_closures = centred;
+    std::vector<Command> out;
+    c.HandleKey(Action::kStopKeep, s, out);
+    EXPECT_EQ(Find<cmd::StopRecording>(out), nullptr) << says;
+    const cmd::Ask* ask = Find<cmd::Ask>(out);
+    ASSERT_NE(ask, nullptr) << says;
+    EXPECT_EQ(ask->question.kind, Question::Kind::kKeepUnclosed);
+    EXPECT_NE(ask->question.text.find(says), std::string::npos) << ask->question.text;
+    EXPECT_NE(ask->question.text.find("y/n"), std::string::npos);
+  }
+  // On the real arm nothing tells where the plant was: one closure is enough.
+  s.closures = 1;
+  s.centred_closures = -1;
+  std::vector<Command> out;
+  c.HandleKey(Action::kStopKeep, s, out);
+  EXPECT_NE(Find<cmd::StopRecording>(out), nullptr);
+}
+
+// A kept demo can be excluded (and included again) from the console, with
+// a reason; both ask.
+TEST(Collect, XAsksToExcludeTheLastDemoWithItsReasonAndAgainToIncludeIt) {
+  CollectScreen c;
+  StationSnapshot s = Idle();
+  std::vector<Command> out;
+  EXPECT_NE(c.Refusal(Action::kExcludeDemo, s), "");  // no demo yet
+  EXPECT_EQ(MapKey(ScreenId::kCollect, 'X'), Action::kExcludeDemo);
+  s.last_demo = DemoInfo{};
+  s.last_demo->id = 12;
+  s.last_demo->status = DemoStatus::kComplete;
+  s.last_demo_closures = 1;
+  s.last_demo_centred = 0;
+  c.HandleKey(Action::kExcludeDemo, s, out);
+  const cmd::Ask* ask = Find<cmd::Ask>(out);
+  ASSERT_NE(ask, nullptr);
+  EXPECT_EQ(ask->question.kind, Question::Kind::kExcludeDemo);
+  EXPECT_EQ(ask->question.demo_id, 12);
+  EXPECT_EQ(ask->question.reason, "at the console: closed only off centre");
+  EXPECT_NE(ask->question.text.find("exclude demo 12"), std::string::npos);
+  out.clear();
+  s.last_demo->excluded = DemoInfo::Exclusion{"x", 1};
+  c.HandleKey(Action::kExcludeDemo, s, out);
+  ASSERT_NE(Find<cmd::Ask>(out), nullptr);
+  EXPECT_EQ(Find<cmd::Ask>(out)->question.kind, Question::Kind::kIncludeDemo);
+  s.job = RigJob::kRecording;
+  EXPECT_NE(c.Refusal(Action::kExcludeDemo, s), "");
+}
+
+// After a restart the next side was always left: now the side with fewer
+// complete demos.
+TEST(Collect, ANewSessionStartsOnTheSideWithFewerCompleteDemos) {
+  CollectScreen c;
+  StationSnapshot s = Idle();
+  s.demos = {{"left", 6, 0, 0, 0}, {"right", 5, 0, 0, 0}};
+  EXPECT_TRUE(c.Observe(s));
+  EXPECT_EQ(c.offset(), 1.0);
+  CollectScreen tie;
+  s.demos = {{"left", 5, 0, 0, 0}, {"right", 5, 0, 0, 0}};
+  EXPECT_FALSE(tie.Observe(s));
+  EXPECT_EQ(tie.offset(), -1.0);
 }
 
 TEST(Collect, AfterKeepNextSideAppliesToExpertDemosAndNotToCutShortOnes) {
@@ -215,7 +289,7 @@ TEST(Collect, ARecordingInProgressIsNotCountedAsCutShort) {
   s.job = RigJob::kRecording;
   s.recording_placement = "left";
   const std::string text = c.Draw(s).Text();
-  EXPECT_NE(text.find("> left             5         0         1  +1 now"), std::string::npos)
+  EXPECT_NE(text.find("> left             5         0         1        0  +1 now"), std::string::npos)
       << text;
   s.job = RigJob::kIdle;  // an orphan of an earlier session is cut short
   EXPECT_NE(c.Draw(s).Text().find("> left             5         0         2"), std::string::npos);
