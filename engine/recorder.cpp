@@ -2,6 +2,7 @@
 
 #include <sched.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -18,6 +19,10 @@ std::int64_t UnixMsNow() {
 }
 
 namespace {
+double MsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
 double AchievedHz(int frames, std::int64_t first_ms, std::int64_t last_ms) {
   if (frames < 2 || last_ms <= first_ms) return 0.0;
   return (frames - 1) * 1000.0 / static_cast<double>(last_ms - first_ms);
@@ -69,7 +74,7 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
   clock.Restart();
   int tick = 0;
   for (; tick < options.max_ticks; ++tick) {
-    if (!clock.WaitNextTick()) ++info.late_ticks;
+    clock.WaitNextTick();  // the clock counts late ticks and the worst period
     if (stop != nullptr && stop->load()) {
       fault = Status::Fault(StatusCode::kInterrupted, "interrupted by the operator");
       break;
@@ -94,7 +99,10 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
     Joints target = rec.joints;
     for (int j = 0; j < kJointCount; ++j) target[j] += rec.command.velocity[j] * kTickSeconds;
     if (fault = arm.Write(SafetyClamp(target, rec.joints, limits)); !fault) break;
-    if (fault = sink.Append(rec); !fault) break;
+    const auto handed = std::chrono::steady_clock::now();
+    fault = sink.Append(rec);
+    result.longest_append_ms = std::max(result.longest_append_ms, MsSince(handed));
+    if (!fault) break;
     if (tick == 0) {
       info.start_pose = rec.joints;
       first_ms = rec.t_ms;
@@ -118,6 +126,8 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
   }
   info.status = end;
   info.fault = fault.what();
+  info.late_ticks = clock.LateTicks();
+  info.worst_period_ms = clock.IsVirtual() ? std::nullopt : clock.WorstPeriodMs();
   info.ended_ms = UnixMsNow();
   info.achieved_hz = AchievedHz(info.frame_count, first_ms, last_ms);
   const Status finished = sink.Finish(info);

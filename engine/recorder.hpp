@@ -26,8 +26,15 @@ struct RecordOptions {
 };
 
 struct RecordResult {
-  DemoInfo info;  ///< as finished: status, frame_count, achieved_hz, late_ticks, fault
+  /// As finished: status, frame_count, achieved_hz, fault, and late_ticks and
+  /// worst_period_ms from the clock (Clock::LateTicks, WorstPeriodMs; the
+  /// worst period empty on a virtual clock).
+  DemoInfo info;
   Status status;  ///< the fault that cut the demo short, if any
+  /// The longest a tick waited in sink.Append, ms (steady clock): a direct
+  /// store writer waits out another process's write lock here; a queued
+  /// one (engine/queued_sink.hpp) only copies the frame.
+  double longest_append_ms = 0.0;
   /// How the loop's thread was scheduled (LoopPriority::note()); empty on a
   /// virtual clock.
   std::string loop_scheduling;

@@ -1,5 +1,8 @@
 #include "engine/trial_runner.hpp"
 
+#include <algorithm>
+#include <chrono>
+
 #include "engine/behaviour.hpp"
 #include "engine/recorder.hpp"
 #include "engine/safety.hpp"
@@ -23,7 +26,7 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
 
   clock.Restart();
   for (int t = 0; t < options.steps; ++t) {
-    if (!clock.WaitNextTick()) ++result.late_ticks;
+    clock.WaitNextTick();  // the clock counts late ticks and the worst period
     if (abort != nullptr && abort->load()) {
       aborted = true;
       break;
@@ -51,7 +54,13 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
     step.truth = judge.Observe();
     if (fault = arm.Write(step.command); !fault) break;
     if (options.store_frames) step.frame = frame;
-    if (fault = sink.AppendStep(step); !fault) break;
+    const auto handed = std::chrono::steady_clock::now();
+    fault = sink.AppendStep(step);
+    result.longest_append_ms = std::max(
+        result.longest_append_ms,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - handed)
+            .count());
+    if (!fault) break;
     if (detector.Update(step.joints[kGripper])) ++closures;
     result.steps.push_back(std::move(step));
     if (options.on_step) options.on_step(result.steps.back(), frame, closures);
@@ -77,6 +86,10 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
   info.scorer = judge.Scorer();
   info.fault = fault.what();
   info.ended_ms = UnixMsNow();
+  result.late_ticks = clock.LateTicks();
+  info.clock = clock.IsVirtual() ? "virtual" : "wall";
+  info.late_ticks = result.late_ticks;
+  info.worst_period_ms = clock.IsVirtual() ? std::nullopt : clock.WorstPeriodMs();
   const Status finished = sink.Finish(info);
   result.info = std::move(info);
   result.status = fault ? finished : fault;

@@ -30,10 +30,14 @@ struct TrialOptions {
 };
 
 struct TrialResult {
-  TrialInfo info;  ///< as finished: outcome, reason, closures, scorer, fault
+  /// As finished: outcome, reason, closures, scorer, fault, and the loop's
+  /// clock, late ticks and worst period (Clock::LateTicks, WorstPeriodMs).
+  TrialInfo info;
   std::vector<TrialStep> steps;
   Status status;       ///< the fault, if one ended the trial
-  int late_ticks = 0;  ///< ticks the clock reported late (a wall clock only)
+  int late_ticks = 0;  ///< Clock::LateTicks at the end (a wall clock only)
+  /// The longest a step waited in sink.AppendStep, ms (RecordResult's).
+  double longest_append_ms = 0.0;
   /// How the loop's thread was scheduled (LoopPriority::note()); empty on a
   /// virtual clock.
   std::string loop_scheduling;

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -49,22 +50,21 @@ class TickLog final : public Clock {
   bool WaitNextTick() override {
     const bool on_time = inner_.WaitNextTick();
     if (starts_.size() < starts_.capacity()) starts_.push_back(Steady::now());
-    if (!on_time) ++late_;
     return on_time;
   }
   void Restart() override {
     inner_.Restart();
     starts_.clear();
-    late_ = 0;
   }
   bool IsVirtual() const override { return false; }
+  int LateTicks() const override { return inner_.LateTicks(); }
+  std::optional<double> WorstPeriodMs() const override { return inner_.WorstPeriodMs(); }
   const std::vector<Steady::time_point>& starts() const { return starts_; }
-  int late() const { return late_; }
+  int late() const { return inner_.LateTicks(); }
 
  private:
   WallClock inner_;
   std::vector<Steady::time_point> starts_;
-  int late_ = 0;
 };
 
 /// A camera that notes when its last frame was taken: the frame's age is
@@ -179,8 +179,9 @@ nlohmann::json Timing(const TickLog& clock, const std::vector<double>& ages,
     periods.push_back(MsBetween(clock.starts()[i - 1], clock.starts()[i]));
   }
   const double p99 = Percentile(periods, 99);
-  // The clock calls a tick late only when the previous tick's work overran;
-  // a wake-up the scheduler delayed shows in the period instead.
+  // The clock counts a tick late when it starts more than 10 ms after it was
+  // due, whether the work overran or the scheduler woke the loop late, once
+  // for every tick slot it missed.
   const auto long_periods =
       std::count_if(periods.begin(), periods.end(), [](double ms) { return ms > 110.0; });
   return {
@@ -226,6 +227,8 @@ nlohmann::json RecordOnWallClock(db::Store& store, const std::string& bench_id, 
       RecordDemoToStore(store, world.arm(), camera, teleop, clock, info, options);
   nlohmann::json out = Timing(clock, ages, r.loop_scheduling);
   out["frames_stored"] = r.info.frame_count;
+  // Frames go to the store through a writer thread: the loop only hands over.
+  out["longest_append_ms"] = r.longest_append_ms;
   return out;
 }
 

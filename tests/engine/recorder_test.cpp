@@ -265,6 +265,55 @@ TEST(Recorder, VirtualClockOrRealtimeOffLeavesTheThreadAlone) {
   EXPECT_EQ(w.during, w.before);
 }
 
+/// A camera whose grab at `stall_at` takes `stall` (a driver that hangs).
+class StallingCamera final : public Camera {
+ public:
+  StallingCamera(Camera& inner, int stall_at, std::chrono::milliseconds stall)
+      : inner_(inner), stall_at_(stall_at), stall_(stall) {}
+  Status Grab(Frame& out) override {
+    if (grabs_++ == stall_at_) std::this_thread::sleep_for(stall_);
+    return inner_.Grab(out);
+  }
+  std::string Describe() const override { return "stalling"; }
+
+ private:
+  Camera& inner_;
+  int stall_at_;
+  std::chrono::milliseconds stall_;
+  int grabs_ = 0;
+};
+
+TEST(RecordDemo, WallClockDemoCarriesEveryMissedTickAndTheWorstPeriod) {
+  FakeArm arm;
+  FakeCamera fake(arm);
+  // One grab hangs for six 10 ms periods: each slot it missed is a late tick.
+  StallingCamera camera(fake, 3, std::chrono::milliseconds(60));
+  ScriptedTeleop teleop([](int t) { return TurnThenStop(t, 7); });
+  WallClock clock(std::chrono::milliseconds(10));
+  MemoryDemoSink sink;
+  RecordOptions options;
+  options.realtime = false;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink, options);
+  ASSERT_TRUE(r.status.ok()) << r.status.what();
+  EXPECT_GE(r.info.late_ticks, 5);  // not once for the whole stall
+  ASSERT_TRUE(r.info.worst_period_ms);
+  EXPECT_GE(*r.info.worst_period_ms, 60.0);
+  EXPECT_EQ(sink.finished.late_ticks, r.info.late_ticks);  // what the store is given
+  EXPECT_EQ(sink.finished.worst_period_ms, r.info.worst_period_ms);
+}
+
+TEST(RecordDemo, VirtualClockDemoHasNoWorstPeriod) {
+  FakeArm arm;
+  FakeCamera camera(arm);
+  ScriptedTeleop teleop([](int t) { return TurnThenStop(t, 4); });
+  VirtualClock clock;
+  MemoryDemoSink sink;
+  const RecordResult r = RecordDemo(arm, camera, teleop, clock, {}, sink);
+  EXPECT_EQ(r.info.late_ticks, 0);
+  EXPECT_FALSE(r.info.worst_period_ms);
+  EXPECT_FALSE(sink.finished.worst_period_ms);
+}
+
 TEST(Recorder, LoopPriorityGuardRestoresOnDestruction) {
   std::thread([] {
     const int before = ::sched_getscheduler(0);

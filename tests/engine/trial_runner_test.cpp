@@ -227,17 +227,22 @@ class LateEveryOtherTick final : public Clock {
   std::int64_t NowMs() const override { return inner_.NowMs(); }
   bool WaitNextTick() override {
     inner_.WaitNextTick();
-    return ++n_ % 2 == 1;
+    const bool on_time = ++n_ % 2 == 1;
+    if (!on_time) ++late_;
+    return on_time;
   }
   void Restart() override {
     inner_.Restart();
     n_ = 0;
+    late_ = 0;
   }
   bool IsVirtual() const override { return true; }
+  int LateTicks() const override { return late_; }
 
  private:
   VirtualClock inner_;
   int n_ = 0;
+  int late_ = 0;
 };
 
 TEST(RunTrial, LateTicksAreCounted) {
@@ -252,6 +257,49 @@ TEST(RunTrial, LateTicksAreCounted) {
   const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink, opt);
   EXPECT_EQ(r.late_ticks, 5);
   EXPECT_EQ(r.loop_scheduling, "");  // a virtual clock: the thread is left alone
+  // The trial carries them, as its sink stores them.
+  EXPECT_EQ(sink.finished.late_ticks, 5);
+  EXPECT_EQ(sink.finished.clock, "virtual");
+  EXPECT_FALSE(sink.finished.worst_period_ms);
+}
+
+/// A camera whose grab at `stall_at` takes `stall` (a driver that hangs).
+class StallingCamera final : public Camera {
+ public:
+  StallingCamera(Camera& inner, int stall_at, std::chrono::milliseconds stall)
+      : inner_(inner), stall_at_(stall_at), stall_(stall) {}
+  Status Grab(Frame& out) override {
+    if (grabs_++ == stall_at_) std::this_thread::sleep_for(stall_);
+    return inner_.Grab(out);
+  }
+  std::string Describe() const override { return "stalling"; }
+
+ private:
+  Camera& inner_;
+  int stall_at_;
+  std::chrono::milliseconds stall_;
+  int grabs_ = 0;
+};
+
+TEST(RunTrial, WallClockTrialStoresItsLateTicksAndWorstPeriod) {
+  FakeArm arm;
+  FakeCamera fake(arm);
+  // One step hangs for six 10 ms periods: every tick slot it missed is late.
+  StallingCamera camera(fake, 3, std::chrono::milliseconds(60));
+  ScriptedPolicy policy;
+  GroundTruthJudge judge([&] { return TruthFor(arm); });
+  WallClock clock(std::chrono::milliseconds(10));
+  MemoryTrialSink sink;
+  TrialOptions opt;
+  opt.steps = 8;
+  opt.realtime = false;
+  const TrialResult r = RunTrial(arm, camera, policy, judge, clock, {}, sink, opt);
+  EXPECT_GE(r.late_ticks, 5);  // counted once per missed slot, not once per stall
+  EXPECT_EQ(sink.finished.clock, "wall");
+  ASSERT_TRUE(sink.finished.late_ticks);
+  EXPECT_EQ(*sink.finished.late_ticks, r.late_ticks);
+  ASSERT_TRUE(sink.finished.worst_period_ms);
+  EXPECT_GE(*sink.finished.worst_period_ms, 60.0);
 }
 
 TEST(RunTrial, WallClockLoopRunsRealtimeWherePermittedAndRestoresTheThread) {
