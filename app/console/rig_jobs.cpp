@@ -200,6 +200,7 @@ std::optional<TrialOutcome> RigWorker::Trial(const Job& job, bool& faulted) {
       return score_.value_or(false);
     });
     info.driver = hardware_->driver;
+    info.clock = "wall";             // steps are committed by a writer thread, off the loop
     info.notes = hardware_->config;  // which calibration (hash) drove the arm
     WallClock clock;
     r = RunTrialAndStore(store_, model, *hw_arm_, *hardware_->camera, clock, judge, info, options,
@@ -209,6 +210,7 @@ std::optional<TrialOutcome> RigWorker::Trial(const Job& job, bool& faulted) {
     // does) so that the stop reaches its arm through a component.
     info.seed = job.seed ? *job.seed : NextSeed();
     info.driver = "sim";
+    info.clock = "virtual";  // paced for the operator to watch, but never late
     // On the bench the model was taught on, as `bcstation trial` does.
     const sim::Bench bench = BenchOfModel(store_, model);
     info.bench = RecordBench(store_, bench);

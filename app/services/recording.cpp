@@ -8,6 +8,7 @@
 #include "drivers/sim/expert_teleop.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
+#include "engine/queued_sink.hpp"
 
 namespace bc::app {
 
@@ -71,9 +72,20 @@ RecordResult RecordDemoToStore(db::Store& store, Arm& arm, Camera& camera, Teleo
   Joints start{};
   if (arm.Read(start)) info.start_pose = start;
   info.started_ms = UnixMsNow();
+  if (info.clock.empty()) info.clock = clock.IsVirtual() ? "virtual" : "wall";
   auto writer = store.BeginDemo(info, db::FlushPolicy::kEveryFrame);
   info.id = writer->id();
-  RecordResult r = RecordDemo(arm, camera, teleop, clock, info, *writer, options, stop);
+  RecordResult r;
+  if (clock.IsVirtual()) {
+    // Nothing waits on the simulator's ticks: commit in the loop.
+    r = RecordDemo(arm, camera, teleop, clock, info, *writer, options, stop);
+  } else {
+    // The 10 Hz loop never waits on the store's write lock: a writer thread
+    // commits what the loop hands over.
+    QueuedDemoSink queued(*writer);
+    r = RecordDemo(arm, camera, teleop, clock, info, queued, options, stop);
+    r.info.frame_count = queued.written();  // handed over and stored
+  }
   r.info.id = info.id;
   return r;
 }

@@ -36,9 +36,12 @@ std::vector<DemoInfo> CollectSimDemos(
 /// Records one demo with any arm, camera, teleop and clock (the console's
 /// keyboard or gamepad on the real arm or the sim on a wall clock, the expert
 /// on a virtual clock). `info` gives placement, driver, operator, seed,
-/// config and notes; start pose and started_ms are filled here. Frames commit
-/// one by one, so a crash keeps all but the tick in flight. Returns the demo
-/// as finished (info.id set).
+/// config, notes and clock ("wall"/"virtual"; filled from `clock` when
+/// empty); start pose and started_ms are filled here. Frames commit one by
+/// one. On a wall clock a writer thread commits them (QueuedDemoSink), so the
+/// loop never waits on another process's write lock; a crash keeps all but
+/// the frames still queued (one, unless the store is held). Returns the demo
+/// as finished (info.id set; frame_count: frames stored).
 RecordResult RecordDemoToStore(db::Store& store, Arm& arm, Camera& camera, Teleop& teleop,
                                Clock& clock, DemoInfo info, const RecordOptions& options = {},
                                const std::atomic<bool>* stop = nullptr);

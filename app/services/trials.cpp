@@ -11,6 +11,7 @@
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
 #include "engine/nn/policy.hpp"
+#include "engine/queued_sink.hpp"
 #include "engine/trial_rules.hpp"
 
 namespace bc::app {
@@ -56,6 +57,7 @@ TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
   info.offset = world.offset();
   info.placement = PlacementLabel(info.offset);
   info.driver = "sim";
+  info.clock = "virtual";
   info.started_ms = UnixMsNow();
   info.seed = request.seed;
   info.bench = bench_id;
@@ -93,9 +95,18 @@ TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& ar
   info.model_id = model.id;
   info.started_ms = UnixMsNow();
   info.notes += (info.notes.empty() ? "code " : "; code ") + CodeVersion();
+  if (info.clock.empty()) info.clock = clock.IsVirtual() ? "virtual" : "wall";
   auto writer = store.BeginTrial(info, db::FlushPolicy::kEveryFrame);
   info.id = writer->id();
-  TrialResult r = RunTrial(arm, camera, *policy, judge, clock, info, *writer, options, abort);
+  TrialResult r;
+  if (clock.IsVirtual()) {
+    r = RunTrial(arm, camera, *policy, judge, clock, info, *writer, options, abort);
+  } else {
+    // The 10 Hz loop never waits on the store's write lock (QueuedTrialSink).
+    QueuedTrialSink queued(*writer);
+    r = RunTrial(arm, camera, *policy, judge, clock, info, queued, options, abort);
+    r.info.step_count = queued.written();  // handed over and stored
+  }
   r.info.id = info.id;
   return r;
 }

@@ -35,7 +35,9 @@ TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
 
 /// Runs one closed-loop trial of `model` on any arm and camera (the real arm,
 /// with an OperatorJudge), storing every step and the score. `info` gives
-/// model_id, placement, driver and seed; started_ms and notes are filled here.
+/// model_id, placement, driver and seed; started_ms, notes and clock (when
+/// empty, from `clock`) are filled here. On a wall clock a writer thread
+/// commits the steps (QueuedTrialSink): the loop never waits on the store.
 TrialResult RunTrialAndStore(db::Store& store, const ModelRecord& model, Arm& arm, Camera& camera,
                              Clock& clock, Judge& judge, TrialInfo info,
                              const TrialOptions& options = {},
