@@ -13,8 +13,8 @@ namespace bc::db {
 /// non-empty: a failed integrity_check or foreign_key_check, a model whose
 /// weights blob fails its size or checksum, a frame (demo or trial step)
 /// whose checksum does not match, or a cell and its model that disagree.
-/// Cut-short and interrupted records, claimed and stale cells and frames
-/// without a checksum are listed but keep the store healthy: keeping them,
+/// Cut-short, interrupted and late records, claimed and stale cells and
+/// frames without a checksum are listed but keep the store healthy: keeping them,
 /// marked, is the design (DESIGN.md "Nothing is deleted by a crash").
 struct CheckReport {
   bool healthy = true;
@@ -35,6 +35,11 @@ struct CheckReport {
   std::vector<TrialInfo> interrupted_trials;
   /// aborted, e-stopped, or a failure with reason fault.
   std::vector<TrialInfo> cut_short_trials;
+  /// Demos and trials whose loop ran late (late_ticks > 0, with the worst
+  /// tick when measured): the record is kept and sound, but its timing is
+  /// not what the 10 Hz loop asked. Listed, not problems.
+  std::vector<DemoInfo> late_demos;
+  std::vector<TrialInfo> late_trials;
 
   /// Frames (demo and trial-step) stored under schema 1, without a checksum:
   /// not verified.

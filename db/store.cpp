@@ -872,6 +872,7 @@ void Store::CheckRecords(CheckReport& r, const ExperimentRules* rules) const {
   r.demos_by_placement = CountBy(*db_, "SELECT placement, count(*) FROM demos GROUP BY placement");
   r.trials_by_outcome = CountBy(*db_, "SELECT outcome, count(*) FROM trials GROUP BY outcome");
   for (DemoInfo& d : ListDemos()) {
+    if (d.late_ticks > 0) r.late_demos.push_back(d);
     if (d.status == DemoStatus::kRecording && !WriterAlive(d.writer_pid)) {
       r.interrupted_demos.push_back(std::move(d));
     } else if (d.status == DemoStatus::kCutShort) {
@@ -879,6 +880,7 @@ void Store::CheckRecords(CheckReport& r, const ExperimentRules* rules) const {
     }
   }
   for (TrialInfo& t : ListTrials()) {
+    if (t.late_ticks.value_or(0) > 0) r.late_trials.push_back(t);
     if (t.outcome == TrialOutcome::kRunning && !WriterAlive(t.writer_pid)) {
       r.interrupted_trials.push_back(std::move(t));
     } else if (t.outcome == TrialOutcome::kAborted || t.outcome == TrialOutcome::kEstopped ||

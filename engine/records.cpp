@@ -51,6 +51,18 @@ std::string StopDescription(const TrialInfo& t) {
   return "unrecorded fault";
 }
 
+std::string LoopTiming(int late_ticks, const std::optional<double>& worst_period_ms) {
+  std::string out = late_ticks == 0   ? std::string("no late tick")
+                    : late_ticks == 1 ? std::string("1 late tick")
+                                      : std::to_string(late_ticks) + " late ticks";
+  if (worst_period_ms) {
+    char worst[48];
+    std::snprintf(worst, sizeof worst, ", worst tick %.0f ms", *worst_period_ms);
+    out += worst;
+  }
+  return out;
+}
+
 std::string PlacementLabel(double offset) {
   if (offset <= -1.0 + 1e-9) return "left";
   if (offset >= 1.0 - 1e-9) return "right";

@@ -242,6 +242,11 @@ struct TrialInfo {
 /// trial judged on its closures.
 std::string StopDescription(const TrialInfo& t);
 
+/// A loop's timing for `db check`, `trials list` and the console: "3 late
+/// ticks, worst tick 180 ms", "no late tick, worst tick 104 ms", or without
+/// the worst tick when it was not measured ("1 late tick").
+std::string LoopTiming(int late_ticks, const std::optional<double>& worst_period_ms);
+
 struct ExperimentRecord {
   std::int64_t id = 0;
   std::string name;

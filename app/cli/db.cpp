@@ -80,6 +80,15 @@ void PrintCheck(const std::string& path, const db::CheckReport& r) {
               << reports::TerminalText(StopDescription(t)) << "), " << t.step_count << " steps kept"
               << (counted ? "" : ", not counted in k/n") << "\n";
   }
+  // Sound records whose 10 Hz loop ran late: listed, not problems.
+  for (const DemoInfo& d : r.late_demos) {
+    std::cout << "late: demo " << d.id << ": " << LoopTiming(d.late_ticks, d.worst_period_ms)
+              << "\n";
+  }
+  for (const TrialInfo& t : r.late_trials) {
+    std::cout << "late: trial " << t.id << ": "
+              << LoopTiming(t.late_ticks.value_or(0), t.worst_period_ms) << "\n";
+  }
   for (const std::string& p : r.problems) {
     std::cout << "problem: " << reports::TerminalText(p) << "\n";  // may quote stored text
   }
@@ -109,8 +118,9 @@ void AddDbCommands(CLI::App& app) {
   db_cmd->require_subcommand(1);
   auto* check = db_cmd->add_subcommand(
       "check",
-      "Integrity and foreign-key checks, record counts, cut-short demos and trials. Exit 1 "
-      "when the file has problems; cut-short records are listed but are not problems.");
+      "Integrity and foreign-key checks, record counts, cut-short demos and trials, and those "
+      "whose loop ran late. Exit 1 when the file has problems; cut-short and late records are "
+      "listed but are not problems.");
   // shared_ptr: the option writes the path and the callback reads it; both
   // live as long as the CLI::App, which outlives this function.
   auto check_db = std::make_shared<std::string>();

@@ -28,14 +28,19 @@ void RunTrialsList(const TrialsArgs& a) {
     std::printf("no trials in %s\n", a.db.c_str());
     return;
   }
-  std::printf("%5s %6s %-8s %6s %5s %-10s  %-8s %-16s %s\n", "id", "model", "placement", "steps",
-              "close", "at", "outcome", "reason", "scorer");
+  std::printf("%5s %6s %-8s %6s %5s %-10s  %-8s %-16s %-8s  %s\n", "id", "model", "placement",
+              "steps", "close", "at", "outcome", "reason", "scorer", "loop");
   for (const TrialInfo& t : trials) {
-    std::printf("%5lld %6lld %-8s %6d %5zu %-10s  %-8s %-16s %s\n", static_cast<long long>(t.id),
-                static_cast<long long>(t.model_id), reports::TerminalText(t.placement).c_str(),
-                t.step_count, t.closures.size(), ClosureTimes(t).c_str(),
-                std::string(ToString(t.outcome)).c_str(), std::string(ToString(t.reason)).c_str(),
-                reports::TerminalText(t.scorer).c_str());
+    // The loop's timing on the wall clock (the arm, or the sim in real time);
+    // a virtual clock is never late.
+    const std::string loop =
+        t.clock == "wall" ? LoopTiming(t.late_ticks.value_or(0), t.worst_period_ms) : "";
+    std::printf("%5lld %6lld %-8s %6d %5zu %-10s  %-8s %-16s %-8s  %s\n",
+                static_cast<long long>(t.id), static_cast<long long>(t.model_id),
+                reports::TerminalText(t.placement).c_str(), t.step_count, t.closures.size(),
+                ClosureTimes(t).c_str(), std::string(ToString(t.outcome)).c_str(),
+                std::string(ToString(t.reason)).c_str(), reports::TerminalText(t.scorer).c_str(),
+                loop.c_str());
   }
 }
 
@@ -78,7 +83,8 @@ void AddTrialsCommands(CLI::App& app) {
   auto a = std::make_shared<TrialsArgs>();
   CLI::App* trials = app.add_subcommand("trials", "Stored trials");
   trials->require_subcommand(1);
-  CLI::App* list = trials->add_subcommand("list", "One line per trial");
+  CLI::App* list = trials->add_subcommand(
+      "list", "One line per trial; on the wall clock, its late ticks and worst tick");
   AddDbOption(*list, a->db);
   list->add_option("--experiment", a->experiment, "Only this experiment's trials")
       ->check(RecordId());

@@ -454,6 +454,43 @@ TEST_F(StoreTest, CheckCountsRecordsByStatusPlacementAndOutcome) {
   EXPECT_TRUE(r.cut_short_demos.empty());
 }
 
+TEST_F(StoreTest, CheckListsLateDemosAndTrialsButStaysHealthy) {
+  Store store(PathIn("s.db"));
+  std::int64_t late_demo = 0;
+  for (int i = 0; i < 2; ++i) {
+    DemoInfo d = SampleDemo();
+    d.clock = "wall";
+    auto w = store.BeginDemo(d);
+    ASSERT_TRUE(w->Append(SampleFrame(0)).ok());
+    d.status = DemoStatus::kComplete;
+    d.late_ticks = i == 0 ? 3 : 0;
+    d.worst_period_ms = i == 0 ? 180.4 : 101.0;
+    ASSERT_TRUE(w->Finish(d).ok());
+    if (i == 0) late_demo = w->id();
+  }
+  TrialInfo t;
+  t.model_id = store.InsertModel(ModelRecord{});
+  t.clock = "wall";
+  auto tw = store.BeginTrial(t);
+  t.outcome = TrialOutcome::kFailure;
+  t.reason = FailureReason::kNoClosure;
+  t.scorer = "operator";
+  t.late_ticks = 2;
+  t.worst_period_ms = 250.0;
+  ASSERT_TRUE(tw->Finish(t).ok());
+  const CheckReport r = store.Check();
+  EXPECT_TRUE(r.healthy);
+  ASSERT_EQ(r.late_demos.size(), 1u);
+  EXPECT_EQ(r.late_demos[0].id, late_demo);
+  EXPECT_EQ(r.late_demos[0].late_ticks, 3);
+  EXPECT_EQ(r.late_demos[0].worst_period_ms, 180.4);
+  ASSERT_EQ(r.late_trials.size(), 1u);
+  EXPECT_EQ(r.late_trials[0].id, tw->id());
+  EXPECT_EQ(r.late_trials[0].clock, "wall");
+  EXPECT_EQ(r.late_trials[0].late_ticks, 2);
+  EXPECT_EQ(r.late_trials[0].worst_period_ms, 250.0);
+}
+
 TEST_F(StoreTest, BatchedWriterCommitsInGroupsAndOnFinish) {
   Store store(PathIn("s.db"));
   auto writer = store.BeginDemo(SampleDemo(), FlushPolicy::kBatched);
