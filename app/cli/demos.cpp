@@ -25,12 +25,9 @@ std::string RateText(const DemoInfo& d) {
   return buf;
 }
 
-/// "late 3, worst 180 ms" for a wall-clock demo that was measured.
+/// The loop's timing of a wall-clock demo ("3 late ticks, worst tick 180 ms").
 std::string TimingText(const DemoInfo& d) {
-  if (d.clock != "wall") return "";
-  std::string out = "late " + std::to_string(d.late_ticks);
-  if (d.worst_period_ms) out += ", worst " + Number(*d.worst_period_ms) + " ms";
-  return out;
+  return d.clock == "wall" ? LoopTiming(d.late_ticks, d.worst_period_ms) : "";
 }
 
 void ListDemos(const db::Store& store) {
