@@ -81,7 +81,8 @@ void RunConsole(const ConsoleArgs& a) {
     throw CliError("the console needs a terminal (run a subcommand for scripts; see --help)");
   }
   console::ConsoleApp app(std::move(options));
-  console::RunCursesConsole(app);
+  // A quit forced by Ctrl-C over the quit question exits 130 (interrupted).
+  if (const int status = console::RunCursesConsole(app); status != 0) ExitCode() = status;
 }
 
 }  // namespace

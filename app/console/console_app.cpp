@@ -12,7 +12,8 @@
 namespace bc::app::console {
 
 ConsoleApp::ConsoleApp(ConsoleOptions options)
-    : db_path_(options.db_path),
+    : now_(std::move(options.now)),
+      db_path_(options.db_path),
       store_(options.db_path),
       rig_(
           {options.db_path, std::move(options.hardware), std::move(options.gamepad), options.seed}),
@@ -80,7 +81,7 @@ void ConsoleApp::SetTerminalSize(int cols, int rows) {
   if (snapshot_.question.open() && snapshot_.question.kind != Question::Kind::kQuit) {
     const std::string declined = snapshot_.question.declined;
     snapshot_.question = {};
-    snapshot_.notice = declined;
+    SetNotice(declined);
   }
 }
 
@@ -108,9 +109,7 @@ std::vector<Line> ConsoleApp::TooSmallView(int width) const {
   }
   add(s.too_small, Style::kNormal);
   add("only SPC (stop) and q (quit) act at this size", Style::kDim);
-  if (!s.notice.empty() && !(s.question.open() && s.notice == s.question.text)) {
-    add(s.notice, Style::kWarn);
-  }
+  if (!s.notice.empty()) add(s.notice, Style::kWarn);
   return lines;
 }
 
@@ -120,9 +119,10 @@ const char* ConsoleApp::JobName(RigJob job) {
 
 bool ConsoleApp::HandleKey(int key) {
   const std::optional<Action> a = MapKey(screen_, key);
-  if (help_open_) {  // any key closes help; the stop still stops
+  if (help_open_) {  // any key closes help; the stop still stops, Ctrl-C still quits
     help_open_ = false;
     if (a == Action::kEmergencyStop) return HandleAction(*a);
+    if (key == kKeyCtrlC) return HandleAction(Action::kQuit);  // asks as q does on a screen
     return true;
   }
   if (snapshot_.question.open()) {
@@ -139,6 +139,7 @@ bool ConsoleApp::HandleKey(int key) {
     switch (q.kind) {
       case Question::Kind::kQuit:
         quit_note_ = QuitKeeps(snapshot_);
+        quit_forced_ = key == kKeyCtrlC;
         return false;
       case Question::Kind::kReleaseStop:
         Execute(cmd::ReleaseStop{});
@@ -173,15 +174,21 @@ bool ConsoleApp::HandleKey(int key) {
 
 bool ConsoleApp::HandleAction(Action action) {
   std::vector<Command> commands;
+  const Screen& screen = *screens_[static_cast<int>(screen_)];
   const KeyResult r = Dispatch(*screens_[static_cast<int>(screen_)], action, snapshot_, commands);
   for (const Command& c : commands) Execute(c);
+  // A refused key's reason is a state line: it goes when the refusal does
+  // ("trial running: a aborts" once the trial ended).
+  if (!snapshot_.notice.empty() && snapshot_.notice == RefusalNow(screen, action, snapshot_)) {
+    notice_.refused = action;
+  }
   if (r.kind == KeyResult::kClosed) return false;
   if (r.kind == KeyResult::kSwitch) screen_ = r.target;
   return true;
 }
 
 void ConsoleApp::Execute(const Command& c) {
-  snapshot_.notice.clear();
+  SetNotice("");
   std::visit(
       [this](const auto& x) {
         using T = std::decay_t<decltype(x)>;
@@ -191,22 +198,22 @@ void ConsoleApp::Execute(const Command& c) {
           CopyStop(rig_.Status());  // the next key already sees the latch
         } else if constexpr (std::is_same_v<T, cmd::Ask>) {
           // Asked, never assumed: the answer is a key typed after it showed.
+          // On the modal line only: not also as a notice.
           snapshot_.question = x.question;
-          snapshot_.notice = x.question.text;
           drop_typeahead_ = true;
         } else if constexpr (std::is_same_v<T, cmd::ReleaseStop>) {
           const bc::Status s = rig_.ReleaseStop();
           CopyStop(rig_.Status());
-          snapshot_.notice = s ? "E-STOP released; the arm has not moved" : s.what();
+          SetNotice(s ? "E-STOP released; the arm has not moved" : s.what());
         } else if constexpr (std::is_same_v<T, cmd::Notice>) {
-          snapshot_.notice = x.text;
+          SetNotice(x.text);
         } else if constexpr (std::is_same_v<T, cmd::SetPlacement>) {
           rig_.SetPlacement(x.offset);
         } else if constexpr (std::is_same_v<T, cmd::SetBench>) {
           rig_.SetBench(x.bench);
         } else if constexpr (std::is_same_v<T, cmd::StartRecording>) {
           if (const bc::Status s = rig_.StartRecording(x.offset, x.expert); !s) {
-            snapshot_.notice = s.what();
+            SetNotice(s.what());
           }
         } else if constexpr (std::is_same_v<T, cmd::StopRecording>) {
           rig_.StopRecording(x.keep, x.rerecord);
@@ -220,10 +227,9 @@ void ConsoleApp::Execute(const Command& c) {
             // typed before the question showed are dropped (typeahead).
             snapshot_.question = {Question::Kind::kBringUp, rig_.BringUpQuestion(),
                                   "bring-up cancelled: nothing moved"};
-            snapshot_.notice = snapshot_.question.text;
             drop_typeahead_ = true;
           } else if (const bc::Status s = rig_.Home(); !s) {
-            snapshot_.notice = s.what();
+            SetNotice(s.what());
           }
         } else if constexpr (std::is_same_v<T, cmd::StartTraining>) {
           // Console work forms an experiment: each model is its cell's one
@@ -236,16 +242,16 @@ void ConsoleApp::Execute(const Command& c) {
               q.supersede = true;
               q.driver = rig_.driver();
             }
-            if (!trainer_.Start(std::move(plan))) snapshot_.notice = "training is already running";
+            if (!trainer_.Start(std::move(plan))) SetNotice("training is already running");
           } catch (const std::exception& e) {
-            snapshot_.notice = std::string("training not started: ") + e.what();
+            SetNotice(std::string("training not started: ") + e.what());
           }
         } else if constexpr (std::is_same_v<T, cmd::CancelTraining>) {
           trainer_.Cancel();
         } else if constexpr (std::is_same_v<T, cmd::StartTrial>) {
           if (const bc::Status s = rig_.StartTrial(x.model_id, x.offset, x.paced, x.count, x.seed);
               !s) {
-            snapshot_.notice = s.what();
+            SetNotice(s.what());
           }
         } else if constexpr (std::is_same_v<T, cmd::ContinueSeries>) {
           rig_.ContinueSeries();
@@ -262,12 +268,12 @@ void ConsoleApp::Execute(const Command& c) {
             if (!folder.empty()) std::filesystem::create_directories(folder, ec);
             if (ec) throw OutputError(OutputProblem::kIo, x.path + ": " + ec.message());
             WriteOutputFile(x.path, text, {x.replace, db_path_});
-            snapshot_.notice = "wrote " + std::filesystem::absolute(x.path).string();
+            SetNotice("wrote " + std::filesystem::absolute(x.path).string());
           } catch (const OutputError& e) {
             // Appeared since the screen looked: export again to be asked.
-            snapshot_.notice = e.problem == OutputProblem::kExists
-                                   ? x.path + " exists now; export again to replace it"
-                                   : e.what();
+            SetNotice(e.problem == OutputProblem::kExists
+                          ? x.path + " exists now; export again to replace it"
+                          : e.what());
           }
         }
       },
@@ -326,11 +332,49 @@ void ConsoleApp::Refresh() {
   for (const std::string& p : ReportsScreen::ExportPaths(snapshot_.export_name)) {
     if (OutputTargetExists(p)) snapshot_.existing_exports.push_back(p);
   }
+  // What a rig job ended with (home: where it got) is a notice like any other.
+  if (rs.notice != seen_rig_notice_) {
+    seen_rig_notice_ = rs.notice;
+    if (!rs.notice.empty()) SetNotice(rs.notice);
+  }
+  ExpireMessages();
+}
+
+std::chrono::steady_clock::time_point ConsoleApp::Now() const {
+  return now_ ? now_() : std::chrono::steady_clock::now();
+}
+
+void ConsoleApp::SetNotice(std::string text, std::optional<Action> refused) {
+  snapshot_.notice = std::move(text);
+  notice_ = {screen_, Now(), refused};
+}
+
+void ConsoleApp::ExpireMessages() {
+  if (!snapshot_.notice.empty()) {
+    const Screen& screen = *screens_[static_cast<int>(notice_.screen)];
+    const bool stale =
+        notice_.screen != screen_ || Now() - notice_.made >= kNoticeLife ||
+        (notice_.refused && RefusalNow(screen, *notice_.refused, snapshot_) != snapshot_.notice);
+    if (stale) SetNotice("");
+  }
+  // An open question says what it asks about as it is now, not as it was.
+  Question& q = snapshot_.question;
+  if (q.kind == Question::Kind::kQuit) {
+    q.text = QuitQuestion(snapshot_);
+    if (q.text.empty()) q.text = "nothing runs now: quit? y/n";
+  } else if (q.kind == Question::Kind::kCancelTraining) {
+    if (!snapshot_.train.running) {
+      q = {};
+      SetNotice("training ended: nothing to cancel");
+    } else {
+      q.text = CancelTrainingQuestion(snapshot_);
+    }
+  }
 }
 
 void ConsoleApp::CancelQuestion() {
   if (!snapshot_.question.open()) return;
-  snapshot_.notice = "E-STOP: " + std::exchange(snapshot_.question, {}).declined;
+  SetNotice("E-STOP: " + std::exchange(snapshot_.question, {}).declined);
 }
 
 void ConsoleApp::CopyStop(const RigStatus& rs) {

@@ -3,6 +3,8 @@
 // workers, and the UI thread's own store. The curses layer feeds it keys and
 // draws what Draw() returns; tests drive it the same way, headless.
 #include <array>
+#include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -19,7 +21,12 @@ struct ConsoleOptions {
   std::unique_ptr<Hardware> hardware;  ///< null: the simulated arm
   std::unique_ptr<Teleop> gamepad;     ///< optional
   std::uint64_t seed = 0;              ///< sim scene seeds (stored with each demo and trial)
+  /// The console's clock (notices expire by it); null: the steady clock.
+  std::function<std::chrono::steady_clock::time_point()> now;
 };
+
+/// How long a notice stays on its screen when nothing else ends it first.
+inline constexpr std::chrono::seconds kNoticeLife{6};
 
 /// UI thread only (the workers behind it are thread-safe).
 class ConsoleApp {
@@ -56,6 +63,9 @@ class ConsoleApp {
   /// After HandleKey returned false on a quit question's yes: what the quit
   /// keeps ("the demo was kept as cut short (34 frames)"), for stderr.
   const std::string& quit_note() const { return quit_note_; }
+  /// True when the quit was forced by Ctrl-C over the quit question (the
+  /// process then exits 130, as interrupted).
+  bool quit_forced() const { return quit_forced_; }
   bool help_open() const { return help_open_; }
   /// True once after a question that must be answered by a key typed after
   /// it showed: the terminal loop then drops keys already typed.
@@ -68,6 +78,13 @@ class ConsoleApp {
 
  private:
   void Execute(const Command& c);
+  /// The notice on screen (snapshot().notice), made for the current screen
+  /// now; `refused`: it is that key's refusal, and lasts while it holds.
+  void SetNotice(std::string text, std::optional<Action> refused = std::nullopt);
+  /// Drops the notice once it is no longer true: another screen, older than
+  /// kNoticeLife, or a refusal that no longer holds. The quit question's
+  /// text follows the state it asks about. Each Refresh and key.
+  void ExpireMessages();
   std::vector<Line> QuestionLines(int width) const;
   /// Closes the open question, if any, because a stop latched.
   void CancelQuestion();
@@ -79,8 +96,20 @@ class ConsoleApp {
   /// The first frame of a complete demo at `offset` (the scene to set up), if any.
   std::optional<Frame> FirstFrameAt(double offset);
 
+  /// What keeps the notice true: where and when it was made, and the key
+  /// whose refusal it is, if any.
+  struct HeldNotice {
+    ScreenId screen = ScreenId::kStation;
+    std::chrono::steady_clock::time_point made{};
+    std::optional<Action> refused;
+  };
+  std::chrono::steady_clock::time_point Now() const;
+
   bool drop_typeahead_ = false;
   std::string quit_note_;
+  bool quit_forced_ = false;
+  std::function<std::chrono::steady_clock::time_point()> now_;
+  HeldNotice notice_;
   std::string db_path_;
   db::Store store_;  // the UI thread's connection
   RigWorker rig_;
@@ -90,6 +119,7 @@ class ConsoleApp {
   ScreenId screen_ = ScreenId::kStation;
   StationSnapshot snapshot_;
   std::uint64_t seen_rig_version_ = ~0ull, seen_train_version_ = ~0ull;
+  std::string seen_rig_notice_;
   double reference_offset_ = 99.0;
   bool help_open_ = false;
 };

@@ -37,7 +37,6 @@ constexpr int kPairGood = 1, kPairBad = 2, kPairWarn = 3, kPairHeading = 4, kPai
 constexpr int kFirstImagePair = 16;
 
 constexpr int kKeyRows = 2;       // the key line wraps onto two rows
-constexpr int kMinTextCols = 46;  // the text column never narrows below this
 
 constexpr Key TranslateFailed = static_cast<Key>(0);
 
@@ -200,19 +199,7 @@ class Terminal {
     const std::vector<Line> keys = app.KeyLine(cols, kKeyRows);
     const int key_rows = std::max(kKeyRows, static_cast<int>(keys.size()));
     const int body = rows - 1 - key_rows;
-    // The text takes the columns its lines need (so hints are not cut), the
-    // images beside it as many as fit at a useful size in the rest.
-    int text_need = kMinTextCols;
-    for (const Line& l : view.lines) text_need = std::max(text_need, DisplayWidth(l.Text()));
-    for (const Line& l : view.pinned) text_need = std::max(text_need, DisplayWidth(l.Text()));
-    int count = static_cast<int>(view.images.size());
-    int side = 0;
-    while (count > 0) {
-      const int area = std::min(cols - text_need - 1, count * (kFrameSide + 1) - 1);
-      side = PanelSide(area, body, count);
-      if (side > 0) break;
-      --count;
-    }
+    const auto [count, side] = PanelLayout(view.images, cols, body);
     if (force || too_small_ || rows != rows_ || cols != cols_ || count != count_ || side != side_ ||
         key_rows != key_rows_ || app.screen() != screen_) {
       too_small_ = false;
@@ -303,16 +290,24 @@ class Terminal {
   void DrawText(const View& view) {
     werase(text_);
     const int h = getmaxy(text_), w = getmaxx(text_);
-    // The pinned lines (the stop, a fault, the last notice) are never pushed
-    // off: the screen's own text is cut to leave them room.
-    const int pinned = std::min(h, static_cast<int>(view.pinned.size()));
+    // Lines wider than the text column wrap (the panels beside it keep their
+    // size). The pinned lines (the stop, a fault, the notice) are never
+    // pushed off: the screen's own text is cut to leave them room.
+    std::vector<Line> text, pinned_rows;
+    for (const Line& l : view.lines) {
+      for (Line& r : WrapLine(l, w)) text.push_back(std::move(r));
+    }
+    for (const Line& l : view.pinned) {
+      for (Line& r : WrapLine(l, w)) pinned_rows.push_back(std::move(r));
+    }
+    const int pinned = std::min(h, static_cast<int>(pinned_rows.size()));
     const int room = h - pinned;
     std::vector<const Line*> shown;
-    for (const Line& line : view.lines) {
+    for (const Line& line : text) {
       if (static_cast<int>(shown.size()) >= room) break;
       shown.push_back(&line);
     }
-    for (int i = 0; i < pinned; ++i) shown.push_back(&view.pinned[i]);
+    for (int i = 0; i < pinned; ++i) shown.push_back(&pinned_rows[i]);
     int y = 0;
     for (const Line* lp : shown) {
       const Line& line = *lp;
@@ -441,7 +436,7 @@ class Terminal {
 
 }  // namespace
 
-void RunCursesConsole(ConsoleApp& app) {
+int RunCursesConsole(ConsoleApp& app) {
   g_stop_signal = 0;
   g_interrupts = 0;
   struct sigaction sa {};
@@ -505,11 +500,15 @@ void RunCursesConsole(ConsoleApp& app) {
       if (!answer(key)) break;
     }
   }  // endwin before the workers are joined: the terminal is back even if a join is slow
-  if (!app.quit_note().empty()) std::fprintf(stderr, "bcstation: quit: %s\n", app.quit_note().c_str());
+  if (!app.quit_note().empty()) {
+    std::fprintf(stderr, "bcstation: quit%s: %s\n",
+                 app.quit_forced() ? " (forced by Ctrl-C)" : "", app.quit_note().c_str());
+  }
   app.Shutdown();
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
   sigaction(SIGHUP, &old_hup, nullptr);
+  return app.quit_forced() ? 130 : 0;  // 128 + SIGINT: interrupted
 }
 
 }  // namespace bc::app::console

@@ -6,7 +6,8 @@
 
 namespace bc::app::console {
 
-/// Takes over the terminal; returns when the console closes. Not reentrant.
-void RunCursesConsole(ConsoleApp& app);
+/// Takes over the terminal; returns when the console closes: the exit status
+/// (130 after a quit forced by Ctrl-C, else 0). Not reentrant.
+int RunCursesConsole(ConsoleApp& app);
 
 }  // namespace bc::app::console

@@ -42,4 +42,15 @@ int PanelSide(int cols, int rows, int count) {
   return side >= 8 ? side : 0;
 }
 
+PanelFit PanelLayout(const std::vector<ImagePanel>& panels, int cols, int body_rows) {
+  int count = static_cast<int>(panels.size());
+  while (count > 0) {
+    const int side = PanelSide(cols - kMinTextCols - 1, body_rows, count);
+    const bool droppable = count > 1 && panels[count - 1].optional;
+    if (side > 0 && !(droppable && side < kUsefulPanelSide)) return {count, side};
+    --count;
+  }
+  return {};
+}
+
 }  // namespace bc::app::console

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "app/console/colour.hpp"
+#include "app/console/view.hpp"
 #include "engine/types.hpp"
 
 namespace bc::app::console {
@@ -27,5 +28,22 @@ void MarkCrosshair(std::vector<HalfBlock>& cells, int cols, int rows);
 /// with one blank column between them, at most 64, fitting `cols` x `rows`
 /// (one row of each panel is its caption). 0 when not even 8 fits.
 int PanelSide(int cols, int rows, int count);
+
+/// The text column never narrows below this; a panel narrower than the
+/// useful side is too small to centre the plant by hand.
+inline constexpr int kMinTextCols = 46;
+inline constexpr int kUsefulPanelSide = 24;
+
+struct PanelFit {
+  int count = 0;  ///< the first `count` panels are shown
+  int side = 0;   ///< each `side` columns (side / 2 rows and a caption row)
+};
+
+/// The camera panels beside the text of a `cols` x `body_rows` body, from the
+/// terminal alone, never from the text (whose long lines wrap instead): the
+/// largest side (PanelSide) that leaves the text kMinTextCols. An optional
+/// panel, with those after it, is dropped when keeping it would make the
+/// panels narrower than kUsefulPanelSide; any panel when none would fit.
+PanelFit PanelLayout(const std::vector<ImagePanel>& panels, int cols, int body_rows);
 
 }  // namespace bc::app::console

@@ -12,17 +12,17 @@ const std::vector<KeyBinding>& Global() {
       {'R', Action::kReleaseStop, "R", "release",
        "release a latched stop (asks y/n; nothing moves)"},
       {'1', Action::kGoStation, "1-5", "screens",
-       "screens: 1 Station 2 Collect 3 Train 4 Trials 5 Reports"},
+       "1 Station 2 Collect 3 Train 4 Trials 5 Reports; Tab/Shift-Tab next/prev"},
       {'2', Action::kGoCollect, nullptr, nullptr},
       {'3', Action::kGoTrain, nullptr, nullptr},
       {'4', Action::kGoTrials, nullptr, nullptr},
       {'5', Action::kGoReports, nullptr, nullptr},
-      {kKeyTab, Action::kNextScreen, "Tab", "next", "next screen (Shift-Tab: previous)"},
+      {kKeyTab, Action::kNextScreen, nullptr, nullptr},
       {kKeyBackTab, Action::kPrevScreen, nullptr, nullptr},
       {'?', Action::kHelp, "?", "help", "this help (also F1); any key closes it"},
       {kKeyF1, Action::kHelp, nullptr, nullptr},
       {'q', Action::kQuit, "q", "quit",
-       "quit (asks first while training, recording or a trial runs)"},
+       "quit (also Ctrl-C); asks first while something runs"},
       {kKeyCtrlC, Action::kQuit, nullptr, nullptr},
   };
   return k;
@@ -30,9 +30,9 @@ const std::vector<KeyBinding>& Global() {
 
 const std::vector<KeyBinding>& Form() {
   static const std::vector<KeyBinding> k = {
-      {kKeyUp, Action::kFieldUp, "Up/Dn", "field", "previous / next field"},
+      {kKeyUp, Action::kFieldUp, "Up/Dn", "field", "Up/Down: previous / next field"},
       {kKeyDown, Action::kFieldDown, nullptr, nullptr},
-      {kKeyLeft, Action::kValueDown, "Lt/Rt", "value", "change the selected field's value"},
+      {kKeyLeft, Action::kValueDown, "Lt/Rt", "value", "Left/Right: the selected field's value"},
       {kKeyRight, Action::kValueUp, nullptr, nullptr},
   };
   return k;
@@ -50,9 +50,9 @@ std::vector<KeyBinding> Own(ScreenId screen) {
           {'e', Action::kExpertDemo, "e", "expert", "the scripted expert records one (sim)"},
           {'n', Action::kNextPlacement, "n", "side", "placement: toggle left / right"},
           {'p', Action::kPickOffset, "p", "offset", "placement: next intermediate offset"},
-          // Unlabelled: the key rows and the help overlay are full; the
-          // screen's header shows the bench and "b bench".
-          {'b', Action::kNextBench, nullptr, nullptr},
+          // In help only: the key rows are full; the screen's header
+          // shows the bench and "b bench".
+          {'b', Action::kNextBench, "b", "bench", "next sim bench", KeyBinding::kHelpOnly},
           {kKeyLeft, Action::kBaseLeft, "\u2190\u2192", "base", "Left/Right: base (turn)"},
           {kKeyRight, Action::kBaseRight, nullptr, nullptr},
           {kKeyUp, Action::kWristUp, "\u2191\u2193", "wrist", "Up/Down: wrist (tilt)"},
@@ -90,7 +90,8 @@ std::vector<KeyBinding> Own(ScreenId screen) {
     }
     case ScreenId::kReports:
       return {
-          {kKeyLeft, Action::kValueDown, "Lt/Rt", "format", "export format: CSV, LaTeX, Markdown"},
+          {kKeyLeft, Action::kValueDown, "Lt/Rt", "format",
+           "Left/Right: export format (CSV, LaTeX, Markdown)"},
           {kKeyRight, Action::kValueUp, nullptr, nullptr},
           {kKeyEnter, Action::kExport, "Enter", "export", "write Table I to the path shown"}};
   }
@@ -182,6 +183,41 @@ bool EndsRigJob(ScreenId screen, Action action) {
          (screen == ScreenId::kTrials && action == Action::kCancel);
 }
 
+std::string KeyName(int key) {
+  switch (key) {
+    case ' ':
+      return "SPC";
+    case kKeyUp:
+      return "Up";
+    case kKeyDown:
+      return "Down";
+    case kKeyLeft:
+      return "Left";
+    case kKeyRight:
+      return "Right";
+    case kKeyPageUp:
+      return "PgUp";
+    case kKeyPageDown:
+      return "PgDn";
+    case kKeyHome:
+      return "Home";
+    case kKeyEnd:
+      return "End";
+    case kKeyEnter:
+      return "Enter";
+    case kKeyTab:
+      return "Tab";
+    case kKeyBackTab:
+      return "Shift-Tab";
+    case kKeyCtrlC:
+      return "Ctrl-C";
+    case kKeyF1:
+      return "F1";
+    default:
+      return key > 32 && key < 127 ? std::string(1, static_cast<char>(key)) : "?";
+  }
+}
+
 bool ConfirmsYes(int key) { return key == 'y' || key == 'Y'; }
 
 std::string HelpLine(ScreenId screen, int width) {
@@ -202,7 +238,7 @@ std::vector<Line> KeyLines(ScreenId screen, int width, int rows, const RefusalFn
   all.insert(all.end(), own.begin(), own.end());
   std::vector<std::pair<Rank, KeyBinding>> ranked;
   for (const KeyBinding& b : all) {
-    if (b.label == nullptr) continue;
+    if (b.label == nullptr || b.shown == KeyBinding::kHelpOnly) continue;
     const Rank r = RankOf(b, refusal, latched);
     if (r != Rank::kOff) ranked.emplace_back(r, b);
   }
@@ -288,10 +324,10 @@ std::vector<Line> HelpOverlay(ScreenId screen, const RefusalFn& refusal) {
   std::vector<Line> lines;
   lines.emplace_back("Keys of " + std::string(ScreenName(screen)) + " (any key closes this)",
                      Style::kHeading);
-  std::vector<KeyBinding> all = Own(screen);
-  const std::vector<KeyBinding>& g = Global();
-  all.insert(all.end(), g.begin(), g.end());
-  for (const KeyBinding& b : all) {
+  // Every labelled binding of the table the dispatch reads (Bindings), the
+  // ones the key rows leave out included; a sibling is named by its
+  // labelled binding's line.
+  for (const KeyBinding& b : Bindings(screen)) {
     if (b.label == nullptr) continue;
     std::string label = b.label;
     label.resize(label.size() + std::max(0, 9 - DisplayWidth(label)), ' ');

@@ -84,16 +84,23 @@ enum class Action {
   kExport,
 };
 
+/// One key of a screen. A binding with no label is its table's previous
+/// labelled binding's sibling (Right after Left, 2..5 after 1): that
+/// binding's label or help names its key (KeyName), so help lists every key.
 struct KeyBinding {
+  enum Shown { kKeyLineAndHelp, kHelpOnly };
   int key;
   Action action;
-  const char* label;           ///< key as shown on the key line and in help; nullptr: not shown
+  const char* label;           ///< key as shown on the key line and in help; nullptr: a sibling
   const char* what;            ///< what it does, briefly, on the key line ("base")
   const char* help = nullptr;  ///< what it does, in full, in the help overlay
+  Shown shown = kKeyLineAndHelp;
 };
 
 /// The bindings of `screen` (its own first, then the global ones).
 std::vector<KeyBinding> Bindings(ScreenId screen);
+/// How help names `key`: "SPC", "Left", "PgDn", "Shift-Tab", "Ctrl-C", "F1", "b".
+std::string KeyName(int key);
 /// The action `key` means on `screen`, if any.
 std::optional<Action> MapKey(ScreenId screen, int key);
 /// True when `action` on `screen` would move the arm (record, expert demo,

@@ -274,8 +274,13 @@ bc::Status RigWorker::Engage(ArmComponent& arm) {
 
 void RigWorker::EndSimJob(std::unique_ptr<SimScene> scene) {
   scene->arm.Deactivate();
+  // The job's scene is the preview from now on, whether the job ended or was
+  // stopped: the pose shown (Station's joints, the live view) is where this
+  // job left the arm, as a real arm stays. Keeping an older scene (one only
+  // replaced under a stop) showed a stopped trial's pose through every later
+  // trial until Home rebuilt the scene.
   std::lock_guard lock(arm_mutex_);
-  if (latched_ || preview_ == nullptr) preview_ = std::move(scene);
+  preview_ = std::move(scene);
   current_arm_ = &preview_->arm;
 }
 

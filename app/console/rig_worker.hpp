@@ -174,8 +174,8 @@ class RigWorker {
   /// Activates `arm` and makes it the one the stop reaches, unless the stop is
   /// latched or activation fails: then nothing changes and the job must not run.
   bc::Status Engage(ArmComponent& arm);
-  /// A sim job's scene after the job: under a stop it becomes the preview, so
-  /// the pose shown is the pose held.
+  /// A sim job's scene after the job becomes the preview, so the pose shown
+  /// is the pose the job left (under a stop: the pose held).
   void EndSimJob(std::unique_ptr<SimScene> scene);
   void Run();
   void PreviewTick();

@@ -45,7 +45,16 @@ struct ImagePanel {
   std::optional<Frame> frame;  ///< absent: "no frame" placeholder
   std::uint64_t version = 0;
   bool crosshair = false;  ///< mark the image centre (where the plant should be)
+  /// Dropped (with the panels after it) when keeping it would leave the
+  /// panels too small to use: Collect's reference while recording at 80x24.
+  bool optional = false;
 };
+
+/// `line` in rows of at most `width` columns: broken at spaces (a word longer
+/// than a row is cut), each row after the first indented like the line's
+/// value (past its first run of two or more spaces, "joints  ...") or by 2.
+/// Styles stay with their characters; the line itself when it fits.
+std::vector<Line> WrapLine(const Line& line, int width);
 
 struct View {
   std::vector<Line> lines;         ///< the screen's text, top to bottom

@@ -150,10 +150,11 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
                                                            : Style::kWarn));
   }
   v.lines.emplace_back("");
-  v.lines.emplace_back("placement  complete discarded cut-short", Style::kHeading);
+  // Within the text column beside two panels at 80x24 (46 columns).
+  v.lines.emplace_back("placement complete discarded cut-short", Style::kHeading);
   for (const PlacementCounts& c : s.demos) {
     char buf[112];
-    std::snprintf(buf, sizeof buf, "%s %-9s %8d %9d %9d%s", c.placement == label ? ">" : " ",
+    std::snprintf(buf, sizeof buf, "%s %-7s %8d %9d %9d%s", c.placement == label ? ">" : " ",
                   c.placement.c_str(), c.complete, c.discarded, CutShort(c, s),
                   Recording(c, s) ? "  +1 now" : "");
     v.lines.emplace_back(buf, c.placement == label ? Style::kBold : Style::kNormal);
@@ -171,7 +172,11 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
   ImagePanel live{"live", s.live, s.live_version};
   live.crosshair = true;  // the task: the plant on the image centre
   v.images.push_back(live);
-  v.images.push_back({"reference " + label, s.reference, s.reference_version});
+  ImagePanel reference{"reference " + label, s.reference, s.reference_version};
+  // While recording the live view comes first: where both would be too small
+  // to centre the plant (80x24), the reference gives way.
+  reference.optional = s.job == RigJob::kRecording;
+  v.images.push_back(reference);
   return v;
 }
 

@@ -117,8 +117,17 @@ class BrailleCanvas {
 
 constexpr int kChartCols = 24, kChartRows = 5;
 
+/// The dot column of row `i` of `n` for `series`: the row's log2 slot, the
+/// position series one cell (two dots) right of delta's, so equal values
+/// never share a cell (one cell shows one colour) and a single demo count
+/// shows both, side by side about the middle.
+int SlotX(const BrailleCanvas& canvas, int i, int n, int series) {
+  const int x = n == 1 ? canvas.width() / 2 - 2 : 1 + i * (canvas.width() - 5) / (n - 1);
+  return x + 2 * series;
+}
+
 /// Draws one series (values per row, absent skipped) on `canvas`: x at the
-/// row's log2 slot, y from `level` (0 bottom .. 1 top).
+/// row's slot (SlotX), y from `level` (0 bottom .. 1 top).
 template <typename Value, typename Level>
 void Plot(BrailleCanvas& canvas, const std::vector<reports::Table1Row>& rows, Value value,
           Level level, int series) {
@@ -127,7 +136,7 @@ void Plot(BrailleCanvas& canvas, const std::vector<reports::Table1Row>& rows, Va
   for (int i = 0; i < n; ++i) {
     const std::optional<double> v = value(rows[i]);
     if (!v) continue;
-    const int x = n == 1 ? canvas.width() / 2 : 1 + i * (canvas.width() - 3) / (n - 1);
+    const int x = SlotX(canvas, i, n, series);
     const int y = static_cast<int>(
         std::lround((1.0 - std::clamp(level(*v), 0.0, 1.0)) * (canvas.height() - 1)));
     if (px >= 0) canvas.Segment(px, py, x, y, series);
@@ -193,6 +202,11 @@ std::vector<Line> Table1Charts(const std::vector<reports::Table1Row>& rows) {
   const std::string first = rows.empty() ? "" : std::to_string(rows.front().demo_count);
   const std::string last = rows.empty() ? "" : std::to_string(rows.back().demo_count);
   auto axis = [&] {
+    if (first == last) {  // one demo count: it once, under its points
+      const int at = std::max(0, kChartCols / 2 - static_cast<int>(first.size()) / 2);
+      std::string a = std::string(at, ' ') + first;
+      return a + std::string(std::max(0, kChartCols - static_cast<int>(a.size())), ' ');
+    }
     std::string a = first;
     a += std::string(std::max<std::size_t>(1, kChartCols - first.size() - last.size()), ' ');
     return a + last;
@@ -236,7 +250,7 @@ KeyResult ReportsScreen::HandleKey(Action action, const StationSnapshot& s,
         // The console asks (one question at a time, on its modal line): only
         // y replaces the file; a stop or any other key keeps it.
         out.push_back(cmd::Ask{{Question::Kind::kReplaceExport, "replace " + path(s) + "? y/n",
-                                "export cancelled: " + path(s) + " kept",
+                                "export cancelled: kept " + path(s),
                                 cmd::Export{kFormats[format_], path(s), true}}});
       } else {
         out.push_back(cmd::Export{kFormats[format_], path(s)});
@@ -253,7 +267,8 @@ View ReportsScreen::Draw(const StationSnapshot& s) const {
   AddField(v, true, "export as", kFormatNames[format_]);
   v.lines.push_back(Line("  to             ", Style::kDim).Add(path(s)));
   if (s.question.kind == Question::Kind::kReplaceExport) {
-    v.lines.emplace_back(s.question.text, Style::kWarn);
+    // The question itself is on the modal line: not twice.
+    v.lines.emplace_back("it exists: y replaces it, any other key keeps it", Style::kWarn);
   } else if (s.models.empty()) {
     v.lines.emplace_back("nothing to export: no models or trials yet", Style::kDim);
   } else {

@@ -67,9 +67,10 @@ void AddFault(View& v, const StationSnapshot& s) {
   // window, so a stop, a fault or the answer to a key is never pushed off.
   if (s.estopped) v.pinned.emplace_back(EstopLine(s), Style::kBad);
   if (!s.last_fault.empty()) v.pinned.emplace_back("last fault: " + s.last_fault, Style::kBad);
-  // The open question is on the modal line: not twice.
-  if (s.notice.empty() || (s.question.open() && s.notice == s.question.text)) return;
-  v.pinned.emplace_back(s.notice, Style::kWarn);
+  // The notice lasts while it is true (ConsoleApp: its screen, a few
+  // seconds, a refusal while it holds); an open question is on the modal
+  // line, never here.
+  if (!s.notice.empty()) v.pinned.emplace_back(s.notice, Style::kWarn);
 }
 
 std::string JobText(const StationSnapshot& s) {

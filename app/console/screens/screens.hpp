@@ -66,6 +66,9 @@ std::string RefusalNow(const Screen& screen, Action action, const StationSnapsho
 /// What quitting now would lose or cut short, asked as y/n ("training runs:
 /// quit and lose it? y/n"); "" when nothing runs (quit at once).
 std::string QuitQuestion(const StationSnapshot& s);
+/// "cancel training delta N=4 at 40% (epoch 2/5) and lose it? y/n", as the
+/// run is now (the console redraws the open question from it each frame).
+std::string CancelTrainingQuestion(const StationSnapshot& s);
 /// What a quit now keeps, for the line printed once the terminal is back.
 std::string QuitKeeps(const StationSnapshot& s);
 

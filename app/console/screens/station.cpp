@@ -38,12 +38,13 @@ View StationScreen::Draw(const StationSnapshot& s) const {
   v.lines.push_back(status);
   AddJoints(v, s);
   v.lines.emplace_back("");
-  v.lines.emplace_back("demos by placement  complete discarded cut-short", Style::kHeading);
+  // Within the text column beside the panel at 80x24 (47 columns).
+  v.lines.emplace_back("demo placement  complete discarded cut-short", Style::kHeading);
   if (s.demos.empty())
     v.lines.emplace_back("  none yet: record some on the Collect screen (2)", Style::kDim);
   for (const PlacementCounts& c : s.demos) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, "  %-17s %8d %9d %9d%s", c.placement.c_str(), c.complete,
+    std::snprintf(buf, sizeof buf, "  %-13s %8d %9d %9d%s", c.placement.c_str(), c.complete,
                   c.discarded, CutShort(c, s), Recording(c, s) ? "  +1 recording" : "");
     v.lines.emplace_back(buf);
   }

@@ -67,6 +67,14 @@ std::vector<TrainRequest> TrainScreen::Plan(const StationSnapshot& s) const {
   return plan;
 }
 
+std::string CancelTrainingQuestion(const StationSnapshot& s) {
+  const TrainState& t = s.train;
+  const nn::TrainProgress& p = t.progress;
+  std::string q = "cancel training " + t.what + " at " + Fmt("%.0f%%", 100 * Done(p));
+  if (p.epochs > 0) q += " (epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs) + ")";
+  return q + " and lose it? y/n";
+}
+
 std::string TrainScreen::Refusal(Action action, const StationSnapshot& s) const {
   switch (action) {
     case Action::kValueUp:
@@ -116,17 +124,11 @@ KeyResult TrainScreen::HandleKey(Action action, const StationSnapshot& s,
     case Action::kStart:
       out.push_back(cmd::StartTraining{Plan(s)});
       return KeyResult::Changed();
-    case Action::kCancel: {
+    case Action::kCancel:
       // Asked first: a cancelled run is lost (models of the plan stored so far stay).
-      const TrainState& t = s.train;
-      const nn::TrainProgress& p = t.progress;
-      const double done = Done(p);
-      std::string q = "cancel training " + t.what + " at " + Fmt("%.0f%%", 100 * done);
-      if (p.epochs > 0) q += " (epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs) + ")";
-      q += " and lose it? y/n";
-      out.push_back(cmd::Ask{{Question::Kind::kCancelTraining, q, "training goes on"}});
+      out.push_back(cmd::Ask{
+          {Question::Kind::kCancelTraining, CancelTrainingQuestion(s), "training goes on"}});
       return KeyResult::Changed();
-    }
     default:
       return KeyResult::Unchanged();
   }

@@ -15,56 +15,27 @@
 #include <thread>
 
 #include "db/store.hpp"
+#include "tests/app/console/tmux_fixture.hpp"
 #include "tests/test_paths.hpp"
 
 namespace bc::app::console {
 namespace {
 
-std::string Shell(const std::string& command) {
-  std::string out;
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p) != nullptr) out += buf.data();
-  pclose(p);
-  return out;
-}
-
-class Tmux {
- public:
-  Tmux() : socket_("bc-test-" + std::to_string(getpid())) {}
-  ~Tmux() { Shell(Cmd() + " kill-server"); }
-  std::string Cmd() const { return "tmux -L " + socket_; }
-  void Keys(const std::string& keys) { Shell(Cmd() + " send-keys -t bc " + keys); }
-  std::string Screen() { return Shell(Cmd() + " capture-pane -p -t bc"); }
-  bool Alive() {
-    return Shell(Cmd() + " has-session -t bc; echo rc=$?").find("rc=0") != std::string::npos;
-  }
-  /// Polls the screen until it shows `text` (generous deadline; no fixed sleeps).
-  bool WaitFor(const std::string& text, int seconds = 30) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
-    while (std::chrono::steady_clock::now() < deadline) {
-      last_ = Screen();
-      if (last_.find(text) != std::string::npos) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return false;
-  }
-  const std::string& last() const { return last_; }
-
- private:
-  std::string socket_;
-  std::string last_;
-};
+using testing::Has;
+using testing::HaveTmux;
+using testing::Header;
+using testing::Shell;
+using testing::Tail;
+using testing::Tmux;
 
 TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
-  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  if (!HaveTmux()) GTEST_SKIP() << "tmux is not installed";
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("bc-console-" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string db = (dir / "station.db").string();
-  Tmux tmux;
+  Tmux tmux("console");
   Shell(tmux.Cmd() + " new-session -d -s bc -x 100 -y 32 -c " + dir.string() +
         " 'LC_ALL=C TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
@@ -167,26 +138,18 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   std::filesystem::remove_all(dir);
 }
 
-/// The last `n` lines of a captured screen.
-std::string Tail(const std::string& screen, int n) {
-  std::size_t at = screen.size();
-  if (at > 0 && screen[at - 1] == '\n') --at;
-  for (int i = 0; i < n && at != std::string::npos && at > 0; ++i) at = screen.rfind('\n', at - 1);
-  return at == std::string::npos ? screen : screen.substr(at + 1);
-}
-
 // A new operator at 80x24, the smallest terminal the console supports:
 // `bcstation --db F` opens the console, `?` lists the screen's keys, every
 // key of Collect is on the two-row key line, q while recording asks first;
 // and at 50x12 the console says the terminal is too small.
 TEST(ConsoleEndToEnd, HelpOverlayKeyLineAndSmallTerminal) {
-  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  if (!HaveTmux()) GTEST_SKIP() << "tmux is not installed";
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("bc-console-help-" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string db = (dir / "station.db").string();
-  Tmux tmux;
+  Tmux tmux("help");
   Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
         " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " --seed 5 --db " + db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
@@ -230,20 +193,17 @@ TEST(ConsoleEndToEnd, HelpOverlayKeyLineAndSmallTerminal) {
   std::filesystem::remove_all(dir);
 }
 
-/// The header (first line) of a captured screen.
-std::string Header(const std::string& screen) { return screen.substr(0, screen.find('\n')); }
-
 // The tester's keys: queued teleop and Space, then Enter on Trials; the stop
 // holds the pose, every move is refused with the reason, and only R then y
 // releases it, moving nothing.
 TEST(ConsoleEndToEnd, EmergencyStopLatchesHoldsAndReleasesOnlyWhenConfirmed) {
-  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  if (!HaveTmux()) GTEST_SKIP() << "tmux is not installed";
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("bc-estop-" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string db = (dir / "station.db").string();
-  Tmux tmux;
+  Tmux tmux("estop");
   Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
         " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
@@ -306,13 +266,13 @@ TEST(ConsoleEndToEnd, EmergencyStopLatchesHoldsAndReleasesOnlyWhenConfirmed) {
 // y); Reports' Table I counts neither and its note says so; then 3 trials per
 // Enter run 3 trials and end with the series' summary.
 TEST(ConsoleEndToEnd, AbortedAndStoppedTrialsAreNotCountedAndASeriesRunsN) {
-  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  if (!HaveTmux()) GTEST_SKIP() << "tmux is not installed";
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("bc-series-e2e-" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string db = (dir / "station.db").string();
-  Tmux tmux;
+  Tmux tmux("series");
   Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
         " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();

@@ -16,113 +16,19 @@
 #include <thread>
 
 #include "db/store.hpp"
-#include "tests/test_paths.hpp"
+#include "tests/app/console/tmux_fixture.hpp"
 
 namespace bc::app::console {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Shell(const std::string& command) {
-  std::string out;
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (p == nullptr) return out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p) != nullptr) out += buf.data();
-  pclose(p);
-  return out;
-}
-
-class Tmux {
- public:
-  explicit Tmux(const std::string& tag) : socket_("bc-safety-" + tag + std::to_string(getpid())) {}
-  ~Tmux() { Shell(Cmd() + " kill-server"); }
-  std::string Cmd() const { return "tmux -L " + socket_; }
-  void Keys(const std::string& keys) { Shell(Cmd() + " send-keys -t bc " + keys); }
-  std::string Screen() { return Shell(Cmd() + " capture-pane -p -t bc"); }
-  void Resize(int cols, int rows) {
-    Shell(Cmd() + " resize-window -t bc -x " + std::to_string(cols) + " -y " +
-          std::to_string(rows));
-  }
-  bool Alive() {
-    return Shell(Cmd() + " has-session -t bc; echo rc=$?").find("rc=0") != std::string::npos;
-  }
-  /// Polls the screen until it shows `text` (generous deadline; no fixed sleeps).
-  bool WaitFor(const std::string& text, int seconds = 30) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
-    while (std::chrono::steady_clock::now() < deadline) {
-      last_ = Screen();
-      if (last_.find(text) != std::string::npos) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return false;
-  }
-  /// The screen once it has stopped changing for a moment.
-  std::string Settled() {
-    std::string prev = Screen();
-    for (int i = 0; i < 20; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(250));
-      last_ = Screen();
-      if (last_ == prev) return last_;
-      prev = last_;
-    }
-    return last_;
-  }
-  const std::string& last() const { return last_; }
-
- private:
-  std::string socket_;
-  std::string last_;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool Has(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
-std::string Header(const std::string& screen) { return screen.substr(0, screen.find('\n')); }
-
-/// A folder with a store of 3 sim demos and one quick model (by the command line).
-class Station {
- public:
-  explicit Station(const std::string& tag)
-      : dir_(fs::temp_directory_path() / ("bc-safety-" + tag + "-" + std::to_string(getpid()))) {
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    const std::string bin = bc::testing::BinaryPath();
-    Shell("cd " + dir_.string() + " && " + bin +
-          " collect --sim --count 3 --seed 0 --db station.db --quiet && " + bin +
-          " train --rep delta --demos 1 --epochs 1 --min-steps 20 --db station.db --quiet");
-  }
-  ~Station() { fs::remove_all(dir_); }
-  const fs::path& dir() const { return dir_; }
-  std::string db() const { return (dir_ / "station.db").string(); }
-  /// Opens the console in `tmux` at cols x rows; `after` runs in the pane's
-  /// shell once it exits (so its last words stay readable).
-  void Open(Tmux& tmux, int cols, int rows, const std::string& after = "") const {
-    std::string run = std::string("TERM=xterm-256color ") + bc::testing::BinaryPath() +
-                      " console --seed 5 --db " + db();
-    if (!after.empty()) run += "; " + after;
-    Shell(tmux.Cmd() + " new-session -d -s bc -x " + std::to_string(cols) + " -y " +
-          std::to_string(rows) + " -c " + dir_.string() + " \"" + run + "\"");
-  }
-
- private:
-  fs::path dir_;
-};
-
-void Quit(Tmux& tmux) {
-  tmux.Keys("q");
-  for (int i = 0; i < 100 && tmux.Alive(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-}
+using testing::Has;
+using testing::HaveTmux;
+using testing::Header;
+using testing::Quit;
+using testing::Slurp;
+using testing::Station;
+using testing::Tmux;
 
 // Issue 22, 1: on Reports at 80x24 with "replace ...? y/n" on screen, Space
 // then R once left the release question off the screen and the replace
@@ -130,7 +36,7 @@ void Quit(Tmux& tmux) {
 // the file. Now the stop cancels the replace question, the release question
 // shows whole on the modal line, its y releases and a later y replaces nothing.
 TEST(ConsoleEndToEnd, AStopCancelsAnOpenQuestionAndTheReleaseQuestionShowsWhole) {
-  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  if (!HaveTmux()) GTEST_SKIP() << "tmux is not installed";
   Station station("replace");
   fs::create_directories(station.dir() / "exports");
   std::ofstream(station.dir() / "exports" / "station-table1.csv") << "my notes\n";
@@ -143,7 +49,7 @@ TEST(ConsoleEndToEnd, AStopCancelsAnOpenQuestionAndTheReleaseQuestionShowsWhole)
   ASSERT_TRUE(tmux.WaitFor("replace exports/station-table1.csv? y/n")) << tmux.last();
   tmux.Keys("Space");
   ASSERT_TRUE(tmux.WaitFor("E-STOP: held at")) << tmux.last();
-  ASSERT_TRUE(tmux.WaitFor("E-STOP: export cancelled: exports/station-table1.csv kept"))
+  ASSERT_TRUE(tmux.WaitFor("E-STOP: export cancelled: kept exports/station-table1.csv"))
       << tmux.last();
   std::string screen = tmux.Settled();
   EXPECT_FALSE(Has(screen, "replace exports/station-table1.csv?")) << screen;
@@ -177,7 +83,7 @@ TEST(ConsoleEndToEnd, AStopCancelsAnOpenQuestionAndTheReleaseQuestionShowsWhole)
 // 80x23 unseen). Now the stop's state shows at any size and only the stop
 // and quit act.
 TEST(ConsoleEndToEnd, BelowTheSmallestSizeTheStopShowsAndOnlyTheStopAndQuitAct) {
-  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  if (!HaveTmux()) GTEST_SKIP() << "tmux is not installed";
   Station station("small");
   Tmux tmux("small");
   station.Open(tmux, 80, 24);
@@ -212,10 +118,10 @@ TEST(ConsoleEndToEnd, BelowTheSmallestSizeTheStopShowsAndOnlyTheStopAndQuitAct) 
 // Now it asks what q asks; n stays; a second Ctrl-C forces the quit and the
 // terminal is told what was kept.
 TEST(ConsoleEndToEnd, CtrlCAsksLikeQAndASecondCtrlCForcesTheQuitSayingWhatItKept) {
-  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  if (!HaveTmux()) GTEST_SKIP() << "tmux is not installed";
   Station station("ctrlc");
   Tmux tmux("ctrlc");
-  station.Open(tmux, 80, 24, "echo console-exited-$?; sleep 60");
+  station.Open(tmux, 80, 24, "echo console-exited-\\$?; sleep 60");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
   tmux.Keys("2");
   ASSERT_TRUE(tmux.WaitFor("placement")) << tmux.last();
@@ -230,8 +136,8 @@ TEST(ConsoleEndToEnd, CtrlCAsksLikeQAndASecondCtrlCForcesTheQuitSayingWhatItKept
   tmux.Keys("C-c");
   ASSERT_TRUE(tmux.WaitFor("frames as cut short? y/n")) << tmux.last();
   tmux.Keys("C-c");
-  ASSERT_TRUE(tmux.WaitFor("console-exited-0")) << tmux.last();
-  EXPECT_TRUE(Has(tmux.last(), "bcstation: quit: the demo was kept as cut short")) << tmux.last();
+  ASSERT_TRUE(tmux.WaitFor("console-exited-130")) << tmux.last();
+  EXPECT_TRUE(Has(tmux.last(), "bcstation: quit (forced by Ctrl-C): the demo was kept as cut short")) << tmux.last();
   db::Store store = db::Store::OpenExisting(station.db());
   const auto demos = store.ListDemos();
   ASSERT_EQ(demos.size(), 4u);
@@ -242,7 +148,7 @@ TEST(ConsoleEndToEnd, CtrlCAsksLikeQAndASecondCtrlCForcesTheQuitSayingWhatItKept
 // key line and ? drew refused keys as available, and a said "no trial
 // running". Now c asks, and the stop's refusals say the stop.
 TEST(ConsoleEndToEnd, CancelAsksFirstAndKeysTheStopRefusesSaySo) {
-  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  if (!HaveTmux()) GTEST_SKIP() << "tmux is not installed";
   Station station("cancel");
   Tmux tmux("cancel");
   station.Open(tmux, 80, 24);

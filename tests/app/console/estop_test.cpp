@@ -207,7 +207,8 @@ TEST(ConsoleStop, ReleaseNeedsRThenYAndMovesNothing) {
   EXPECT_TRUE(app.snapshot().estopped);
   app.HandleKey('R');
   EXPECT_EQ(app.snapshot().question.kind, Question::Kind::kReleaseStop);
-  EXPECT_NE(app.snapshot().notice.find("y releases"), std::string::npos);
+  EXPECT_NE(app.snapshot().question.text.find("y releases"), std::string::npos);
+  EXPECT_EQ(app.snapshot().notice, "");  // on the modal line, not also as a notice
   app.HandleKey('n');  // anything but y keeps the stop
   app.Refresh();
   EXPECT_TRUE(app.snapshot().estopped);

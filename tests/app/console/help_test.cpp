@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 
 #include "app/console/console_app.hpp"
@@ -61,6 +63,53 @@ TEST(Help, OverlayListsEveryLabelledKeyOfEachScreenFromTheTable) {
   }
   EXPECT_EQ(MapKey(ScreenId::kTrain, '?'), Action::kHelp);
   EXPECT_EQ(MapKey(ScreenId::kCollect, kKeyF1), Action::kHelp);
+}
+
+/// `text` split at spaces, slashes, colons, commas, semicolons and brackets.
+std::vector<std::string> Words(const std::string& text) {
+  std::vector<std::string> words;
+  std::string w;
+  for (const char c : text + " ") {
+    if (std::string(" /:,;()").find(c) != std::string::npos) {
+      if (!w.empty()) words.push_back(w);
+      w.clear();
+    } else {
+      w += c;
+    }
+  }
+  return words;
+}
+
+// b (bench) was bound on Collect but missing from ?: every key a screen
+// answers to is in its help, read from the table the dispatch reads. A key
+// without a label of its own (Right after Left, 2..5 after 1) is named by
+// the line of the labelled key before it.
+TEST(Help, EveryBoundKeyOfEveryScreenIsInHelp) {
+  for (int i = 0; i < kScreenCount; ++i) {
+    const auto id = static_cast<ScreenId>(i);
+    const std::vector<Line> overlay = HelpOverlay(id, nullptr);
+    const KeyBinding* group = nullptr;  // the labelled binding a sibling belongs to
+    for (const KeyBinding& b : Bindings(id)) {
+      if (b.label != nullptr) group = &b;
+      ASSERT_NE(group, nullptr) << ScreenName(id) << ": " << KeyName(b.key) << " has no label";
+      // The group's line in the overlay: its label, then its help.
+      std::string line;
+      for (const Line& l : overlay) {
+        if (l.Text().rfind(std::string(group->label) + " ", 0) == 0) line = l.Text();
+      }
+      ASSERT_FALSE(line.empty()) << ScreenName(id) << " lacks " << group->label << "\n"
+                                 << Text(overlay);
+      if (b.label != nullptr) continue;
+      const std::string name = KeyName(b.key);
+      const bool named =
+          name.size() == 1 && !std::isalnum(static_cast<unsigned char>(name[0]))
+              ? std::string(group->label).find(name) != std::string::npos
+              : std::ranges::count(Words(line), name) > 0;
+      EXPECT_TRUE(named) << ScreenName(id) << ": " << name << " is not named by " << line;
+    }
+    EXPECT_EQ(MapKey(id, 'b') == Action::kNextBench, id == ScreenId::kCollect);
+  }
+  EXPECT_NE(Text(HelpOverlay(ScreenId::kCollect, nullptr)).find("\nb "), std::string::npos);
 }
 
 TEST(Help, OverlaySaysWhyAKeyDoesNothingNow) {
@@ -207,7 +256,12 @@ TEST(Help, QuestionMarkOpensTheOverlayAndAnyKeyClosesIt) {
     EXPECT_TRUE(app.HandleKey(kKeyF1));
     EXPECT_TRUE(app.help_open());
     app.HandleKey('x');
-    EXPECT_FALSE(app.HandleKey('q'));  // nothing running: q quits at once
+    EXPECT_TRUE(app.HandleKey('?'));
+    // Ctrl-C is the quit key even over help (it only closed help): nothing
+    // runs, so it quits at once, as on the screen.
+    EXPECT_FALSE(app.HandleKey(kKeyCtrlC));
+    EXPECT_FALSE(app.quit_forced());
+    EXPECT_FALSE(app.help_open());
     app.Shutdown();
   }
   std::filesystem::remove(db);

@@ -91,8 +91,11 @@ TEST(ReportsExport, AnExistingFileIsAskedAboutByTheConsoleNotTheScreen) {
   EXPECT_TRUE(ask->question.replace_with->replace);
   // The screen holds no question of its own: with none open it draws none.
   EXPECT_FALSE(Has(r.Draw(s).Text(), "replace"));
+  // Open, it is on the console's modal line: the screen says how to answer,
+  // not the question again (it was drawn twice).
   s.question = ask->question;
-  EXPECT_TRUE(Has(r.Draw(s).Text(), "replace exports/table1.csv? y/n")) << r.Draw(s).Text();
+  EXPECT_FALSE(Has(r.Draw(s).Text(), "replace exports/table1.csv?")) << r.Draw(s).Text();
+  EXPECT_TRUE(Has(r.Draw(s).Text(), "y replaces it")) << r.Draw(s).Text();
 }
 
 TEST(ReportsExport, YAndNAreNotReportsKeys) {
@@ -140,11 +143,13 @@ TEST_F(ConsoleExport, AsksBeforeReplacingAndReplacesOnYes) {
   SeedModel(o.db_path);
   ConsoleApp app(std::move(o));
   Export(app);
-  EXPECT_TRUE(Has(app.Draw().Text(), "replace exports/station-table1.csv? y/n"))
-      << app.Draw().Text();
+  EXPECT_EQ(app.KeyLine(80, 2).front().Text(), "replace exports/station-table1.csv? y/n");
   app.HandleKey('n');
   app.Refresh();
   EXPECT_EQ(Slurp("exports/station-table1.csv"), "my notes\n");
+  // n says what it kept, in the screen's text.
+  EXPECT_EQ(app.snapshot().notice, "export cancelled: kept exports/station-table1.csv");
+  EXPECT_TRUE(Has(app.Draw().Text(), "export cancelled: kept exports/station-table1.csv"));
   app.HandleKey(kKeyEnter);
   app.Refresh();
   app.HandleKey('y');

@@ -113,7 +113,7 @@ TEST(ConsoleHome, ASecondHomeOrAnyOtherKeyIsNoAnswerOnlyYBringsTheServosUp) {
     app.HandleKey('h');
     const std::string q = app.snapshot().question.text;
     EXPECT_NE(q.find("? y/n"), std::string::npos) << q;
-    EXPECT_EQ(app.snapshot().notice, q);
+    EXPECT_EQ(app.snapshot().notice, "");  // the question is on the modal line only
     EXPECT_TRUE(app.TakeTypeaheadDrop());  // keys typed before it showed are dropped
     app.HandleKey('h');                    // a repeated Home cancels, moves nothing
     EXPECT_FALSE(app.snapshot().question.open());

@@ -180,7 +180,7 @@ TEST(Collect, ViewShowsCountsTimerAndBothPanels) {
   EXPECT_NE(text.find("placement left"), std::string::npos);
   EXPECT_NE(text.find("reset timer 12.3 s"), std::string::npos);
   EXPECT_NE(text.find("demo 7 left complete, 48 frames, 10.0 Hz"), std::string::npos);
-  EXPECT_NE(text.find("> left             5         0         0"), std::string::npos) << text;
+  EXPECT_NE(text.find("> left           5         0         0"), std::string::npos) << text;
   ASSERT_EQ(v.images.size(), 2u);
   EXPECT_EQ(v.images[1].caption, "reference left");
 }
@@ -215,10 +215,10 @@ TEST(Collect, ARecordingInProgressIsNotCountedAsCutShort) {
   s.job = RigJob::kRecording;
   s.recording_placement = "left";
   const std::string text = c.Draw(s).Text();
-  EXPECT_NE(text.find("> left             5         0         1  +1 now"), std::string::npos)
+  EXPECT_NE(text.find("> left           5         0         1  +1 now"), std::string::npos)
       << text;
   s.job = RigJob::kIdle;  // an orphan of an earlier session is cut short
-  EXPECT_NE(c.Draw(s).Text().find("> left             5         0         2"), std::string::npos);
+  EXPECT_NE(c.Draw(s).Text().find("> left           5         0         2"), std::string::npos);
 }
 
 TEST(Collect, LiveViewHasACentreCrosshairAndKeysNameTheirJoints) {
@@ -442,6 +442,35 @@ TEST(Reports, ChartsDrawSuccessAndMseCurvesInBrailleWithinEightyColumns) {
   EXPECT_TRUE(Table1Charts({}).empty());
 }
 
+// With one demo count in the results the axis read "8 ... 8" and delta and
+// position shared one cell, in one colour: the count reads once, under the
+// points, and the two series keep cells (and colours) of their own.
+TEST(Reports, OneDemoCountReadsOnceAndTheSeriesStayApart) {
+  reports::Table1Row row;
+  row.demo_count = 8;
+  row.delta.test_mse = 2e-3;
+  row.position.test_mse = 2e-3;
+  row.delta.success = {3, 4, 0, 0};
+  row.position.success = {3, 4, 0, 0};
+  const std::vector<Line> chart = Table1Charts({row});
+  ASSERT_EQ(chart.size(), 8u);
+  const std::string axis = chart[6].Text();
+  EXPECT_EQ(std::count(axis.begin(), axis.end(), '8'), 2) << axis;  // once per chart
+  int delta = 0, position = 0, mixed = 0;
+  for (int r = 1; r <= 5; ++r) {
+    for (const Span& sp : chart[r].spans) {
+      const bool dots = sp.text.size() == 3 && sp.text[0] == '\xe2' && sp.text != "\u2800";
+      if (!dots) continue;
+      delta += sp.style == Style::kGood;
+      position += sp.style == Style::kWarn;
+      mixed += sp.style == Style::kNormal;
+    }
+  }
+  EXPECT_EQ(delta, 2);     // one point on each chart
+  EXPECT_EQ(position, 2);
+  EXPECT_EQ(mixed, 0);
+}
+
 TEST(Station, ShowsEmergencyStopAndFault) {
   StationScreen st;
   StationSnapshot s = Idle();
@@ -450,7 +479,7 @@ TEST(Station, ShowsEmergencyStopAndFault) {
   const std::string text = st.Draw(s).Text();
   EXPECT_NE(text.find("EMERGENCY STOP"), std::string::npos);
   EXPECT_NE(text.find("last fault: ssc32: no reply"), std::string::npos);
-  EXPECT_NE(text.find("right                    5         1         0"), std::string::npos) << text;
+  EXPECT_NE(text.find("right                5         1         0"), std::string::npos) << text;
 }
 
 // ---------------------------------------------------------------- E-stop

@@ -273,5 +273,125 @@ TEST(GamepadEStop, CancelsTheConsolesOpenQuestion) {
   app.Shutdown();
 }
 
+// The Station's joints stayed at a stopped trial's pose through every later
+// trial until Home: the stopped trial's scene stayed the preview, as only a
+// job ended under the stop replaced it. The preview is now each job's scene.
+TEST(TrialSeries, AfterAStoppedTrialTheJointsFollowTheLaterTrials) {
+  TempDb db("joints");
+  const std::int64_t model = StoreModel(db.path());
+  RigOptions options;
+  options.db_path = db.path();
+  RigWorker rig(std::move(options));
+  ASSERT_TRUE(rig.StartTrial(model, 1.0, true).ok());  // paced: time to stop it
+  ASSERT_TRUE(WaitUntil([&] { return rig.Status().ticks >= 10; }));
+  rig.EmergencyStop();
+  ASSERT_TRUE(WaitUntil([&] { return rig.Status().job == RigJob::kIdle; }));
+  const Joints held = rig.Status().held;
+  ASSERT_TRUE(rig.ReleaseStop().ok());
+  for (int i = 0; i < 2; ++i) {  // two later trials, to the end, fast
+    ASSERT_TRUE(WaitUntil([&] { return rig.StartTrial(model, -1.0, false).ok(); }));
+    ASSERT_TRUE(WaitUntil([&] {
+      const RigStatus s = rig.Status();
+      return s.job == RigJob::kIdle && s.last_trial && s.last_trial->id == 2 + i;
+    }));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // idle preview ticks
+  const RigStatus s = rig.Status();
+  ASSERT_TRUE(s.joints_ok);
+  EXPECT_NE(s.joints, held) << "the joints still show the stopped trial's pose";
+}
+
+/// A console on the sim with a gamepad whose e-stop the test presses, and a
+/// clock the test sets (notices expire by it).
+struct ClockedConsole {
+  explicit ClockedConsole(const std::string& db) {
+    ConsoleOptions options;
+    options.db_path = db;
+    options.gamepad = std::make_unique<FakeGamepad>(pressed, polls);
+    options.now = [this] { return now; };
+    app = std::make_unique<ConsoleApp>(std::move(options));
+  }
+  std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now();
+  std::atomic<bool> pressed{false};
+  std::atomic<int> polls{0};
+  std::unique_ptr<ConsoleApp> app;
+};
+
+// A notice stayed on every screen until the next key: now it is its screen's
+// and expires after kNoticeLife.
+TEST(ConsoleNotice, ANoticeIsItsScreensAndExpires) {
+  TempDb db("notice-life");
+  ClockedConsole c(db.path());
+  ConsoleApp& app = *c.app;
+  app.HandleKey('2');
+  app.HandleKey(kKeyLeft);  // refused while idle, with the reason
+  app.Refresh();
+  EXPECT_EQ(app.snapshot().notice, "not recording: r starts a demo");
+  c.now += kNoticeLife - std::chrono::seconds(1);
+  app.Refresh();
+  EXPECT_EQ(app.snapshot().notice, "not recording: r starts a demo");
+  c.now += std::chrono::seconds(1);
+  app.Refresh();
+  EXPECT_EQ(app.snapshot().notice, "");
+  app.HandleKey(kKeyLeft);
+  app.HandleKey('1');  // another screen: it is not Station's
+  app.Refresh();
+  EXPECT_EQ(app.snapshot().notice, "");
+  EXPECT_FALSE(app.Draw().Text().find("not recording") != std::string::npos);
+  app.Shutdown();
+}
+
+// "trial running: a aborts" stayed after the trial ended: a refused key's
+// reason now lasts only while the refusal holds (the clock stands still here).
+TEST(ConsoleNotice, ARefusalGoesWhenTheStateItDescribesEnds) {
+  TempDb db("notice-refusal");
+  ClockedConsole c(db.path());
+  ConsoleApp& app = *c.app;
+  app.HandleKey('2');
+  app.HandleKey('r');
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().job == RigJob::kRecording;
+  }));
+  app.HandleKey('n');  // refused while recording
+  app.Refresh();
+  EXPECT_EQ(app.snapshot().notice, "recording: the placement changes after Enter or d");
+  c.pressed = true;  // the gamepad's stop ends the demo: no key, no command
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().job == RigJob::kIdle && app.snapshot().estopped;
+  }));
+  EXPECT_EQ(app.snapshot().notice, "");
+  app.Shutdown();
+}
+
+// The quit question froze its frame count while recording went on: it is
+// now drawn from the state each frame.
+TEST(ConsoleNotice, TheQuitQuestionCountsTheFramesAsTheyAreRecorded) {
+  TempDb db("quit-count");
+  ClockedConsole c(db.path());
+  ConsoleApp& app = *c.app;
+  app.HandleKey('2');
+  app.HandleKey('r');
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().job == RigJob::kRecording && app.snapshot().ticks > 0;
+  }));
+  app.HandleKey('q');
+  app.Refresh();
+  ASSERT_EQ(app.snapshot().question.kind, Question::Kind::kQuit);
+  const std::string asked = app.snapshot().question.text;
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().question.text != asked;
+  }));
+  EXPECT_EQ(app.snapshot().question.text, QuitQuestion(app.snapshot()));
+  EXPECT_EQ(app.snapshot().notice, "");  // the question is on the modal line only
+  app.HandleKey('n');
+  app.Refresh();
+  EXPECT_EQ(app.snapshot().notice, "quit cancelled");
+  app.Shutdown();
+}
+
 }  // namespace
 }  // namespace bc::app::console

@@ -8,6 +8,35 @@
 namespace bc::app::console {
 namespace {
 
+// The panels were what the text's longest line left (about 10 columns at
+// 80x24, captions cut: "policy vie"): now they are sized from the terminal,
+// and an optional panel (the reference while recording) gives way.
+TEST(FrameView, PanelsAreSizedFromTheTerminalAndAnOptionalOneGivesWay) {
+  std::vector<ImagePanel> two(2);
+  EXPECT_EQ(PanelLayout(two, 80, 21).count, 2);
+  EXPECT_EQ(PanelLayout(two, 80, 21).side, 16);
+  two[1].optional = true;  // too small for both: live alone, twice as wide
+  EXPECT_EQ(PanelLayout(two, 80, 21).count, 1);
+  EXPECT_EQ(PanelLayout(two, 80, 21).side, 32);
+  EXPECT_EQ(PanelLayout(two, 120, 37).count, 2);  // room for both
+  EXPECT_EQ(PanelLayout(two, 120, 37).side, 36);
+  EXPECT_EQ(PanelLayout({}, 80, 21).count, 0);
+}
+
+TEST(View, WrapLineBreaksAtSpacesUnderTheValueAndKeepsStyles) {
+  Line l("joints  ", Style::kDim);
+  l.Add("commanded, not measured: a stalled servo reads as arrived", Style::kBold);
+  const std::vector<Line> rows = WrapLine(l, 30);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].Text(), "joints  commanded, not");
+  EXPECT_EQ(rows[1].Text(), "        measured: a stalled");
+  EXPECT_EQ(rows[2].Text(), "        servo reads as arrived");
+  EXPECT_EQ(rows[1].spans.back().style, Style::kBold);
+  for (const Line& r : rows) EXPECT_LE(r.Text().size(), 30u);
+  EXPECT_EQ(WrapLine(Line("short"), 30).size(), 1u);
+  EXPECT_EQ(WrapLine(Line("abcdefghij"), 4).front().Text(), "abcd");  // a long word is cut
+}
+
 TEST(Colour, NearestXterm256) {
   EXPECT_EQ(NearestXterm256({255, 0, 0}), 196);
   EXPECT_EQ(NearestXterm256({255, 255, 255}), 231);
