@@ -174,8 +174,8 @@ bool ConsoleApp::HandleKey(int key) {
 
 bool ConsoleApp::HandleAction(Action action) {
   std::vector<Command> commands;
-  const Screen& screen = *screens_[static_cast<int>(screen_)];
-  const KeyResult r = Dispatch(*screens_[static_cast<int>(screen_)], action, snapshot_, commands);
+  Screen& screen = *screens_[static_cast<int>(screen_)];
+  const KeyResult r = Dispatch(screen, action, snapshot_, commands);
   for (const Command& c : commands) Execute(c);
   // A refused key's reason is a state line: it goes when the refusal does
   // ("trial running: a aborts" once the trial ended).

@@ -40,8 +40,9 @@ class ConsoleApp {
   /// One key (keys.hpp codes). False when the console should close. While a
   /// question is open (snapshot().question), the key is the answer: y says
   /// yes, the stop key stops and cancels it, anything else is a no and is not
-  /// acted on; Ctrl-C (kKeyCtrlC) again answers the quit question yes. While
-  /// help is open, any key closes it (the stop key also stops). While the
+  /// acted on; Ctrl-C (kKeyCtrlC) again answers the quit question yes (a
+  /// forced quit: quit_forced()). While help is open, any key closes it (the
+  /// stop key also stops; Ctrl-C also quits, asking as q on the screen). While the
   /// terminal is too small (SetTerminalSize), only the stop and quit act.
   bool HandleKey(int key);
   /// One action on the current screen. False when the console should close.
