@@ -365,6 +365,34 @@ TEST(ConsoleNotice, ARefusalGoesWhenTheStateItDescribesEnds) {
   app.Shutdown();
 }
 
+// The operator's case: "trial running: a aborts" (a refused form key during
+// a trial) stayed on screen after the trial had ended.
+TEST(ConsoleNotice, TrialRunningAAbortsGoesWhenTheTrialEnds) {
+  TempDb db("notice-trial");
+  StoreModel(db.path());
+  ClockedConsole c(db.path());
+  ConsoleApp& app = *c.app;
+  app.HandleKey('4');
+  app.Refresh();
+  app.HandleKey(kKeyEnter);  // a real-time trial: 10 s
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().job == RigJob::kTrial;
+  }));
+  app.HandleKey(kKeyRight);
+  app.Refresh();
+  EXPECT_EQ(app.snapshot().notice, "trial running: a aborts");
+  EXPECT_NE(app.Draw().Text().find("trial running: a aborts"), std::string::npos);
+  c.pressed = true;  // the gamepad's stop ends it: no key, no command, no time passes
+  ASSERT_TRUE(WaitUntil([&] {
+    app.Refresh();
+    return app.snapshot().job == RigJob::kIdle;
+  }));
+  EXPECT_EQ(app.snapshot().notice, "");
+  EXPECT_EQ(app.Draw().Text().find("trial running: a aborts"), std::string::npos);
+  app.Shutdown();
+}
+
 // The quit question froze its frame count while recording went on: it is
 // now drawn from the state each frame.
 TEST(ConsoleNotice, TheQuitQuestionCountsTheFramesAsTheyAreRecorded) {
