@@ -115,7 +115,8 @@ Style OutcomeStyle(TrialOutcome o) {
 
 std::string ModelLine(const ModelSummary& m) {
   char buf[120];
-  std::snprintf(buf, sizeof buf, "model %lld %-8s N=%-3d test %6.2fe-3  success %d/%d",
+  // Within the text column beside a panel at 80x24 (47 columns, indented 2).
+  std::snprintf(buf, sizeof buf, "model %lld %-8s N=%-3d test %.2fe-3  k/n %d/%d",
                 static_cast<long long>(m.id), std::string(ToString(m.rep)).c_str(), m.demos,
                 m.test_mse * 1e3, m.success.successes, m.success.trials);
   const int stopped = m.success.aborted + m.success.estopped;

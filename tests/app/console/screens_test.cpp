@@ -380,7 +380,7 @@ TEST(Trials, ModelAndPlacementFields) {
   ASSERT_NE(Find<cmd::StartTrial>(out), nullptr);
   EXPECT_EQ(Find<cmd::StartTrial>(out)->model_id, 1);
   EXPECT_EQ(Find<cmd::StartTrial>(out)->offset, 1.0);
-  EXPECT_NE(t.Draw(s).Text().find("model 2 position N=4   test   2.00e-3  success 3/5"),
+  EXPECT_NE(t.Draw(s).Text().find("model 2 position N=4   test 2.00e-3  k/n 3/5"),
             std::string::npos)
       << t.Draw(s).Text();
 }
