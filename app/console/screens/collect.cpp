@@ -64,8 +64,8 @@ std::string CollectScreen::Refusal(Action action, const StationSnapshot& s) cons
     case Action::kHome:
       return Busy(s);
     case Action::kExcludeDemo:
-      if (recording) return "recording: Enter keeps, d discards; X then excludes it";
-      if (!s.last_demo) return "no demo recorded yet this session: demos exclude ID --reason";
+      if (recording) return "recording: keep it first";
+      if (!s.last_demo) return "no demo yet this session";
       return "";
     default:
       if (IsJointKey(action) && !recording) return "not recording: r starts a demo";
@@ -209,10 +209,11 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
                                                            : Style::kWarn));
   }
   v.lines.emplace_back("");
-  v.lines.emplace_back("placement  complete discarded cut-short excluded", Style::kHeading);
+  // Within the text column beside two panels at 80x24 (46 columns).
+  v.lines.emplace_back("placement complete discarded cut-short excl", Style::kHeading);
   for (const PlacementCounts& c : s.demos) {
     char buf[112];
-    std::snprintf(buf, sizeof buf, "%s %-9s %8d %9d %9d %8d%s", c.placement == label ? ">" : " ",
+    std::snprintf(buf, sizeof buf, "%s %-7s %8d %9d %9d %4d%s", c.placement == label ? ">" : " ",
                   c.placement.c_str(), c.complete, c.discarded, CutShort(c, s), c.excluded,
                   Recording(c, s) ? "  +1 now" : "");
     v.lines.emplace_back(buf, c.placement == label ? Style::kBold : Style::kNormal);
@@ -230,7 +231,11 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
   ImagePanel live{"live", s.live, s.live_version};
   live.crosshair = true;  // the task: the plant on the image centre
   v.images.push_back(live);
-  v.images.push_back({"reference " + label, s.reference, s.reference_version});
+  ImagePanel reference{"reference " + label, s.reference, s.reference_version};
+  // While recording the live view comes first: where both would be too small
+  // to centre the plant (80x24), the reference gives way.
+  reference.optional = s.job == RigJob::kRecording;
+  v.images.push_back(reference);
   return v;
 }
 

@@ -67,9 +67,10 @@ void AddFault(View& v, const StationSnapshot& s) {
   // window, so a stop, a fault or the answer to a key is never pushed off.
   if (s.estopped) v.pinned.emplace_back(EstopLine(s), Style::kBad);
   if (!s.last_fault.empty()) v.pinned.emplace_back("last fault: " + s.last_fault, Style::kBad);
-  // The open question is on the modal line: not twice.
-  if (s.notice.empty() || (s.question.open() && s.notice == s.question.text)) return;
-  v.pinned.emplace_back(s.notice, Style::kWarn);
+  // The notice lasts while it is true (ConsoleApp: its screen, a few
+  // seconds, a refusal while it holds); an open question is on the modal
+  // line, never here.
+  if (!s.notice.empty()) v.pinned.emplace_back(s.notice, Style::kWarn);
 }
 
 std::string JobText(const StationSnapshot& s) {
@@ -118,7 +119,8 @@ Style OutcomeStyle(TrialOutcome o) {
 
 std::string ModelLine(const ModelSummary& m) {
   char buf[120];
-  std::snprintf(buf, sizeof buf, "model %lld %-8s N=%-3d test %6.2fe-3  success %d/%d",
+  // Within the text column beside a panel at 80x24 (47 columns, indented 2).
+  std::snprintf(buf, sizeof buf, "model %lld %-8s N=%-3d test %.2fe-3  k/n %d/%d",
                 static_cast<long long>(m.id), std::string(ToString(m.rep)).c_str(), m.demos,
                 m.test_mse * 1e3, m.success.successes, m.success.trials);
   const int stopped = m.success.aborted + m.success.estopped;
