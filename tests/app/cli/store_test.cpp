@@ -38,8 +38,13 @@ std::string AsUnprivileged() {
   return "setpriv --reuid=65534 --regid=65534 --clear-groups ";
 }
 
+/// True when the unprivileged runs can happen: not root, or root with
+/// setpriv and a binary `nobody` can run (a clone under a 0700 /root is not).
 bool CanDropPrivileges() {
-  return geteuid() != 0 || std::system("command -v setpriv >/dev/null 2>&1") == 0;
+  if (geteuid() != 0) return true;
+  if (std::system("command -v setpriv >/dev/null 2>&1") != 0) return false;
+  const std::string bin = bc::testing::BinaryPath();
+  return std::system((AsUnprivileged() + "test -x '" + bin + "'").c_str()) == 0;
 }
 
 bool Says(const RunResult& r, const std::string& text) {
@@ -64,8 +69,17 @@ class CliStore : public bc::testing::CliFixture {
     fs::permissions(dir_, fs::perms::all, ec);
     CliFixture::TearDown();
   }
+  /// The golden model, copied into the test's folder: `nobody` (the
+  /// unprivileged runs) reads it there wherever the clone is (a 0700 /root).
   std::string Model() const {
-    return std::string(bc::testing::TestDataDir()) + "/nn/golden_policy.safetensors";
+    const fs::path copy = dir_ / "golden_policy.safetensors";
+    if (!fs::exists(copy)) {
+      fs::copy_file(fs::path(bc::testing::TestDataDir()) / "nn" / "golden_policy.safetensors",
+                    copy);
+      fs::permissions(copy, fs::perms::owner_read | fs::perms::owner_write |
+                                fs::perms::group_read | fs::perms::others_read);
+    }
+    return copy.string();
   }
 };
 
@@ -114,7 +128,7 @@ TEST_F(CliStore, ReadOnlyCommandsLeaveTheStoreUnchanged) {
 }
 
 TEST_F(CliStore, ReadOnlyFolderIsReadableAndRefusesWritersByName) {
-  if (!CanDropPrivileges()) GTEST_SKIP() << "needs setpriv to drop root";
+  if (!CanDropPrivileges()) GTEST_SKIP() << "needs setpriv to drop root, and a binary nobody can run";
   ASSERT_EQ(Bcstation("collect --sim --count 2 --quiet --db " + db_).code, 0);
   fs::permissions(db_, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
                            fs::perms::others_read);
@@ -140,7 +154,7 @@ TEST_F(CliStore, ReadOnlyFolderIsReadableAndRefusesWritersByName) {
 }
 
 TEST_F(CliStore, ReadOnlyFileRefusesWritersBeforeAnyWork) {
-  if (!CanDropPrivileges()) GTEST_SKIP() << "needs setpriv to drop root";
+  if (!CanDropPrivileges()) GTEST_SKIP() << "needs setpriv to drop root, and a binary nobody can run";
   ASSERT_EQ(Bcstation("collect --sim --count 2 --quiet --db " + db_).code, 0);
   fs::permissions(db_, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
   const std::string before = Slurp(db_);
@@ -158,7 +172,7 @@ TEST_F(CliStore, ReadOnlyFileRefusesWritersBeforeAnyWork) {
 }
 
 TEST_F(CliStore, UnreadableFileIsPermissionDeniedAndTextIsNotSqlite) {
-  if (!CanDropPrivileges()) GTEST_SKIP() << "needs setpriv to drop root";
+  if (!CanDropPrivileges()) GTEST_SKIP() << "needs setpriv to drop root, and a binary nobody can run";
   ASSERT_EQ(Bcstation("collect --sim --count 1 --quiet --db " + db_).code, 0);
   fs::permissions(db_, fs::perms::owner_read | fs::perms::owner_write);
   for (const char* cmd : {"demos list", "collect --sim --count 1 --quiet"}) {
