@@ -182,11 +182,14 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
   heading.Add("   placement ").Add(label, Style::kSelected);
   if (s.sim) heading.Add("   bench ").Add(bench().Id(), Style::kSelected);  // what sim demos store
   v.lines.push_back(heading);
-  v.lines.push_back(
-      Line("        ", Style::kDim)
-          .Add(placement_ < kSides ? "after keep: next side" : "after keep: stays", Style::kDim)
-          .Add(s.sim ? "  n side  p offset  b bench  X exclude" : "  n side  p offset  X exclude",
-               Style::kDim));
+  // Two lines, each within the text column beside two panels at 80x24.
+  v.lines.push_back(Line("        ", Style::kDim)
+                        .Add(placement_ < kSides ? "after keep: next side" : "after keep: stays",
+                             Style::kDim));
+  v.lines.push_back(Line("        ", Style::kDim)
+                        .Add(s.sim ? "n side  p offset  b bench  X exclude"
+                                   : "n side  p offset  X exclude",
+                             Style::kDim));
   Line state("state   ", Style::kDim);
   if (s.estopped) {
     state.Add(kEstopRefusal, Style::kBad);  // never "ready" under a stop
