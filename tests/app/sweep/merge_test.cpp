@@ -5,9 +5,14 @@
 // the main store's frames) and refuses a shard that disagrees, naming the
 // shard, the cell and the row, with the main store left byte for byte as it
 // was. `db check` finds the same edits in a store.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <string>
 
 #include "db/sqlite.hpp"
@@ -25,21 +30,45 @@ constexpr const char* kSweep =
     "--counts 2 --reps delta,position --trials 2 --offsets 0.5 --gen-trials 1 --pool 12"
     " --epochs 1 --min-steps 5";
 
-/// One planned main store and one shard holding both cells, made once.
+/// One planned main store and one shard holding both cells, made once per
+/// build of the binary: ctest runs every test in its own process, so the
+/// pair is kept in a folder named after the binary (its path, size and
+/// time) and the sweep, made under a lock by whichever test comes first.
 class Merge : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    base_ = new fs::path(FreshTempFolder("merge-base"));
-    const std::string main = (*base_ / "main.db").string();
-    const RunResult plan = Bcstation("experiment plan --sim --quiet --db " + main + " " + kSweep);
-    ASSERT_EQ(plan.code, 0) << plan.out;
-    const RunResult work = Bcstation("experiment work --quiet --db " + main +
-                                     " --experiment 1 --shard " + (*base_ / "shard.db").string());
-    ASSERT_EQ(work.code, 0) << work.out;
+    const fs::path bin = bc::testing::BinaryPath();
+    const auto stamp = fs::last_write_time(bin).time_since_epoch().count();
+    const std::size_t key =
+        std::hash<std::string>{}(bin.string() + "|" + std::to_string(fs::file_size(bin)) + "|" +
+                                 std::to_string(stamp) + "|" + kSweep);
+    base_ = new fs::path(fs::temp_directory_path() / ("bc-merge-base-" + std::to_string(key)));
+    fs::create_directories(*base_);
+    const int lock = ::open((*base_ / "lock").c_str(), O_CREAT | O_RDWR, 0644);
+    ASSERT_GE(lock, 0);
+    ::flock(lock, LOCK_EX);
+    if (!fs::exists(*base_ / "done")) {
+      for (const char* f : {"main.db", "main.db-wal", "main.db-shm", "shard.db", "shard.db-wal",
+                            "shard.db-shm"}) {
+        fs::remove(*base_ / f);
+      }
+      const std::string main = (*base_ / "main.db").string();
+      const RunResult plan =
+          Bcstation("experiment plan --sim --quiet --db " + main + " " + kSweep);
+      const RunResult work = Bcstation("experiment work --quiet --db " + main +
+                                       " --experiment 1 --shard " + (*base_ / "shard.db").string());
+      if (plan.code == 0 && work.code == 0) std::ofstream(*base_ / "done") << "made\n";
+      ::flock(lock, LOCK_UN);
+      ::close(lock);
+      ASSERT_EQ(plan.code, 0) << plan.out;
+      ASSERT_EQ(work.code, 0) << work.out;
+      return;
+    }
+    ::flock(lock, LOCK_UN);
+    ::close(lock);
   }
   static void TearDownTestSuite() {
-    fs::remove_all(*base_);
-    delete base_;
+    delete base_;  // the folder stays for the other tests' processes
     base_ = nullptr;
   }
 
