@@ -21,6 +21,7 @@
 #include "app/bench/bench.hpp"
 #include "app/services/benches.hpp"
 #include "app/services/recording.hpp"
+#include "app/services/trials.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
 #include "engine/judge.hpp"
@@ -101,21 +102,6 @@ class SwingTeleop final : public Teleop {
 };
 
 /// An untrained cnn4-lstm: the same work per step as a trained one.
-class NetPolicy final : public ControlPolicy {
- public:
-  explicit NetPolicy(const ModelRecord& model) : policy_(model) {}
-  Status Reset(const Frame& first) override {
-    policy_.Reset(first);
-    return {};
-  }
-  Status Act(const Frame& newest, const Joints& current, Joints& target) override {
-    return policy_.Step(newest, current, target);
-  }
-
- private:
-  nn::Policy policy_;
-};
-
 class NullTrialSink final : public TrialSink {
  public:
   Status AppendStep(const TrialStep&) override { return {}; }
@@ -240,7 +226,7 @@ nlohmann::json TrialOnWallClock(const ModelRecord& model, int steps, bool realti
   so.bench = sim::Bench::FromSeed(sim::kDefaultBenchSeed);
   sim::SimWorld world(1.0, 11, clock, so);
   StampedCamera camera(world.camera());
-  NetPolicy policy(model);
+  LearnedPolicy policy(model);
   GroundTruthJudge judge([&world] { return world.Truth(); });
   NullTrialSink sink;
   std::vector<double> ages;

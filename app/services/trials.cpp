@@ -16,24 +16,10 @@
 
 namespace bc::app {
 
-namespace {
-/// The learned policy behind the trial loop's interface.
-class LearnedPolicy final : public ControlPolicy {
- public:
-  explicit LearnedPolicy(const ModelRecord& model) : policy_(model) {}
-  Status Reset(const Frame& first) override {
-    policy_.Reset(first);
-    return {};
-  }
-  Status Act(const Frame& newest, const Joints& current, Joints& target) override {
-    const CostScope cost(Cost::kTrialPolicy);
-    return policy_.Step(newest, current, target);
-  }
-
- private:
-  nn::Policy policy_;
-};
-}  // namespace
+Status LearnedPolicy::Act(const Frame& newest, const Joints& current, Joints& target) {
+  const CostScope cost(Cost::kTrialPolicy);
+  return policy_.Step(newest, current, target);
+}
 
 TrialResult RunSimTrialAndStore(db::Store& store, const ModelRecord& model,
                                 const SimTrialRequest& request, const std::atomic<bool>* abort) {

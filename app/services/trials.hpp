@@ -10,10 +10,26 @@
 
 #include "db/store.hpp"
 #include "drivers/sim/bench.hpp"
+#include "engine/nn/policy.hpp"
 #include "engine/records.hpp"
 #include "engine/trial_runner.hpp"
 
 namespace bc::app {
+
+/// A stored model behind the trial loop's interface (its steps count as
+/// Cost::kTrialPolicy when a cost meter is active).
+class LearnedPolicy final : public ControlPolicy {
+ public:
+  explicit LearnedPolicy(const ModelRecord& model) : policy_(model) {}
+  Status Reset(const Frame& first) override {
+    policy_.Reset(first);
+    return {};
+  }
+  Status Act(const Frame& newest, const Joints& current, Joints& target) override;
+
+ private:
+  nn::Policy policy_;
+};
 
 struct SimTrialRequest {
   std::int64_t model_id = 0;
