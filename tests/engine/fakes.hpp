@@ -2,8 +2,10 @@
 // Test doubles for the engine's loops: a kinematic arm that moves exactly to
 // each command, a camera that paints the base angle into the frame, teleops
 // from a script, and in-memory sinks.
+#include <chrono>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/arm.hpp"
@@ -62,6 +64,24 @@ class FakeCamera : public Camera {
 
  private:
   const FakeArm& arm_;
+};
+
+/// A camera whose grab at `stall_at` takes `stall` (a driver that hangs).
+class StallingCamera final : public Camera {
+ public:
+  StallingCamera(Camera& inner, int stall_at, std::chrono::milliseconds stall)
+      : inner_(inner), stall_at_(stall_at), stall_(stall) {}
+  Status Grab(Frame& out) override {
+    if (grabs_++ == stall_at_) std::this_thread::sleep_for(stall_);
+    return inner_.Grab(out);
+  }
+  std::string Describe() const override { return "stalling"; }
+
+ private:
+  Camera& inner_;
+  int stall_at_;
+  std::chrono::milliseconds stall_;
+  int grabs_ = 0;
 };
 
 class ScriptedTeleop : public Teleop {

@@ -15,6 +15,7 @@ namespace {
 
 using testing::FakeArm;
 using testing::FakeCamera;
+using testing::StallingCamera;
 using testing::MemoryDemoSink;
 using testing::ScriptedTeleop;
 
@@ -264,24 +265,6 @@ TEST(Recorder, VirtualClockOrRealtimeOffLeavesTheThreadAlone) {
   EXPECT_EQ(w.note, "");
   EXPECT_EQ(w.during, w.before);
 }
-
-/// A camera whose grab at `stall_at` takes `stall` (a driver that hangs).
-class StallingCamera final : public Camera {
- public:
-  StallingCamera(Camera& inner, int stall_at, std::chrono::milliseconds stall)
-      : inner_(inner), stall_at_(stall_at), stall_(stall) {}
-  Status Grab(Frame& out) override {
-    if (grabs_++ == stall_at_) std::this_thread::sleep_for(stall_);
-    return inner_.Grab(out);
-  }
-  std::string Describe() const override { return "stalling"; }
-
- private:
-  Camera& inner_;
-  int stall_at_;
-  std::chrono::milliseconds stall_;
-  int grabs_ = 0;
-};
 
 TEST(RecordDemo, WallClockDemoCarriesEveryMissedTickAndTheWorstPeriod) {
   FakeArm arm;

@@ -16,6 +16,7 @@ namespace {
 
 using testing::FakeArm;
 using testing::FakeCamera;
+using testing::StallingCamera;
 using testing::MemoryTrialSink;
 
 // Turns the base toward 0.4 rad, then closes the gripper once.
@@ -262,24 +263,6 @@ TEST(RunTrial, LateTicksAreCounted) {
   EXPECT_EQ(sink.finished.clock, "virtual");
   EXPECT_FALSE(sink.finished.worst_period_ms);
 }
-
-/// A camera whose grab at `stall_at` takes `stall` (a driver that hangs).
-class StallingCamera final : public Camera {
- public:
-  StallingCamera(Camera& inner, int stall_at, std::chrono::milliseconds stall)
-      : inner_(inner), stall_at_(stall_at), stall_(stall) {}
-  Status Grab(Frame& out) override {
-    if (grabs_++ == stall_at_) std::this_thread::sleep_for(stall_);
-    return inner_.Grab(out);
-  }
-  std::string Describe() const override { return "stalling"; }
-
- private:
-  Camera& inner_;
-  int stall_at_;
-  std::chrono::milliseconds stall_;
-  int grabs_ = 0;
-};
 
 TEST(RunTrial, WallClockTrialStoresItsLateTicksAndWorstPeriod) {
   FakeArm arm;
