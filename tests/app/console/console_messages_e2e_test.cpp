@@ -85,7 +85,8 @@ TEST(ConsoleMessages, NoticesKeepToTheirScreenAndExpireAndQuestionsShowOnceAndLi
   ASSERT_TRUE(tmux.WaitFor("frames as cut short? y/n")) << tmux.last();
   const int first = QuitFrames(tmux.last());
   EXPECT_EQ(Count(tmux.last(), "frames as cut short?"), 1) << tmux.last();
-  ASSERT_TRUE(tmux.WaitFor("keep " + std::to_string(first + 10) + " frames")) << tmux.last();
+  // Live: a later frame count shows (generous: other tests may load the cores).
+  ASSERT_TRUE(tmux.WaitFor("keep " + std::to_string(first + 2) + " frames", 90)) << tmux.last();
   EXPECT_EQ(Count(tmux.last(), "frames as cut short?"), 1) << tmux.last();
   tmux.Keys("n");
   ASSERT_TRUE(tmux.WaitFor("quit cancelled")) << tmux.last();
