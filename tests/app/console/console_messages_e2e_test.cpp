@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <regex>
 #include <string>
 #include <thread>
@@ -49,9 +50,7 @@ int QuitFrames(const std::string& screen) {
 // A notice belongs to the screen it was made on and expires; answering n to
 // the replace question says what was kept; a question is drawn once, on the
 // modal line, and the quit question counts the frames as they are recorded.
-// Disabled: in a fresh clone its keyboard recording stops ticking near tick 300
-// (issue 22's note); run it with --gtest_also_run_disabled_tests.
-TEST(ConsoleMessages, DISABLED_NoticesKeepToTheirScreenAndExpireAndQuestionsShowOnceAndLive) {
+TEST(ConsoleMessages, NoticesKeepToTheirScreenAndExpireAndQuestionsShowOnceAndLive) {
   if (!HaveTmux()) GTEST_SKIP() << "tmux is not installed";
   Station station("notices");
   Tmux tmux("notices");
@@ -87,8 +86,15 @@ TEST(ConsoleMessages, DISABLED_NoticesKeepToTheirScreenAndExpireAndQuestionsShow
   ASSERT_TRUE(tmux.WaitFor("frames as cut short? y/n")) << tmux.last();
   const int first = QuitFrames(tmux.last());
   EXPECT_EQ(Count(tmux.last(), "frames as cut short?"), 1) << tmux.last();
-  // Live: a later frame count shows (generous: other tests may load the cores).
-  ASSERT_TRUE(tmux.WaitFor("keep " + std::to_string(first + 2) + " frames", 90)) << tmux.last();
+  // Live: the count goes on, 10 more frames within 30 s. A count is compared,
+  // not matched as text: at 10 Hz a capture can fall between two values.
+  ASSERT_GE(first, 0) << tmux.last();
+  // The question comes within a few ticks of r; a count far past that is a
+  // clue to a loop that ran ahead or a screen that lagged: say what it was.
+  if (first > 50) std::fprintf(stderr, "first count %d\n%s", first, station.Diagnose().c_str());
+  ASSERT_TRUE(tmux.WaitForScreen([&](const std::string& s) { return QuitFrames(s) >= first + 10; }))
+      << "first count " << first << "\n"
+      << tmux.last() << station.Diagnose();
   EXPECT_EQ(Count(tmux.last(), "frames as cut short?"), 1) << tmux.last();
   tmux.Keys("n");
   ASSERT_TRUE(tmux.WaitFor("quit cancelled")) << tmux.last();

@@ -57,6 +57,12 @@ class Tmux {
   bool WaitGone(const std::string& text, int seconds = 30) {
     return WaitUntil([&] { return last_.find(text) == std::string::npos; }, seconds);
   }
+  /// Polls the screen until `done(screen)` holds: for values that move (a
+  /// frame count), which an exact text can miss between two captures.
+  template <typename Done>
+  bool WaitForScreen(Done done, int seconds = 30) {
+    return WaitUntil([&] { return done(last_); }, seconds);
+  }
   /// The screen once it has stopped changing for a moment.
   std::string Settled() {
     std::string prev = Screen();
@@ -79,7 +85,10 @@ class Tmux {
       if (done()) return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
-    return false;
+    // Once more after the deadline: a test process that was itself held up
+    // past it judges the screen as it is now, not as it was before.
+    last_ = Screen();
+    return done();
   }
   std::string socket_;
   std::string last_;
@@ -133,6 +142,16 @@ class Station {
   Station(const Station&) = delete;
   Station& operator=(const Station&) = delete;
   const std::filesystem::path& dir() const { return dir_; }
+  /// For a failure message: the store's demos as `demos list` prints them
+  /// (a demo being recorded shows the frames committed so far) and the
+  /// scheduling and state of every thread of the console on this store.
+  std::string Diagnose() const {
+    const std::string bin = bc::testing::BinaryPath();
+    return "demos list:\n" + Shell(bin + " demos list --db " + db()) +
+           "console threads (tid, class, rt priority, %cpu, state, wait channel):\n" +
+           Shell("for p in $(pgrep -f 'console --seed 5 --db " + db() +
+                 "'); do ps -L -o tid=,cls=,rtprio=,pcpu=,stat=,wchan:24= -p $p; done");
+  }
   std::string db() const { return (dir_ / "station.db").string(); }
   /// Opens `bcstation console --seed 5` on the store in `tmux` at cols x rows;
   /// `env` goes before it, `after` runs in the pane's shell once it exits (so
