@@ -218,7 +218,7 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
     char buf[112];
     std::snprintf(buf, sizeof buf, "%s %-7s %8d %9d %9d %4d%s", c.placement == label ? ">" : " ",
                   c.placement.c_str(), c.complete, c.discarded, CutShort(c, s), c.excluded,
-                  Recording(c, s) ? "  +1 now" : "");
+                  Recording(c, s) ? " +1" : "");
     v.lines.emplace_back(buf, c.placement == label ? Style::kBold : Style::kNormal);
   }
   if (s.estopped) {

@@ -45,7 +45,7 @@ View StationScreen::Draw(const StationSnapshot& s) const {
   for (const PlacementCounts& c : s.demos) {
     char buf[96];
     std::snprintf(buf, sizeof buf, "  %-13s %8d %9d %9d%s", c.placement.c_str(), c.complete,
-                  c.discarded, CutShort(c, s), Recording(c, s) ? "  +1 recording" : "");
+                  c.discarded, CutShort(c, s), Recording(c, s) ? " +1" : "");
     v.lines.emplace_back(buf);
   }
   v.lines.emplace_back(

@@ -289,8 +289,10 @@ TEST(Collect, ARecordingInProgressIsNotCountedAsCutShort) {
   s.job = RigJob::kRecording;
   s.recording_placement = "left";
   const std::string text = c.Draw(s).Text();
-  EXPECT_NE(text.find("> left           5         0         1    0  +1 now"), std::string::npos)
-      << text;
+  // " +1": the demo being recorded, within the 46 columns beside two panels.
+  const std::string row = "> left           5         0         1    0 +1";
+  EXPECT_NE(text.find(row + "\n"), std::string::npos) << text;
+  EXPECT_LE(row.size(), 46u);
   s.job = RigJob::kIdle;  // an orphan of an earlier session is cut short
   EXPECT_NE(c.Draw(s).Text().find("> left           5         0         2"), std::string::npos);
 }
