@@ -365,10 +365,8 @@ TEST(ConsoleEndToEnd, AbortedAndStoppedTrialsAreNotCountedAndASeriesRunsN) {
 // includes it. A restart goes on at the side with fewer demos.
 TEST(ConsoleEndToEnd, XExcludesTheLastDemoAndARestartGoesOnAtTheSideWithFewer) {
   if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("bc-exclude-e2e-" + std::to_string(getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const testing::Station station("exclude", false);  // an empty folder, removed at the end
+  const std::filesystem::path& dir = station.dir();
   const std::string db = (dir / "station.db").string();
   const std::string start = " 'TERM=xterm-256color " + std::string(bc::testing::BinaryPath()) +
                             " console --seed 5 --db " + db + "'";
