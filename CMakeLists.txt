@@ -13,6 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(BCSTATION_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(BCSTATION_NATIVE "Tune for this machine's CPU (-march=native)" ON)
+option(BCSTATION_OPENBLAS "Float GEMMs through OpenBLAS where its kernels fit the CPU" ON)
 option(BCSTATION_TESTS "Build the GoogleTest suite" ON)
 option(BCSTATION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BCSTATION_FUZZ "Build the libFuzzer targets (clang only)" OFF)

@@ -53,6 +53,14 @@ bc_require(HDF5_FOUND "HDF5 (C library)" libhdf5-dev)
 pkg_check_modules(PLPLOT QUIET IMPORTED_TARGET plplot)
 bc_require(PLPLOT_FOUND "PLplot (C library)" libplplot-dev)
 
+# The float GEMMs of training and inference (engine/nn/gemm.hpp): OpenBLAS,
+# single-threaded per call. Debian's libopenblas-dev installs it as the system
+# BLAS (libblas.so.3 and liblapack.so.3 then resolve to it). Off: Eigen alone.
+if(BCSTATION_OPENBLAS)
+  pkg_check_modules(OPENBLAS QUIET IMPORTED_TARGET openblas)
+  bc_require(OPENBLAS_FOUND "OpenBLAS" libopenblas-dev)
+endif()
+
 if(BCSTATION_TESTS)
   find_package(GTest QUIET CONFIG)
   bc_require(GTest_FOUND "GoogleTest" libgtest-dev)

@@ -9,6 +9,7 @@
 #include "app/bench/bench.hpp"
 #include "engine/nn/adam.hpp"
 #include "engine/nn/batch_trainer.hpp"
+#include "engine/nn/gemm.hpp"
 #include "engine/nn/network.hpp"
 #include "engine/nn/policy.hpp"
 #include "engine/nn/profile.hpp"
@@ -25,23 +26,38 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// Large single-precision GEMM on `threads` threads at once (Eigen runs one
-// thread per product), GFLOP/s in total: the machine's practical peak.
-double GemmPeakGflops(int threads) {
+// Large single-precision GEMM on `threads` threads at once, each product
+// single-threaded (as training runs them), through one backend; GFLOP/s in
+// total: the machine's practical peak for that backend. Negative when the
+// backend is not built in.
+double GemmPeakGflops(int threads, bool openblas) {
   const int n = 768, reps = 4;
   std::vector<double> seconds(threads);
   std::vector<std::thread> pool;
+  bool ran = true;
   for (int k = 0; k < threads; ++k) {
     pool.emplace_back([&, k] {
       const Eigen::MatrixXf a = Eigen::MatrixXf::Random(n, n), b = Eigen::MatrixXf::Random(n, n);
       Eigen::MatrixXf c(n, n);
-      c.noalias() = a * b;  // warm-up
+      const auto product = [&] {
+        if (openblas) {
+          return nn::GemmOpenBlas(false, false, n, n, n, a.data(), n, b.data(), n, 0.0f, c.data(),
+                                  n);
+        }
+        nn::GemmEigen(false, false, n, n, n, a.data(), n, b.data(), n, 0.0f, c.data(), n);
+        return true;
+      };
+      if (!product()) {  // warm-up
+        ran = false;
+        return;
+      }
       const auto t = Clock::now();
-      for (int r = 0; r < reps; ++r) c.noalias() = a * b;
+      for (int r = 0; r < reps; ++r) product();
       seconds[k] = Seconds(t);
     });
   }
   for (auto& t : pool) t.join();
+  if (!ran) return -1.0;
   const double worst = *std::max_element(seconds.begin(), seconds.end());
   return threads * reps * 2.0 * n * n * n / worst / 1e9;
 }
@@ -151,9 +167,22 @@ nlohmann::json BenchTraining(int seconds_budget) {
   }
   const LayerProfile infer_profile = policy.profile();
   policy.EnableProfile(false);
-  const double peak1 = GemmPeakGflops(1), peak2 = GemmPeakGflops(threads);
+  // Both backends' peaks, measured here, beside the training they bound.
+  const nn::GemmBackend& backend = nn::ActiveGemmBackend();
+  const double eigen1 = GemmPeakGflops(1, false), eigen2 = GemmPeakGflops(threads, false);
+  const double blas1 = GemmPeakGflops(1, true), blas2 = GemmPeakGflops(threads, true);
+  const double peak1 = backend.openblas ? blas1 : eigen1, peak2 = backend.openblas ? blas2 : eigen2;
   const double achieved = flops / train_s / 1e9;
+  nlohmann::json peaks = {{"eigen", eigen2}, {"eigen_1thread", eigen1}};
+  if (blas2 > 0) {
+    peaks["openblas"] = blas2;
+    peaks["openblas_1thread"] = blas1;
+  }
   return {
+      {"gemm_backend", backend.name},
+      {"gemm_backend_why", backend.why},
+      {"gemm_peaks_gflops", peaks},
+      {"peak_fraction_eigen", achieved / eigen2},
       {"train_windows_per_s", windows / train_s},
       {"infer_step_ms_p50", lat[lat.size() / 2]},
       {"infer_step_ms_p99", lat[std::min(lat.size() - 1, lat.size() * 99 / 100)]},

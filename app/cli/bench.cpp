@@ -17,6 +17,7 @@
 #include "app/cli/cli.hpp"
 #include "app/cli/flags.hpp"
 #include "app/common/error.hpp"
+#include "engine/nn/gemm.hpp"
 #include "engine/trial_runner.hpp"
 
 namespace bc::app {
@@ -51,15 +52,14 @@ nlohmann::json Machine() {
   auto has = [&](const char* f) {
     return flags.find(std::string(" ") + f + " ") != std::string::npos;
   };
-  const char* coretype = has("avx512f") && has("avx512bw") && has("avx512vl") ? "SkylakeX"
-                         : has("avx2") && has("fma")                          ? "Haswell"
-                         : has("avx")                                         ? "Sandybridge"
-                                                                              : "Nehalem";
+  // The kernels the engine names for OpenBLAS itself (engine/nn/gemm.hpp).
+  const char* named = nn::OpenBlasCoreTypeFor(nn::CpuIsa());
+  const std::string coretype = named != nullptr ? named : "Nehalem";
   return {{"cpu_model", model},
           {"avx2", has("avx2")},
           {"avx512f", has("avx512f")},
           {"torch_ref_openblas_coretype", coretype},
-          {"torch_ref_command", std::string("OPENBLAS_CORETYPE=") + coretype +
+          {"torch_ref_command", "OPENBLAS_CORETYPE=" + coretype +
                                     " /usr/bin/python3 shared/bench/torch_ref.py --threads 2"}};
 }
 

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "engine/nn/eigen_views.hpp"
+#include "engine/nn/gemm.hpp"
 
 namespace bc::nn {
 
@@ -112,10 +113,8 @@ template <typename S>
 void Conv2d<S>::FromCols(const S* params, int frames, S* out, bool relu) {
   const ConvShape& s = shape_;
   const int os = s.OutSide(), taps = s.Taps(), pixels = os * os * frames;
-  ConstRowMatMap<S> w(params, s.out_c, taps);
-  ConstMatMap<S> cols(cols_.data(), taps, pixels);
-  MatMap<S> z(out, s.out_c, pixels);
-  z.noalias() = w * cols;
+  // z [out_c, pixels] = W cols; W is row-major [out_c, taps].
+  Gemm<S>(true, false, s.out_c, pixels, taps, params, taps, cols_.data(), taps, S(0), out, s.out_c);
   // Bias (and ReLU) in one pass: the same single add (and max) per element
   // as z.colwise() += b followed by a ReLU pass.
   const S* b = params + s.WeightCount();
@@ -142,23 +141,18 @@ void Conv2d<S>::BackwardToCols(const S* params, const S* dout, int frames, S* dp
   const ConvShape& s = shape_;
   const int os = s.OutSide(), taps = s.Taps(), pixels = os * os * frames;
   ConstMatMap<S> dz(dout, s.out_c, pixels);
-  ConstMatMap<S> cols(cols_.data(), taps, pixels);
-  RowMatMap<S> dw(dparams, s.out_c, taps);
   VecMap<S> db(dparams + s.WeightCount(), s.out_c);
-  dw.noalias() += dz * cols.transpose();
+  // dW += dz cols^T, computed as its transpose (dW is row-major): cols dz^T.
+  Gemm<S>(false, true, taps, s.out_c, pixels, cols_.data(), taps, dout, s.out_c, S(1), dparams,
+          taps);
   db += dz.rowwise().sum();
   if (!input_grad) return;
   assert(dcols_.size() >= static_cast<std::size_t>(taps) * pixels);
-  ConstRowMatMap<S> w(params, s.out_c, taps);
-  MatMap<S> dcols(dcols_.data(), taps, pixels);
-  // Eigen evaluates `=` of a GEMM as setZero() then `+=`; Col2im leaves the
-  // columns it read at +0, so `+=` is that same computation without a
-  // whole-buffer memset.
-  if (dcols_dirty_) {
-    dcols.noalias() = w.transpose() * dz;
-  } else {
-    dcols.noalias() += w.transpose() * dz;
-  }
+  // dcols [taps, pixels] = W^T dz (W row-major is W^T column-major). Col2im
+  // leaves the columns it read at +0, so accumulating into them is the same
+  // product without a whole-buffer memset.
+  Gemm<S>(false, false, taps, pixels, s.out_c, params, taps, dout, s.out_c,
+          dcols_dirty_ ? S(0) : S(1), dcols_.data(), taps);
   dcols_dirty_ = true;
   dcols_frames_ = frames;
 }

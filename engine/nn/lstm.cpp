@@ -4,6 +4,7 @@
 #include <cassert>
 
 #include "engine/nn/eigen_views.hpp"
+#include "engine/nn/gemm.hpp"
 
 namespace bc::nn {
 
@@ -30,8 +31,8 @@ template <typename S>
 void Lstm<S>::Project(const S* params, const S* x, int n, S* pool) const {
   const int g = shape_.Gates();
   MatMap<S> p(pool, g, n);
-  p.noalias() = ConstRowMatMap<S>(params + shape_.WihOffset(), g, shape_.in) *
-                ConstMatMap<S>(x, shape_.in, n);
+  Gemm<S>(true, false, g, n, shape_.in, params + shape_.WihOffset(), shape_.in, x, shape_.in, S(0),
+          pool, g);
   p.colwise() += ConstVecMap<S>(params + shape_.BihOffset(), g) +
                  ConstVecMap<S>(params + shape_.BhhOffset(), g);
 }
@@ -41,14 +42,14 @@ void Lstm<S>::ProjectBackward(const S* params, const S* x, const S* dpool, int n
                               S* dx) const {
   const int g = shape_.Gates();
   ConstMatMap<S> dp(dpool, g, n);
-  RowMatMap<S>(dparams + shape_.WihOffset(), g, shape_.in).noalias() +=
-      dp * ConstMatMap<S>(x, shape_.in, n).transpose();
+  Gemm<S>(false, true, shape_.in, g, n, x, shape_.in, dpool, g, S(1), dparams + shape_.WihOffset(),
+          shape_.in);
   const Vec<S> db = dp.rowwise().sum();
   VecMap<S>(dparams + shape_.BihOffset(), g) += db;
   VecMap<S>(dparams + shape_.BhhOffset(), g) += db;
   if (dx != nullptr) {
-    MatMap<S>(dx, shape_.in, n).noalias() =
-        ConstRowMatMap<S>(params + shape_.WihOffset(), g, shape_.in).transpose() * dp;
+    Gemm<S>(false, false, shape_.in, n, g, params + shape_.WihOffset(), shape_.in, dpool, g, S(0),
+            dx, shape_.in);
   }
 }
 
@@ -59,7 +60,6 @@ void Lstm<S>::Forward(const S* params, const S* pool, const int* idx, int window
   steps_ = steps;
   idx_ = idx;
   const int hd = shape_.hidden, g = shape_.Gates(), b = windows;
-  ConstRowMatMap<S> whh(params + shape_.WhhOffset(), g, hd);
   MatMap<S>(c_.data(), hd, b).setZero();
   MatMap<S>(h_.data(), hd, b).setZero();
   for (int t = 0; t < steps; ++t) {
@@ -67,7 +67,10 @@ void Lstm<S>::Forward(const S* params, const S* pool, const int* idx, int window
     for (int w = 0; w < b; ++w)
       a.col(w) = ConstVecMap<S>(pool + std::size_t(idx[t * b + w]) * g, g);
     ConstMatMap<S> h_prev(h_.data() + static_cast<std::size_t>(t) * hd * b, hd, b);
-    if (t > 0) a.noalias() += whh * h_prev;  // h_0 = 0
+    if (t > 0) {  // a += W_hh h_prev; h_0 = 0
+      Gemm<S>(true, false, g, b, hd, params + shape_.WhhOffset(), hd, h_prev.data(), hd, S(1),
+              a.data(), g);
+    }
     auto i = a.topRows(hd);
     auto f = a.middleRows(hd, hd);
     auto gg = a.middleRows(2 * hd, hd);
@@ -94,7 +97,6 @@ const S* Lstm<S>::LastHidden() const {
 template <typename S>
 void Lstm<S>::Backward(const S* params, const S* dh_last, S* dparams, S* dpool) {
   const int hd = shape_.hidden, g = shape_.Gates(), b = windows_, steps = steps_;
-  ConstRowMatMap<S> whh(params + shape_.WhhOffset(), g, hd);
   MatMap<S> dh(dh_.data(), hd, b), dc(dc_.data(), hd, b);
   dh = ConstMatMap<S>(dh_last, hd, b);
   dc.setZero();
@@ -113,14 +115,17 @@ void Lstm<S>::Backward(const S* params, const S* dh_last, S* dparams, S* dpool) 
     da.middleRows(hd, hd) = (dc.array() * c_prev.array() * f * (S(1) - f)).matrix();
     da.middleRows(2 * hd, hd) = (dc.array() * i * (S(1) - gg.square())).matrix();
     dc.array() *= f;
-    if (t > 0) dh.noalias() = whh.transpose() * da;
+    if (t > 0) {
+      Gemm<S>(false, false, hd, b, g, params + shape_.WhhOffset(), hd, da.data(), g, S(0),
+              dh.data(), hd);
+    }
   }
   // dW_hh = sum_t da_t h_{t-1}^T; step 0 has h_0 = 0 and contributes nothing.
   if (steps > 1) {
     const std::size_t cols = static_cast<std::size_t>(b) * (steps - 1);
-    RowMatMap<S>(dparams + shape_.WhhOffset(), g, hd).noalias() +=
-        ConstMatMap<S>(da_.data() + static_cast<std::size_t>(g) * b, g, cols) *
-        ConstMatMap<S>(h_.data() + static_cast<std::size_t>(hd) * b, hd, cols).transpose();
+    Gemm<S>(false, true, hd, g, static_cast<int>(cols), h_.data() + static_cast<std::size_t>(hd) * b,
+            hd, da_.data() + static_cast<std::size_t>(g) * b, g, S(1),
+            dparams + shape_.WhhOffset(), hd);
   }
   for (int t = 0; t < steps; ++t) {
     for (int w = 0; w < b; ++w) {

@@ -1,0 +1,70 @@
+// The training benchmark names the GEMM backend the binary chose, and it is
+// the one the engine's rule picks on this machine (gemm.hpp); both backends'
+// peaks are reported beside the training they bound. Never its times.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "engine/nn/gemm.hpp"
+#include "tests/test_paths.hpp"
+
+namespace bc::app {
+namespace {
+
+std::string Output(const std::string& command) {
+  std::string out;
+  FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p) != nullptr) out += buf.data();
+  pclose(p);
+  return out;
+}
+
+TEST(BenchTraining, ReportsTheGemmBackendTheEngineChoosesAndBothPeaks) {
+  const std::string out =
+      Output(std::string(bc::testing::BinaryPath()) + " bench --only train --train-seconds 1 --json 2>/dev/null");
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  const nlohmann::json& t = j.at("train");
+  const nn::GemmBackend& here = nn::ActiveGemmBackend();
+  EXPECT_EQ(t.at("gemm_backend").get<std::string>(), here.name);
+  // Its reason starts as the engine's does here (the tail says who named
+  // OpenBLAS's core: the station, or the environment it passed on).
+  const std::string why = t.at("gemm_backend_why").get<std::string>();
+  const std::string rule = nn::ChooseGemmBackend(here.openblas_core, nn::CpuIsa()).why;
+  EXPECT_EQ(why.substr(0, rule.size()), rule) << why;
+  const nlohmann::json& peaks = t.at("gemm_peaks_gflops");
+  EXPECT_GT(peaks.at("eigen").get<double>(), 0.0);
+  EXPECT_EQ(peaks.contains("openblas"), !here.openblas_core.empty());
+  const double active = here.openblas ? peaks.at("openblas").get<double>()
+                                      : peaks.at("eigen").get<double>();
+  EXPECT_DOUBLE_EQ(t.at("gemm_peak_gflops").get<double>(), active);
+}
+
+// An environment that names kernels narrower than the CPU's (OpenBLAS would
+// take them) does not decide: the station names the fitting core first.
+TEST(BenchTraining, AnOpenBlasCoreTypeThatDoesNotFitTheCpuIsReplaced) {
+  const char* fits = nn::OpenBlasCoreTypeFor(nn::CpuIsa());
+  if (!nn::NamesOpenBlasCore() || fits == nullptr || nn::CpuIsa() == nn::VectorIsa::kSse) {
+    GTEST_SKIP() << "this build or CPU leaves OpenBLAS's core to OpenBLAS";
+  }
+  const std::string out = Output("OPENBLAS_CORETYPE=Prescott " +
+                                 std::string(bc::testing::BinaryPath()) +
+                                 " bench --only train --train-seconds 1 --json 2>/dev/null");
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  const nlohmann::json& t = j.at("train");
+  EXPECT_EQ(t.at("gemm_backend").get<std::string>().rfind("openblas (", 0), 0u) << t.dump();
+  EXPECT_NE(t.at("gemm_backend_why").get<std::string>().find(
+                std::string("set OPENBLAS_CORETYPE=") + fits + " before OpenBLAS loaded, in place "
+                "of Prescott from the environment"),
+            std::string::npos)
+      << t.dump();
+}
+
+}  // namespace
+}  // namespace bc::app
