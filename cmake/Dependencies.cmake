@@ -57,7 +57,7 @@ bc_require(PLPLOT_FOUND "PLplot (C library)" libplplot-dev)
 # single-threaded per call. Debian's libopenblas-dev installs it as the system
 # BLAS (libblas.so.3 and liblapack.so.3 then resolve to it). Off: Eigen alone.
 if(BCSTATION_OPENBLAS)
-  pkg_check_modules(OPENBLAS QUIET IMPORTED_TARGET openblas)
+  pkg_check_modules(OPENBLAS QUIET openblas)
   bc_require(OPENBLAS_FOUND "OpenBLAS" libopenblas-dev)
 endif()
 

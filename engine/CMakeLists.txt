@@ -5,7 +5,10 @@ file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 bc_layer_library(bc_engine ${sources})
 target_link_libraries(bc_engine ${bc_engine_KIND} Eigen3::Eigen Threads::Threads)
 if(BCSTATION_OPENBLAS)
-  target_link_libraries(bc_engine ${bc_engine_KIND} PkgConfig::OPENBLAS)
+  # Only gemm.cpp includes cblas.h: the header folder and the define stay on
+  # that one file, so no other file's command line (and ccache key) changes.
+  target_link_libraries(bc_engine PRIVATE ${OPENBLAS_LINK_LIBRARIES})
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/nn/gemm.cpp PROPERTIES
+                              INCLUDE_DIRECTORIES "${OPENBLAS_INCLUDE_DIRS}"
                               COMPILE_DEFINITIONS BCSTATION_OPENBLAS)
 endif()
