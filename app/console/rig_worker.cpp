@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "app/console/sim_scene.hpp"
 #include "app/services/benches.hpp"
@@ -36,6 +37,12 @@ RigWorker::RigWorker(RigOptions options)
     hw_arm_ = std::make_unique<ArmComponent>(std::move(hardware_->arm));
     if (bc::Status s = hw_arm_->Configure(); !s) status_.fault = s.what();
     current_arm_ = hw_arm_.get();
+  } else {
+    // The simulator's arm exists from the start: a stop before the first
+    // preview tick used to find none and report "the stop FAILED".
+    preview_ = std::make_unique<SimScene>(placement_, DeriveSeed(seed_, 0xfeedull),
+                                          std::make_unique<WallClock>(), bench_);
+    current_arm_ = &preview_->arm;
   }
   // The gamepad's e-stop button is the console's Space: it latches. A held
   // button is not latched again on every poll.
@@ -365,12 +372,19 @@ void RigWorker::PreviewTick() {
     bench = bench_;
   }
   if (rebuild) {
-    SetArm(nullptr);
-    preview_ = std::make_unique<SimScene>(offset, DeriveSeed(seed_, 0xfeedull),
-                                          std::make_unique<WallClock>(), bench);
-    std::lock_guard lock(arm_mutex_);
-    current_arm_ = &preview_->arm;
-    if (latched_) preview_->arm.Latch();
+    // The new scene is built first and swapped in under the arm's lock: a
+    // stop always finds an arm to latch. (Unhooking the old one first left a
+    // window, the scene's construction, in which a stop found no arm and
+    // reported "the stop FAILED (no arm connected)".)
+    auto scene = std::make_unique<SimScene>(offset, DeriveSeed(seed_, 0xfeedull),
+                                            std::make_unique<WallClock>(), bench);
+    std::unique_ptr<SimScene> old;
+    {
+      std::lock_guard lock(arm_mutex_);
+      if (latched_) scene->arm.Latch();
+      old = std::exchange(preview_, std::move(scene));
+      current_arm_ = &preview_->arm;
+    }
   }
   preview_->arm.Read(joints);
   preview_->world.camera().Grab(frame);

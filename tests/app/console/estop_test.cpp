@@ -67,6 +67,31 @@ TEST(RigWorkerStop, QueuedTeleopNeverMovesTheArmAfterTheStop) {
   EXPECT_TRUE(s.estopped);
 }
 
+// The simulator's preview scene was built on the worker's first tick and
+// rebuilt (the old one unhooked first) on a placement change; a stop in
+// either gap found no arm and reported "the stop FAILED (no arm connected)".
+// A stop at once after start, and stops at every moment of a rebuild's tick
+// (0 to 100 ms after the change, 2.5 ms apart), always latch an arm.
+TEST(RigWorkerStop, AStopAtStartOrDuringAPreviewRebuildLatchesAnArm) {
+  TempDb db("rebuild");
+  RigOptions o;
+  o.db_path = db.path();
+  o.seed = 3;
+  RigWorker rig(std::move(o));
+  rig.EmergencyStop();
+  ASSERT_TRUE(rig.Status().held_ok) << "at start: " << rig.Status().estop_fault;
+  for (int i = 0; i < 40; ++i) {
+    ASSERT_TRUE(rig.ReleaseStop());
+    rig.SetPlacement(i % 2 == 0 ? 1.0 : -1.0);
+    std::this_thread::sleep_for(std::chrono::microseconds(2500 * i));
+    rig.EmergencyStop();
+    const RigStatus s = rig.Status();
+    ASSERT_TRUE(s.estopped);
+    ASSERT_FALSE(s.stop_failed) << "stop " << i << ": " << s.estop_fault;
+    ASSERT_TRUE(s.held_ok) << "stop " << i << ": " << s.estop_fault;
+  }
+}
+
 TEST(RigWorkerStop, NothingThatMovesStartsAndSubmitNeverClearsTheStop) {
   TempDb db("refuse");
   RigOptions o;
