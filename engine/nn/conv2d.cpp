@@ -87,34 +87,45 @@ void Conv2d<S>::Im2col(const S* in, int frames) {
       });
 }
 
+namespace {
+// One frame's im2col from its bytes (x = byte / 255) into `cols`, through
+// the cache-resident image `x`.
+template <typename S>
+void FrameColsFromBytes(const ConvShape& s, const std::uint8_t* bytes, S* x, S* cols) {
+  const std::size_t frame_size = std::size_t(s.in_side) * s.in_side * s.in_c;
+  for (std::size_t k = 0; k < frame_size; ++k) x[k] = S(bytes[k]) / S(255);
+  const int c = s.in_c;
+  ForEachKernelRow(
+      s, 0, 1, [x](int) { return static_cast<const S*>(x); }, cols,
+      [c](S* col, const S* src, int lead, int len) {
+        RowOp(col + std::size_t(lead) * c, src, len * c, [](S& d, S v) { d = v; });
+      });
+}
+}  // namespace
+
 template <typename S>
 void Conv2d<S>::Im2colBytes(const std::uint8_t* const* frames, int n) {
   const ConvShape& s = shape_;
   assert(cols_.size() >= std::size_t(s.Taps()) * s.OutSide() * s.OutSide() * n);
-  const std::size_t frame_size = std::size_t(s.in_side) * s.in_side * s.in_c;
   const std::size_t frame_cols = std::size_t(s.Taps()) * s.OutSide() * s.OutSide();
-  assert(x_.size() >= frame_size);
-  const int c = s.in_c;
+  assert(x_.size() >= std::size_t(s.in_side) * s.in_side * s.in_c);
   // One frame at a time: x = byte / 255 into a cache-resident image, then
   // im2col from it.
-  for (int f = 0; f < n; ++f) {
-    S* x = x_.data();
-    const std::uint8_t* b = frames[f];
-    for (std::size_t k = 0; k < frame_size; ++k) x[k] = S(b[k]) / S(255);
-    ForEachKernelRow(
-        s, 0, 1, [x](int) { return static_cast<const S*>(x); }, cols_.data() + f * frame_cols,
-        [c](S* col, const S* src, int lead, int len) {
-          RowOp(col + std::size_t(lead) * c, src, len * c, [](S& d, S v) { d = v; });
-        });
-  }
+  for (int f = 0; f < n; ++f)
+    FrameColsFromBytes(s, frames[f], x_.data(), cols_.data() + f * frame_cols);
 }
 
 template <typename S>
 void Conv2d<S>::FromCols(const S* params, int frames, S* out, bool relu) {
+  BlockFromCols(params, frames, out, relu, cols_.data());
+}
+
+template <typename S>
+void Conv2d<S>::BlockFromCols(const S* params, int frames, S* out, bool relu, const S* cols) {
   const ConvShape& s = shape_;
   const int os = s.OutSide(), taps = s.Taps(), pixels = os * os * frames;
   // z [out_c, pixels] = W cols; W is row-major [out_c, taps].
-  Gemm<S>(true, false, s.out_c, pixels, taps, params, taps, cols_.data(), taps, S(0), out, s.out_c);
+  Gemm<S>(true, false, s.out_c, pixels, taps, params, taps, cols, taps, S(0), out, s.out_c);
   // Bias (and ReLU) in one pass: the same single add (and max) per element
   // as z.colwise() += b followed by a ReLU pass.
   const S* b = params + s.WeightCount();
@@ -126,6 +137,62 @@ void Conv2d<S>::FromCols(const S* params, int frames, S* out, bool relu) {
     } else {
       for (int o = 0; o < oc; ++o) zc[o] = zc[o] + b[o];
     }
+  }
+}
+
+template <typename S>
+int Conv2d<S>::BlockFrames() const {
+  const std::size_t frame = sizeof(S) * shape_.Taps() * shape_.OutSide() * shape_.OutSide();
+  return static_cast<int>(std::max<std::size_t>(1, kBlockBytes / frame));
+}
+
+template <typename S>
+void Conv2d<S>::ReserveBytes(int frames) {
+  const std::size_t frame_cols = std::size_t(shape_.Taps()) * shape_.OutSide() * shape_.OutSide();
+  const std::size_t n = frame_cols * std::min(frames, BlockFrames());
+  // Zero-initialised: im2col never writes the padding taps.
+  if (block_cols_.size() < n) block_cols_.resize(n);
+  byte_frames_.reserve(frames);
+  const std::size_t image = std::size_t(shape_.in_side) * shape_.in_side * shape_.in_c;
+  if (x_.size() < image) x_.resize(image);
+}
+
+
+template <typename S>
+void Conv2d<S>::ForwardBytes(const S* params, const std::uint8_t* const* frames, int n, S* out,
+                             bool relu) {
+  const ConvShape& s = shape_;
+  const std::size_t frame_cols = std::size_t(s.Taps()) * s.OutSide() * s.OutSide();
+  const std::size_t frame_out = std::size_t(s.out_c) * s.OutSide() * s.OutSide();
+  const int block = BlockFrames();
+  assert(block_cols_.size() >= frame_cols * std::min(n, block) && byte_frames_.capacity() >= n);
+  byte_frames_.assign(frames, frames + n);
+  for (int f0 = 0; f0 < n; f0 += block) {
+    const int m = std::min(block, n - f0);
+    for (int f = 0; f < m; ++f)
+      FrameColsFromBytes(s, frames[f0 + f], x_.data(), block_cols_.data() + f * frame_cols);
+    BlockFromCols(params, m, out + f0 * frame_out, relu, block_cols_.data());
+  }
+}
+
+template <typename S>
+void Conv2d<S>::BackwardBytes(const S* params, const S* dout, int n, S* dparams) {
+  (void)params;
+  const ConvShape& s = shape_;
+  const int taps = s.Taps();
+  const std::size_t frame_cols = std::size_t(taps) * s.OutSide() * s.OutSide();
+  const int frame_pixels = s.OutSide() * s.OutSide();
+  const int block = BlockFrames();
+  assert(n <= static_cast<int>(byte_frames_.size()));
+  ConstMatMap<S> dz(dout, s.out_c, frame_pixels * n);
+  VecMap<S>(dparams + s.WeightCount(), s.out_c) += dz.rowwise().sum();
+  for (int f0 = 0; f0 < n; f0 += block) {
+    const int m = std::min(block, n - f0);
+    for (int f = 0; f < m; ++f)
+      FrameColsFromBytes(s, byte_frames_[f0 + f], x_.data(), block_cols_.data() + f * frame_cols);
+    // dW += dz_block cols_block^T, as its transpose (dW is row-major).
+    Gemm<S>(false, true, taps, s.out_c, frame_pixels * m, block_cols_.data(), taps,
+            dout + std::size_t(f0) * frame_pixels * s.out_c, s.out_c, S(1), dparams, taps);
   }
 }
 

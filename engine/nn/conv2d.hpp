@@ -56,6 +56,21 @@ class Conv2d {
   void Im2colBytes(const std::uint8_t* const* frames, int n);
   /// out = W cols + b, then ReLU (std::max(z, 0)) when relu.
   void FromCols(const S* params, int frames, S* out, bool relu);
+
+  // The first layer, from bytes, a few frames at a time: each block's
+  // columns are made, multiplied and (in backward) made again while they are
+  // in cache, instead of one im2col matrix for the whole batch (75 x 1024
+  // floats a frame for conv1: 10.7 MB for 35 frames, written once and read
+  // twice from memory). Frames of a block: about kBlockBytes of columns.
+  static constexpr std::size_t kBlockBytes = 384 * 1024;
+  /// Allocates the block's columns and room for `frames` frame pointers.
+  void ReserveBytes(int frames);
+  /// out [out_c, n*out_side^2] = conv(frames), then ReLU when relu; keeps the
+  /// frame pointers (the frames must outlive BackwardBytes). n <= reserved.
+  void ForwardBytes(const S* params, const std::uint8_t* const* frames, int n, S* out, bool relu);
+  /// dparams += dW, db for the frames of the last ForwardBytes, given dout =
+  /// dLoss/dZ; dW is summed block by block, in frame order.
+  void BackwardBytes(const S* params, const S* dout, int n, S* dparams);
   /// dparams += dW, db; the input-gradient columns when input_grad.
   void BackwardToCols(const S* params, const S* dout, int frames, S* dparams, bool input_grad);
   /// din = col2im(input-gradient columns of the last BackwardToCols),
@@ -75,6 +90,11 @@ class Conv2d {
   bool dcols_dirty_ = false;
   int dcols_frames_ = 0;
   AlignedVector<S> x_;  // one frame of Im2colBytes' input, as S
+  // ForwardBytes: the block's columns and the frames it read.
+  AlignedVector<S> block_cols_;
+  std::vector<const std::uint8_t*> byte_frames_;
+  int BlockFrames() const;
+  void BlockFromCols(const S* params, int frames, S* out, bool relu, const S* cols);
 };
 
 extern template class Conv2d<float>;

@@ -178,7 +178,11 @@ Network<S>::Network(const NetShape& shape, const Capacity& cap)
       lstm_(layout_.lstm) {
   const std::size_t f = cap.frames;
   for (int l = 0; l < 4; ++l) {
-    conv_[l].Reserve(cap.frames, cap.train && l > 0);
+    if (l == 0) {
+      conv_[0].ReserveBytes(cap.frames);  // the first layer reads the frames' bytes in blocks
+    } else {
+      conv_[l].Reserve(cap.frames, cap.train);
+    }
     const ConvShape& c = layout_.conv[l];
     act_[l].resize(std::size_t(c.out_c) * c.OutSide() * c.OutSide() * f);
     if (cap.train) dact_[l].resize(act_[l].size());
@@ -203,13 +207,15 @@ void Network<S>::Encode(const S* params, const std::uint8_t* const* frames, int 
   // conv1's im2col reads the frames' bytes (x = byte / 255) directly.
   const S* in = nullptr;
   for (int l = 0; l < 4; ++l) {
+    if (l == 0) {  // its im2col is inside, block by block
+      const LayerTimer timer(profile_, Layer::kConv1, Pass::kForward);
+      conv_[0].ForwardBytes(params + layout_.conv_offset[0], frames, n, act_[0].data(), true);
+      in = act_[0].data();
+      continue;
+    }
     {
       const LayerTimer timer(profile_, Layer::kIm2col, Pass::kForward);
-      if (l == 0) {
-        conv_[0].Im2colBytes(frames, n);
-      } else {
-        conv_[l].Im2col(in, n);
-      }
+      conv_[l].Im2col(in, n);
     }
     const LayerTimer timer(profile_, static_cast<Layer>(int(Layer::kConv1) + l), Pass::kForward);
     conv_[l].FromCols(params + layout_.conv_offset[l], n, act_[l].data(), true);
@@ -282,8 +288,13 @@ void Network<S>::Backward(const S* params, const S* dy, S* grads) {
   for (int l = 3; l >= 0; --l) {
     {
       const LayerTimer timer(profile_, static_cast<Layer>(int(Layer::kConv1) + l), Pass::kBackward);
-      conv_[l].BackwardToCols(params + layout_.conv_offset[l], dact_[l].data(), n,
-                              grads + layout_.conv_offset[l], l > 0);
+      if (l == 0) {
+        conv_[0].BackwardBytes(params + layout_.conv_offset[0], dact_[0].data(), n,
+                               grads + layout_.conv_offset[0]);
+      } else {
+        conv_[l].BackwardToCols(params + layout_.conv_offset[l], dact_[l].data(), n,
+                                grads + layout_.conv_offset[l], true);
+      }
     }
     if (l > 0) {
       const LayerTimer timer(profile_, Layer::kCol2im, Pass::kBackward);

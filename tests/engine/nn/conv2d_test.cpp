@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
 #include "tests/engine/nn/gradient_check.hpp"
 
 namespace bc::nn {
@@ -51,6 +55,42 @@ TEST(NnConv2d, IsCrossCorrelationWithZeroPadding) {
   EXPECT_DOUBLE_EQ(out[1], 0.5);
   EXPECT_DOUBLE_EQ(out[2], 0.5 + 1 * 4 + 1);  // (oy=1, ox=0) reads (1, 1)
   EXPECT_DOUBLE_EQ(out[3], 0.5 + 1 * 4 + 3);  // (1, 1) reads (1, 3)
+}
+
+// The first layer's path from bytes, block by block, computes what one
+// im2col matrix for the whole batch does: the same output, the same dW and db
+// (summed in another order). Five 64x64 frames of conv1 span five blocks.
+TEST(NnConv2d, BlocksFromBytesMatchOneIm2colOverTheBatch) {
+  const ConvShape shape{3, 16, 5, 2, 2, 64};
+  const int frames = 5, os = shape.OutSide();
+  std::vector<std::vector<std::uint8_t>> images(frames);
+  std::vector<const std::uint8_t*> ptrs;
+  for (int f = 0; f < frames; ++f) {
+    const std::vector<double> r = RandomVector(std::size_t(shape.in_c) * 64 * 64, 10 + f);
+    for (double v : r) images[f].push_back(static_cast<std::uint8_t>((v + 1.0) * 127.5));
+    ptrs.push_back(images[f].data());
+  }
+  std::vector<float> params;
+  for (double v : RandomVector(shape.ParamCount(), 4)) params.push_back(static_cast<float>(v));
+  std::vector<float> dout;
+  for (double v : RandomVector(std::size_t(shape.out_c) * os * os * frames, 5))
+    dout.push_back(static_cast<float>(v));
+
+  Conv2d<float> whole(shape), blocks(shape);
+  whole.Reserve(frames, false);
+  blocks.ReserveBytes(frames);
+  std::vector<float> out_whole(dout.size()), out_blocks(dout.size());
+  whole.Im2colBytes(ptrs.data(), frames);
+  whole.FromCols(params.data(), frames, out_whole.data(), true);
+  blocks.ForwardBytes(params.data(), ptrs.data(), frames, out_blocks.data(), true);
+  for (std::size_t i = 0; i < out_whole.size(); ++i) ASSERT_NEAR(out_blocks[i], out_whole[i], 1e-5) << i;
+
+  std::vector<float> dw_whole(params.size(), 0.0f), dw_blocks(params.size(), 0.0f);
+  whole.BackwardToCols(params.data(), dout.data(), frames, dw_whole.data(), false);
+  blocks.BackwardBytes(params.data(), dout.data(), frames, dw_blocks.data());
+  for (std::size_t i = 0; i < dw_whole.size(); ++i) {
+    ASSERT_NEAR(dw_blocks[i], dw_whole[i], 1e-4 * (1.0 + std::abs(dw_whole[i]))) << i;
+  }
 }
 
 }  // namespace

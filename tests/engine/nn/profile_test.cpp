@@ -52,7 +52,8 @@ TEST(NnProfile, TrainerCountsEveryLayerCallPerChunk) {
     trainer.Gradient(params, chunks, grads);
     EXPECT_EQ(grads, before);  // counting changes nothing
     const LayerProfile p = trainer.Profile();
-    EXPECT_EQ(Calls(p, Layer::kIm2col, Pass::kForward), 2 * 4);
+    // conv1 makes its columns inside its own time, block by block.
+    EXPECT_EQ(Calls(p, Layer::kIm2col, Pass::kForward), 2 * 3);
     EXPECT_EQ(Calls(p, Layer::kCol2im, Pass::kBackward), 2 * 3);  // conv1 has no input gradient
     for (Layer l : {Layer::kConv1, Layer::kConv2, Layer::kConv3, Layer::kConv4, Layer::kEncoder,
                     Layer::kLstmProject, Layer::kLstm, Layer::kHead}) {
@@ -92,7 +93,7 @@ TEST(NnProfile, PolicyCountsEncodeAndRecurrencePerStep) {
   Joints next{};
   for (int t = 0; t < 5; ++t) ASSERT_TRUE(policy.Step(demo.frames[t], demo.joints[t], next).ok());
   const LayerProfile& p = policy.profile();
-  EXPECT_EQ(Calls(p, Layer::kIm2col, Pass::kForward), 4 * 6);
+  EXPECT_EQ(Calls(p, Layer::kIm2col, Pass::kForward), 3 * 6);  // conv1's are inside it
   EXPECT_EQ(Calls(p, Layer::kConv1, Pass::kForward), 6);
   EXPECT_EQ(Calls(p, Layer::kEncoder, Pass::kForward), 6);
   EXPECT_EQ(Calls(p, Layer::kLstmProject, Pass::kForward), 6);
