@@ -8,7 +8,10 @@ if(BCSTATION_OPENBLAS)
   # Only gemm.cpp includes cblas.h: the header folder and the define stay on
   # that one file, so no other file's command line (and ccache key) changes.
   target_link_libraries(bc_engine PRIVATE ${OPENBLAS_LINK_LIBRARIES})
+  # -isystem: OpenBLAS's header is C (it uses _Complex), which -Wpedantic
+  # would reject in C++ under -Werror.
+  list(TRANSFORM OPENBLAS_INCLUDE_DIRS PREPEND "-isystem" OUTPUT_VARIABLE openblas_includes)
   set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/nn/gemm.cpp PROPERTIES
-                              INCLUDE_DIRECTORIES "${OPENBLAS_INCLUDE_DIRS}"
+                              COMPILE_OPTIONS "${openblas_includes}"
                               COMPILE_DEFINITIONS BCSTATION_OPENBLAS)
 endif()
