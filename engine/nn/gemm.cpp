@@ -248,10 +248,11 @@ GemmBackend ChooseGemmBackend(const std::string& openblas_core, VectorIsa cpu) {
     return b;
   }
   const VectorIsa core = OpenBlasCoreIsa(openblas_core);
-  if (core == VectorIsa::kNone || core < cpu) {
+  if (core != cpu) {
     // OpenBLAS reads its core only from cpuid or OPENBLAS_CORETYPE, before
-    // main: a CPU it does not know gets an old core's kernels. Eigen,
-    // compiled for this machine, is then the faster path.
+    // main: a CPU it does not know gets an old core's kernels (Eigen,
+    // compiled for this machine, is then the faster path), and a named core
+    // wider than the CPU would not run at all.
     b.name = eigen;
     b.why = "OpenBLAS chose " + openblas_core + " (" + IsaName(core) + " kernels) on an " +
             IsaName(cpu) + " CPU";

@@ -52,8 +52,9 @@ const GemmBackend& ActiveGemmBackend();
 /// Whether this build names OpenBLAS's core before OpenBLAS loads, in place
 /// of an OPENBLAS_CORETYPE that does not fit the CPU (not under ASan).
 bool NamesOpenBlasCore();
-/// The rule: OpenBLAS when linked and its core's vectors are as wide as the
-/// CPU's; else Eigen. `openblas_core` empty: not linked.
+/// The rule: OpenBLAS when linked and its core's vectors are the CPU's
+/// widest (narrower ones are slower than Eigen here, wider ones would not
+/// run); else Eigen. `openblas_core` empty: not linked.
 GemmBackend ChooseGemmBackend(const std::string& openblas_core, VectorIsa cpu);
 
 }  // namespace bc::nn

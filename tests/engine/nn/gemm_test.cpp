@@ -86,7 +86,7 @@ TEST(NnGemm, AnEmptyInnerDimensionLeavesBetaTimesC) {
   EXPECT_EQ(c, (std::vector<float>{0, 0, 0, 0}));
 }
 
-TEST(NnGemmBackend, OpenBlasOnlyWhenItsKernelsAreAsWideAsTheCpu) {
+TEST(NnGemmBackend, OpenBlasOnlyWhenItsKernelsAreTheCpusWidest) {
   EXPECT_FALSE(ChooseGemmBackend("", VectorIsa::kAvx512).openblas);
   EXPECT_EQ(ChooseGemmBackend("", VectorIsa::kAvx2).name, "eigen (AVX2)");
 
@@ -101,7 +101,7 @@ TEST(NnGemmBackend, OpenBlasOnlyWhenItsKernelsAreAsWideAsTheCpu) {
   EXPECT_EQ(cooper.name, "openblas (Cooperlake, AVX-512)");
   EXPECT_TRUE(ChooseGemmBackend("Haswell", VectorIsa::kAvx2).openblas);
   EXPECT_TRUE(ChooseGemmBackend("zen", VectorIsa::kAvx2).openblas);  // any case
-  EXPECT_TRUE(ChooseGemmBackend("SkylakeX", VectorIsa::kAvx2).openblas);
+  EXPECT_FALSE(ChooseGemmBackend("SkylakeX", VectorIsa::kAvx2).openblas);  // would not run
 }
 
 TEST(NnGemmBackend, TheActiveOneFollowsTheRuleOnThisMachine) {
