@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -36,7 +37,15 @@ class Tmux {
  public:
   explicit Tmux(const std::string& tag)
       : socket_("bc-e2e-" + tag + "-" + std::to_string(::getpid())) {}
-  ~Tmux() { Shell(Cmd() + " kill-server"); }
+  ~Tmux() {
+    Shell(Cmd() + " kill-server");
+    // kill-server ends the server but leaves its socket file behind.
+    const char* dir = std::getenv("TMUX_TMPDIR");
+    std::error_code ignored;
+    std::filesystem::remove(std::filesystem::path(dir != nullptr && *dir != '\0' ? dir : "/tmp") /
+                                ("tmux-" + std::to_string(::getuid())) / socket_,
+                            ignored);
+  }
   Tmux(const Tmux&) = delete;
   Tmux& operator=(const Tmux&) = delete;
   std::string Cmd() const { return "tmux -L " + socket_; }
