@@ -27,7 +27,6 @@ bc::Status Refused(StatusCode code, std::string why) {
 }
 }  // namespace
 
-
 RigWorker::RigWorker(RigOptions options)
     : hardware_(std::move(options.hardware)),
       store_(options.db_path),
@@ -40,8 +39,7 @@ RigWorker::RigWorker(RigOptions options)
   } else {
     // The simulator's arm exists from the start: a stop before the first
     // preview tick used to find none and report "the stop FAILED".
-    preview_ = std::make_unique<SimScene>(placement_, DeriveSeed(seed_, 0xfeedull),
-                                          std::make_unique<WallClock>(), bench_);
+    preview_ = PreviewScene(placement_, bench_);
     current_arm_ = &preview_->arm;
   }
   // The gamepad's e-stop button is the console's Space: it latches. A held
@@ -291,6 +289,12 @@ void RigWorker::EndSimJob(std::unique_ptr<SimScene> scene) {
   current_arm_ = &preview_->arm;
 }
 
+std::unique_ptr<RigWorker::SimScene> RigWorker::PreviewScene(double offset,
+                                                             const sim::Bench& bench) const {
+  return std::make_unique<SimScene>(offset, DeriveSeed(seed_, 0xfeedull),
+                                    std::make_unique<WallClock>(), bench);
+}
+
 void RigWorker::SetArm(ArmComponent* arm) {
   std::lock_guard lock(arm_mutex_);
   current_arm_ = arm;
@@ -376,8 +380,7 @@ void RigWorker::PreviewTick() {
     // stop always finds an arm to latch. (Unhooking the old one first left a
     // window, the scene's construction, in which a stop found no arm and
     // reported "the stop FAILED (no arm connected)".)
-    auto scene = std::make_unique<SimScene>(offset, DeriveSeed(seed_, 0xfeedull),
-                                            std::make_unique<WallClock>(), bench);
+    auto scene = PreviewScene(offset, bench);
     std::unique_ptr<SimScene> old;
     {
       std::lock_guard lock(arm_mutex_);

@@ -183,6 +183,8 @@ class RigWorker {
   /// A sim job's scene after the job becomes the preview, so the pose shown
   /// is the pose the job left (under a stop: the pose held).
   void EndSimJob(std::unique_ptr<SimScene> scene);
+  /// The idle preview's simulated scene at `offset` on `bench` (wall clock).
+  std::unique_ptr<SimScene> PreviewScene(double offset, const sim::Bench& bench) const;
   void Run();
   void PreviewTick();
   void RunJob(const Job& job);

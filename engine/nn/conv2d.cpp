@@ -157,42 +157,44 @@ void Conv2d<S>::ReserveBytes(int frames) {
   if (x_.size() < image) x_.resize(image);
 }
 
+template <typename S>
+int Conv2d<S>::BlockColsFromBytes(int f0, int n) {
+  const std::size_t frame_cols = std::size_t(shape_.Taps()) * shape_.OutSide() * shape_.OutSide();
+  const int count = std::min(BlockFrames(), n - f0);
+  assert(block_cols_.size() >= frame_cols * count);
+  for (int f = 0; f < count; ++f) {
+    FrameColsFromBytes(shape_, byte_frames_[f0 + f], x_.data(),
+                       block_cols_.data() + f * frame_cols);
+  }
+  return count;
+}
 
 template <typename S>
 void Conv2d<S>::ForwardBytes(const S* params, const std::uint8_t* const* frames, int n, S* out,
                              bool relu) {
-  const ConvShape& s = shape_;
-  const std::size_t frame_cols = std::size_t(s.Taps()) * s.OutSide() * s.OutSide();
-  const std::size_t frame_out = std::size_t(s.out_c) * s.OutSide() * s.OutSide();
-  const int block = BlockFrames();
-  assert(block_cols_.size() >= frame_cols * std::min(n, block) && byte_frames_.capacity() >= n);
+  const std::size_t frame_out = std::size_t(shape_.out_c) * shape_.OutSide() * shape_.OutSide();
+  assert(byte_frames_.capacity() >= static_cast<std::size_t>(n));
   byte_frames_.assign(frames, frames + n);
-  for (int f0 = 0; f0 < n; f0 += block) {
-    const int m = std::min(block, n - f0);
-    for (int f = 0; f < m; ++f)
-      FrameColsFromBytes(s, frames[f0 + f], x_.data(), block_cols_.data() + f * frame_cols);
+  for (int f0 = 0; f0 < n;) {
+    const int m = BlockColsFromBytes(f0, n);
     BlockFromCols(params, m, out + f0 * frame_out, relu, block_cols_.data());
+    f0 += m;
   }
 }
 
 template <typename S>
-void Conv2d<S>::BackwardBytes(const S* params, const S* dout, int n, S* dparams) {
-  (void)params;
+void Conv2d<S>::BackwardBytes(const S* dout, int n, S* dparams) {
   const ConvShape& s = shape_;
-  const int taps = s.Taps();
-  const std::size_t frame_cols = std::size_t(taps) * s.OutSide() * s.OutSide();
-  const int frame_pixels = s.OutSide() * s.OutSide();
-  const int block = BlockFrames();
+  const int taps = s.Taps(), frame_pixels = s.OutSide() * s.OutSide();
   assert(n <= static_cast<int>(byte_frames_.size()));
   ConstMatMap<S> dz(dout, s.out_c, frame_pixels * n);
   VecMap<S>(dparams + s.WeightCount(), s.out_c) += dz.rowwise().sum();
-  for (int f0 = 0; f0 < n; f0 += block) {
-    const int m = std::min(block, n - f0);
-    for (int f = 0; f < m; ++f)
-      FrameColsFromBytes(s, byte_frames_[f0 + f], x_.data(), block_cols_.data() + f * frame_cols);
+  for (int f0 = 0; f0 < n;) {
+    const int m = BlockColsFromBytes(f0, n);
     // dW += dz_block cols_block^T, as its transpose (dW is row-major).
     Gemm<S>(false, true, taps, s.out_c, frame_pixels * m, block_cols_.data(), taps,
             dout + std::size_t(f0) * frame_pixels * s.out_c, s.out_c, S(1), dparams, taps);
+    f0 += m;
   }
 }
 

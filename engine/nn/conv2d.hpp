@@ -70,7 +70,7 @@ class Conv2d {
   void ForwardBytes(const S* params, const std::uint8_t* const* frames, int n, S* out, bool relu);
   /// dparams += dW, db for the frames of the last ForwardBytes, given dout =
   /// dLoss/dZ; dW is summed block by block, in frame order.
-  void BackwardBytes(const S* params, const S* dout, int n, S* dparams);
+  void BackwardBytes(const S* dout, int n, S* dparams);
   /// dparams += dW, db; the input-gradient columns when input_grad.
   void BackwardToCols(const S* params, const S* dout, int frames, S* dparams, bool input_grad);
   /// din = col2im(input-gradient columns of the last BackwardToCols),
@@ -94,6 +94,8 @@ class Conv2d {
   AlignedVector<S> block_cols_;
   std::vector<const std::uint8_t*> byte_frames_;
   int BlockFrames() const;
+  /// Fills block_cols_ from byte_frames_[f0, f0 + count); returns count.
+  int BlockColsFromBytes(int f0, int n);
   void BlockFromCols(const S* params, int frames, S* out, bool relu, const S* cols);
 };
 

@@ -22,6 +22,27 @@ namespace bc::nn {
 
 namespace {
 
+// Each vector width: its name, and the OPENBLAS_CORETYPE entry naming the
+// OpenBLAS core whose kernels fit it (the value follows kCoreTypeVar).
+struct IsaRow {
+  VectorIsa isa;
+  const char* name;
+  const char* coretype_entry;
+};
+constexpr std::string_view kCoreTypeVar = "OPENBLAS_CORETYPE=";
+constexpr std::array<IsaRow, 4> kIsas{{
+    {VectorIsa::kAvx512, "AVX-512", "OPENBLAS_CORETYPE=SkylakeX"},
+    {VectorIsa::kAvx2, "AVX2", "OPENBLAS_CORETYPE=Haswell"},
+    {VectorIsa::kAvx, "AVX", "OPENBLAS_CORETYPE=Sandybridge"},
+    {VectorIsa::kSse, "SSE", "OPENBLAS_CORETYPE=Nehalem"},
+}};
+const IsaRow* FindIsa(VectorIsa isa) {
+  for (const IsaRow& r : kIsas) {
+    if (r.isa == isa) return &r;
+  }
+  return nullptr;
+}
+
 #ifdef BCSTATION_OPENBLAS
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer)
@@ -50,38 +71,30 @@ char g_coretype_replaced[32] = "";
 // detection falls short ChooseGemmBackend falls back to Eigen. Not under
 // AddressSanitizer, whose own start-up runs from .preinit_array too.
 void NameOpenBlasCore(int, char**, char** env) {
-  static const char* const kEntries[] = {"OPENBLAS_CORETYPE=SkylakeX", "OPENBLAS_CORETYPE=Haswell",
-                                         "OPENBLAS_CORETYPE=Sandybridge",
-                                         "OPENBLAS_CORETYPE=Nehalem"};
   const VectorIsa cpu = CpuIsa();
-  const char* core = OpenBlasCoreTypeFor(cpu);
-  if (core == nullptr || env == nullptr) return;
-  constexpr std::string_view kName = "OPENBLAS_CORETYPE=";
+  const IsaRow* fits = FindIsa(cpu);
+  if (fits == nullptr || env == nullptr) return;
   for (char** e = env; *e != nullptr; ++e) {
     const std::string_view entry(*e);
-    if (entry.substr(0, kName.size()) != kName) continue;
-    const std::string_view had = entry.substr(kName.size());
+    if (entry.substr(0, kCoreTypeVar.size()) != kCoreTypeVar) continue;
+    const std::string_view had = entry.substr(kCoreTypeVar.size());
     if (OpenBlasCoreIsa(std::string(had)) == cpu) return;  // fits: it stands
     const std::size_t n = std::min(had.size(), sizeof g_coretype_replaced - 1);
     had.copy(g_coretype_replaced, n);
     g_coretype_replaced[n] = '\0';
-    for (const char* want : kEntries) {
-      if (std::string_view(want).substr(kName.size()) != core) continue;
-      *e = const_cast<char*>(want);
-      g_coretype_set = core;
-    }
+    *e = const_cast<char*>(fits->coretype_entry);  // a static string: it outlives the process
+    g_coretype_set = fits->coretype_entry + kCoreTypeVar.size();
     return;
   }
 }
-__attribute__((section(".preinit_array"), used)) void (*const kNameOpenBlasCore)(int, char**,
-                                                                                 char**) =
-    NameOpenBlasCore;
+__attribute__((section(".preinit_array"),
+               used)) void (*const kNameOpenBlasCore)(int, char**, char**) = NameOpenBlasCore;
 #endif
 #endif
 
 template <typename S>
-using Strided = Eigen::Map<const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>, 0,
-                           Eigen::OuterStride<>>;
+using Strided =
+    Eigen::Map<const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>, 0, Eigen::OuterStride<>>;
 template <typename S>
 using StridedOut =
     Eigen::Map<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>, 0, Eigen::OuterStride<>>;
@@ -159,35 +172,13 @@ template void Gemm<double>(bool, bool, int, int, int, const double*, int, const 
                            double, double*, int);
 
 const char* IsaName(VectorIsa isa) {
-  switch (isa) {
-    case VectorIsa::kSse:
-      return "SSE";
-    case VectorIsa::kAvx:
-      return "AVX";
-    case VectorIsa::kAvx2:
-      return "AVX2";
-    case VectorIsa::kAvx512:
-      return "AVX-512";
-    case VectorIsa::kNone:
-      break;
-  }
-  return "none";
+  const IsaRow* r = FindIsa(isa);
+  return r != nullptr ? r->name : "none";
 }
 
 const char* OpenBlasCoreTypeFor(VectorIsa isa) {
-  switch (isa) {
-    case VectorIsa::kAvx512:
-      return "SkylakeX";
-    case VectorIsa::kAvx2:
-      return "Haswell";
-    case VectorIsa::kAvx:
-      return "Sandybridge";
-    case VectorIsa::kSse:
-      return "Nehalem";
-    case VectorIsa::kNone:
-      break;
-  }
-  return nullptr;
+  const IsaRow* r = FindIsa(isa);
+  return r != nullptr ? r->coretype_entry + kCoreTypeVar.size() : nullptr;
 }
 
 VectorIsa CpuIsa() {
@@ -209,19 +200,32 @@ VectorIsa OpenBlasCoreIsa(const std::string& core) {
   // OpenBLAS 0.3's x86-64 core names (driver/others/dynamic.c), by the
   // widest vectors their single-precision kernels use.
   static const std::array<std::pair<std::string_view, VectorIsa>, 26> kCores{{
-      {"sapphirerapids", VectorIsa::kAvx512}, {"cooperlake", VectorIsa::kAvx512},
-      {"skylakex", VectorIsa::kAvx512},       {"haswell", VectorIsa::kAvx2},
-      {"zen", VectorIsa::kAvx2},              {"excavator", VectorIsa::kAvx2},
-      {"steamroller", VectorIsa::kAvx},       {"piledriver", VectorIsa::kAvx},
-      {"bulldozer", VectorIsa::kAvx},         {"sandybridge", VectorIsa::kAvx},
-      {"nehalem", VectorIsa::kSse},           {"dunnington", VectorIsa::kSse},
-      {"penryn", VectorIsa::kSse},            {"core2", VectorIsa::kSse},
-      {"atom", VectorIsa::kSse},              {"banias", VectorIsa::kSse},
-      {"prescott", VectorIsa::kSse},          {"northwood", VectorIsa::kSse},
-      {"coppermine", VectorIsa::kSse},        {"katmai", VectorIsa::kSse},
-      {"athlon", VectorIsa::kSse},            {"opteron", VectorIsa::kSse},
-      {"opteron_sse3", VectorIsa::kSse},      {"barcelona", VectorIsa::kSse},
-      {"nano", VectorIsa::kSse},              {"bobcat", VectorIsa::kSse},
+      {"sapphirerapids", VectorIsa::kAvx512},
+      {"cooperlake", VectorIsa::kAvx512},
+      {"skylakex", VectorIsa::kAvx512},
+      {"haswell", VectorIsa::kAvx2},
+      {"zen", VectorIsa::kAvx2},
+      {"excavator", VectorIsa::kAvx2},
+      {"steamroller", VectorIsa::kAvx},
+      {"piledriver", VectorIsa::kAvx},
+      {"bulldozer", VectorIsa::kAvx},
+      {"sandybridge", VectorIsa::kAvx},
+      {"nehalem", VectorIsa::kSse},
+      {"dunnington", VectorIsa::kSse},
+      {"penryn", VectorIsa::kSse},
+      {"core2", VectorIsa::kSse},
+      {"atom", VectorIsa::kSse},
+      {"banias", VectorIsa::kSse},
+      {"prescott", VectorIsa::kSse},
+      {"northwood", VectorIsa::kSse},
+      {"coppermine", VectorIsa::kSse},
+      {"katmai", VectorIsa::kSse},
+      {"athlon", VectorIsa::kSse},
+      {"opteron", VectorIsa::kSse},
+      {"opteron_sse3", VectorIsa::kSse},
+      {"barcelona", VectorIsa::kSse},
+      {"nano", VectorIsa::kSse},
+      {"bobcat", VectorIsa::kSse},
   }};
   const std::string name = Lower(core);
   for (const auto& [n, isa] : kCores) {

@@ -289,8 +289,7 @@ void Network<S>::Backward(const S* params, const S* dy, S* grads) {
     {
       const LayerTimer timer(profile_, static_cast<Layer>(int(Layer::kConv1) + l), Pass::kBackward);
       if (l == 0) {
-        conv_[0].BackwardBytes(params + layout_.conv_offset[0], dact_[0].data(), n,
-                               grads + layout_.conv_offset[0]);
+        conv_[0].BackwardBytes(dact_[0].data(), n, grads + layout_.conv_offset[0]);
       } else {
         conv_[l].BackwardToCols(params + layout_.conv_offset[l], dact_[l].data(), n,
                                 grads + layout_.conv_offset[l], true);

@@ -3,30 +3,21 @@
 // peaks are reported beside the training they bound. Never its times.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "engine/nn/gemm.hpp"
+#include "tests/app/cli/cli_run.hpp"
 #include "tests/test_paths.hpp"
 
 namespace bc::app {
 namespace {
 
-std::string Output(const std::string& command) {
-  std::string out;
-  FILE* p = popen(command.c_str(), "r");
-  if (p == nullptr) return out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p) != nullptr) out += buf.data();
-  pclose(p);
-  return out;
-}
-
 TEST(BenchTraining, ReportsTheGemmBackendTheEngineChoosesAndBothPeaks) {
   const std::string out =
-      Output(std::string(bc::testing::BinaryPath()) + " bench --only train --train-seconds 1 --json 2>/dev/null");
+      bc::testing::RunShell(std::string(bc::testing::BinaryPath()) +
+                            " bench --only train --train-seconds 1 --json 2>/dev/null")
+          .out;
   const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << out;
   const nlohmann::json& t = j.at("train");
@@ -40,8 +31,8 @@ TEST(BenchTraining, ReportsTheGemmBackendTheEngineChoosesAndBothPeaks) {
   const nlohmann::json& peaks = t.at("gemm_peaks_gflops");
   EXPECT_GT(peaks.at("eigen").get<double>(), 0.0);
   EXPECT_EQ(peaks.contains("openblas"), !here.openblas_core.empty());
-  const double active = here.openblas ? peaks.at("openblas").get<double>()
-                                      : peaks.at("eigen").get<double>();
+  const double active =
+      here.openblas ? peaks.at("openblas").get<double>() : peaks.at("eigen").get<double>();
   EXPECT_DOUBLE_EQ(t.at("gemm_peak_gflops").get<double>(), active);
 }
 
@@ -52,16 +43,19 @@ TEST(BenchTraining, AnOpenBlasCoreTypeThatDoesNotFitTheCpuIsReplaced) {
   if (!nn::NamesOpenBlasCore() || fits == nullptr || nn::CpuIsa() == nn::VectorIsa::kSse) {
     GTEST_SKIP() << "this build or CPU leaves OpenBLAS's core to OpenBLAS";
   }
-  const std::string out = Output("OPENBLAS_CORETYPE=Prescott " +
-                                 std::string(bc::testing::BinaryPath()) +
-                                 " bench --only train --train-seconds 1 --json 2>/dev/null");
+  const std::string out =
+      bc::testing::RunShell("OPENBLAS_CORETYPE=Prescott " + std::string(bc::testing::BinaryPath()) +
+                            " bench --only train --train-seconds 1 --json 2>/dev/null")
+          .out;
   const nlohmann::json j = nlohmann::json::parse(out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << out;
   const nlohmann::json& t = j.at("train");
   EXPECT_EQ(t.at("gemm_backend").get<std::string>().rfind("openblas (", 0), 0u) << t.dump();
-  EXPECT_NE(t.at("gemm_backend_why").get<std::string>().find(
-                std::string("set OPENBLAS_CORETYPE=") + fits + " before OpenBLAS loaded, in place "
-                "of Prescott from the environment"),
+  EXPECT_NE(t.at("gemm_backend_why")
+                .get<std::string>()
+                .find(std::string("set OPENBLAS_CORETYPE=") + fits +
+                      " before OpenBLAS loaded, in place "
+                      "of Prescott from the environment"),
             std::string::npos)
       << t.dump();
 }

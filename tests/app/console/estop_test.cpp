@@ -31,14 +31,19 @@ bool WaitUntil(const std::function<bool()>& done, int ms = 10000) {
 
 void Sleep(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
 
+/// A rig on the simulator, storing into `db`, seed 3.
+RigOptions SimRig(const TempDb& db) {
+  RigOptions o;
+  o.db_path = db.path();
+  o.seed = 3;
+  return o;
+}
+
 // The tester's `2 r Left Left Left Space`, after the base was moved once: the
 // three queued Lefts never reach the arm, which holds exactly where it was.
 TEST(RigWorkerStop, QueuedTeleopNeverMovesTheArmAfterTheStop) {
   TempDb db("queued");
-  RigOptions o;
-  o.db_path = db.path();
-  o.seed = 3;
-  RigWorker rig(std::move(o));
+  RigWorker rig(SimRig(db));
   ASSERT_TRUE(rig.StartRecording(-1.0, false));
   ASSERT_TRUE(WaitUntil([&] { return rig.Status().ticks >= 1; }));
   rig.keyboard().Nudge(0, +1);  // base +0.5 rad/s for 4 ticks: +0.20 rad
@@ -74,10 +79,7 @@ TEST(RigWorkerStop, QueuedTeleopNeverMovesTheArmAfterTheStop) {
 // (0 to 100 ms after the change, 2.5 ms apart), always latch an arm.
 TEST(RigWorkerStop, AStopAtStartOrDuringAPreviewRebuildLatchesAnArm) {
   TempDb db("rebuild");
-  RigOptions o;
-  o.db_path = db.path();
-  o.seed = 3;
-  RigWorker rig(std::move(o));
+  RigWorker rig(SimRig(db));
   rig.EmergencyStop();
   ASSERT_TRUE(rig.Status().held_ok) << "at start: " << rig.Status().estop_fault;
   for (int i = 0; i < 40; ++i) {
@@ -234,7 +236,7 @@ TEST(ConsoleStop, ReleaseNeedsRThenYAndMovesNothing) {
   EXPECT_EQ(app.snapshot().question.kind, Question::Kind::kReleaseStop);
   EXPECT_NE(app.snapshot().question.text.find("y releases"), std::string::npos);
   EXPECT_EQ(app.snapshot().notice, "");  // on the modal line, not also as a notice
-  app.HandleKey('n');  // anything but y keeps the stop
+  app.HandleKey('n');                    // anything but y keeps the stop
   app.Refresh();
   EXPECT_TRUE(app.snapshot().estopped);
   EXPECT_FALSE(app.snapshot().question.open());

@@ -87,7 +87,7 @@ TEST(NnConv2d, BlocksFromBytesMatchOneIm2colOverTheBatch) {
 
   std::vector<float> dw_whole(params.size(), 0.0f), dw_blocks(params.size(), 0.0f);
   whole.BackwardToCols(params.data(), dout.data(), frames, dw_whole.data(), false);
-  blocks.BackwardBytes(params.data(), dout.data(), frames, dw_blocks.data());
+  blocks.BackwardBytes(dout.data(), frames, dw_blocks.data());
   for (std::size_t i = 0; i < dw_whole.size(); ++i) {
     ASSERT_NEAR(dw_blocks[i], dw_whole[i], 1e-4 * (1.0 + std::abs(dw_whole[i]))) << i;
   }
