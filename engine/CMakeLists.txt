@@ -15,3 +15,9 @@ if(BCSTATION_OPENBLAS)
                               COMPILE_OPTIONS "${openblas_includes}"
                               COMPILE_DEFINITIONS BCSTATION_OPENBLAS)
 endif()
+# Adam's update calls std::sqrt on every parameter; with errno semantics GCC
+# keeps that loop scalar. The argument is a second moment (never negative),
+# so errno is never set and the vectorised loop computes the same bits
+# (vsqrtps is correctly rounded, as sqrtss is).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/nn/adam.cpp PROPERTIES
+                            COMPILE_OPTIONS -fno-math-errno)

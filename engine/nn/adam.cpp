@@ -5,6 +5,28 @@
 #include <cmath>
 
 namespace bc::nn {
+namespace {
+// One range of the update, vectorised: adam.cpp builds with -fno-math-errno
+// (engine/CMakeLists.txt), and the ranges do not overlap.
+void UpdateRange(float* __restrict m, float* __restrict v, float* __restrict p,
+                 const float* __restrict gr, std::size_t n, float b1, float b2, float step,
+                 float inv_sqrt_c2, float eps) {
+  // One rounding per operation, in the order adam.hpp states: each product
+  // is its own statement, so no compiler fuses it into an add (clang would
+  // within a statement, GCC in ISO mode does not), and every build computes
+  // the same bits.
+  for (std::size_t i = 0; i < n; ++i) {
+    const float g = gr[i];
+    const float m1 = b1 * m[i], m2 = (1.f - b1) * g;
+    m[i] = m1 + m2;
+    const float g2 = (1.f - b2) * g;
+    const float v1 = b2 * v[i], v2 = g2 * g;
+    v[i] = v1 + v2;
+    const float num = step * m[i], den = std::sqrt(v[i]) * inv_sqrt_c2;
+    p[i] -= num / (den + eps);
+  }
+}
+}  // namespace
 
 Adam::Adam(std::size_t params, double lr, double beta1, double beta2, double eps)
     : lr_(lr), beta1_(beta1), beta2_(beta2), eps_(eps), m_(params, 0.f), v_(params, 0.f) {}
@@ -23,12 +45,8 @@ void Adam::Step(std::span<float> params, std::span<const float> grads, WorkerPoo
   const float* gr = grads.data();
   const std::size_t n = params.size();
   auto range = [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      const float g = gr[i];
-      m[i] = b1 * m[i] + (1.f - b1) * g;
-      v[i] = b2 * v[i] + (1.f - b2) * g * g;
-      p[i] -= step * m[i] / (std::sqrt(v[i]) * inv_sqrt_c2 + eps);
-    }
+    UpdateRange(m + begin, v + begin, p + begin, gr + begin, end - begin, b1, b2, step, inv_sqrt_c2,
+                eps);
   };
   if (pool == nullptr || pool->threads() == 1) {
     range(0, n);

@@ -4,6 +4,7 @@
 #include <cassert>
 #include <type_traits>
 
+#include "engine/nn/direct_conv.hpp"
 #include "engine/nn/eigen_views.hpp"
 #include "engine/nn/gemm.hpp"
 
@@ -147,14 +148,89 @@ int Conv2d<S>::BlockFrames() const {
 }
 
 template <typename S>
+bool Conv2d<S>::ReserveDirect(int frames, bool input_grad) {
+  (void)frames;  // one frame at a time: the buffers do not scale with it
+  if (!direct::Supports(shape_) || (input_grad && !direct::SupportsInput(shape_))) return false;
+  direct_ = true;
+  const int ps = direct::PaddedSide(shape_);
+  const std::size_t padded = std::size_t(ps) * ps * shape_.in_c;
+  if (xpad_.size() < padded) xpad_.assign(padded, S(0));  // the border stays zero
+  if (input_grad) {
+    const direct::DzRange r = direct::DzRangeOf(shape_);
+    const std::size_t dz = std::size_t(r.count) * r.count * shape_.out_c;
+    if (dzpad_.size() < dz) dzpad_.assign(dz, S(0));
+  }
+  wt_.resize(shape_.WeightCount());
+  dwt_.resize(shape_.WeightCount());
+  return true;
+}
+
+template <typename S>
 void Conv2d<S>::ReserveBytes(int frames) {
+  byte_frames_.reserve(frames);
+  if (ReserveDirect(frames, false)) return;
   const std::size_t frame_cols = std::size_t(shape_.Taps()) * shape_.OutSide() * shape_.OutSide();
   const std::size_t n = frame_cols * std::min(frames, BlockFrames());
   // Zero-initialised: im2col never writes the padding taps.
   if (block_cols_.size() < n) block_cols_.resize(n);
-  byte_frames_.reserve(frames);
   const std::size_t image = std::size_t(shape_.in_side) * shape_.in_side * shape_.in_c;
   if (x_.size() < image) x_.resize(image);
+}
+
+template <typename S>
+template <typename PadFrame>
+void Conv2d<S>::DirectForward(const S* params, int n, S* out, bool relu, PadFrame pad) {
+  const std::size_t frame_out = std::size_t(shape_.out_c) * shape_.OutSide() * shape_.OutSide();
+  direct::TransposeWeights(shape_, params, wt_.data());
+  const S* b = params + shape_.WeightCount();
+  for (int f = 0; f < n; ++f) {
+    pad(f, xpad_.data());
+    direct::Forward(shape_, xpad_.data(), wt_.data(), b, relu, out + f * frame_out);
+  }
+}
+
+template <typename S>
+template <typename PadFrame>
+void Conv2d<S>::DirectBackward(const S* params, const S* dout, int n, S* dparams, S* din,
+                               const S* mask, PadFrame pad) {
+  const ConvShape& s = shape_;
+  const int taps = s.Taps(), frame_pixels = s.OutSide() * s.OutSide();
+  ConstMatMap<S> dz(dout, s.out_c, frame_pixels * n);
+  VecMap<S>(dparams + s.WeightCount(), s.out_c) += dz.rowwise().sum();
+  std::fill(dwt_.begin(), dwt_.end(), S(0));
+  const std::size_t frame_out = std::size_t(s.out_c) * frame_pixels;
+  const std::size_t frame_in = std::size_t(s.in_side) * s.in_side * s.in_c;
+  for (int f = 0; f < n; ++f) {
+    pad(f, xpad_.data());
+    direct::BackwardWeights(s, xpad_.data(), dout + f * frame_out, dwt_.data());
+    if (din != nullptr) {
+      direct::PadDz(s, dout + f * frame_out, dzpad_.data());
+      direct::InputGrad(s, params, dzpad_.data(), mask == nullptr ? nullptr : mask + f * frame_in,
+                        din + f * frame_in);
+    }
+  }
+  for (int o = 0; o < s.out_c; ++o)
+    for (int t = 0; t < taps; ++t)
+      dparams[std::size_t(o) * taps + t] += dwt_[std::size_t(t) * s.out_c + o];
+}
+
+template <typename S>
+void Conv2d<S>::ForwardDirect(const S* params, const S* in, int frames, S* out, bool relu) {
+  assert(direct_);
+  direct_in_ = in;
+  const std::size_t frame_in = std::size_t(shape_.in_side) * shape_.in_side * shape_.in_c;
+  DirectForward(params, frames, out, relu,
+                [&](int f, S* xpad) { direct::Pad(shape_, in + f * frame_in, xpad); });
+}
+
+template <typename S>
+void Conv2d<S>::BackwardDirect(const S* params, const S* dout, int frames, S* dparams, S* din,
+                               const S* mask) {
+  assert(direct_ && direct_in_ != nullptr && (din == nullptr || !dzpad_.empty()));
+  const S* in = direct_in_;
+  const std::size_t frame_in = std::size_t(shape_.in_side) * shape_.in_side * shape_.in_c;
+  DirectBackward(params, dout, frames, dparams, din, mask,
+                 [&](int f, S* xpad) { direct::Pad(shape_, in + f * frame_in, xpad); });
 }
 
 template <typename S>
@@ -175,6 +251,11 @@ void Conv2d<S>::ForwardBytes(const S* params, const std::uint8_t* const* frames,
   const std::size_t frame_out = std::size_t(shape_.out_c) * shape_.OutSide() * shape_.OutSide();
   assert(byte_frames_.capacity() >= static_cast<std::size_t>(n));
   byte_frames_.assign(frames, frames + n);
+  if (direct_) {
+    DirectForward(params, n, out, relu,
+                  [&](int f, S* xpad) { direct::PadFromBytes(shape_, byte_frames_[f], xpad); });
+    return;
+  }
   for (int f0 = 0; f0 < n;) {
     const int m = BlockColsFromBytes(f0, n);
     BlockFromCols(params, m, out + f0 * frame_out, relu, block_cols_.data());
@@ -185,8 +266,13 @@ void Conv2d<S>::ForwardBytes(const S* params, const std::uint8_t* const* frames,
 template <typename S>
 void Conv2d<S>::BackwardBytes(const S* dout, int n, S* dparams) {
   const ConvShape& s = shape_;
-  const int taps = s.Taps(), frame_pixels = s.OutSide() * s.OutSide();
   assert(n <= static_cast<int>(byte_frames_.size()));
+  if (direct_) {
+    DirectBackward(nullptr, dout, n, dparams, nullptr, nullptr,
+                   [&](int f, S* xpad) { direct::PadFromBytes(s, byte_frames_[f], xpad); });
+    return;
+  }
+  const int taps = s.Taps(), frame_pixels = s.OutSide() * s.OutSide();
   ConstMatMap<S> dz(dout, s.out_c, frame_pixels * n);
   VecMap<S>(dparams + s.WeightCount(), s.out_c) += dz.rowwise().sum();
   for (int f0 = 0; f0 < n;) {

@@ -57,20 +57,36 @@ class Conv2d {
   /// out = W cols + b, then ReLU (std::max(z, 0)) when relu.
   void FromCols(const S* params, int frames, S* out, bool relu);
 
-  // The first layer, from bytes, a few frames at a time: each block's
-  // columns are made, multiplied and (in backward) made again while they are
-  // in cache, instead of one im2col matrix for the whole batch (75 x 1024
-  // floats a frame for conv1: 10.7 MB for 35 frames, written once and read
-  // twice from memory). Frames of a block: about kBlockBytes of columns.
+  // The first layer, from bytes, one frame at a time. When out_c is a
+  // multiple of 16 (the station's conv1) the convolution is computed
+  // directly from a zero-padded copy of the frame (direct_conv.hpp), with no
+  // columns at all. Otherwise each block's columns are made, multiplied and
+  // (in backward) made again while they are in cache, instead of one im2col
+  // matrix for the whole batch. Frames of a block: about kBlockBytes of
+  // columns.
   static constexpr std::size_t kBlockBytes = 384 * 1024;
-  /// Allocates the block's columns and room for `frames` frame pointers.
+  /// Allocates the padded frame or the block's columns, and room for
+  /// `frames` frame pointers.
   void ReserveBytes(int frames);
   /// out [out_c, n*out_side^2] = conv(frames), then ReLU when relu; keeps the
   /// frame pointers (the frames must outlive BackwardBytes). n <= reserved.
   void ForwardBytes(const S* params, const std::uint8_t* const* frames, int n, S* out, bool relu);
   /// dparams += dW, db for the frames of the last ForwardBytes, given dout =
-  /// dLoss/dZ; dW is summed block by block, in frame order.
+  /// dLoss/dZ; dW is summed frame by frame (block by block), in frame order.
   void BackwardBytes(const S* dout, int n, S* dparams);
+  // Any layer whose out_c (and, with input_grad, in_c) is a multiple of 16,
+  // computed directly (direct_conv.hpp): no im2col, no col2im.
+  /// Allocates the direct path's buffers; false (nothing allocated) when the
+  /// shape does not fit it, and the caller uses Reserve and the columns.
+  bool ReserveDirect(int frames, bool input_grad);
+  /// out = conv(in), then ReLU when relu; keeps `in` for BackwardDirect.
+  void ForwardDirect(const S* params, const S* in, int frames, S* out, bool relu);
+  /// dparams += dW, db for the input of the last ForwardDirect; din =
+  /// dLoss/dX (overwritten, zeroed wherever mask <= 0 when mask != nullptr)
+  /// when din != nullptr.
+  void BackwardDirect(const S* params, const S* dout, int frames, S* dparams, S* din,
+                      const S* mask);
+
   /// dparams += dW, db; the input-gradient columns when input_grad.
   void BackwardToCols(const S* params, const S* dout, int frames, S* dparams, bool input_grad);
   /// din = col2im(input-gradient columns of the last BackwardToCols),
@@ -93,6 +109,16 @@ class Conv2d {
   // ForwardBytes: the block's columns and the frames it read.
   AlignedVector<S> block_cols_;
   std::vector<const std::uint8_t*> byte_frames_;
+  // The direct path: the padded frame and padded dz (their borders stay
+  // zero), W^T, the batch's dW^T, and ForwardDirect's input.
+  bool direct_ = false;
+  AlignedVector<S> xpad_, dzpad_, wt_, dwt_;
+  const S* direct_in_ = nullptr;
+  template <typename PadFrame>
+  void DirectForward(const S* params, int n, S* out, bool relu, PadFrame pad);
+  template <typename PadFrame>
+  void DirectBackward(const S* params, const S* dout, int n, S* dparams, S* din, const S* mask,
+                      PadFrame pad);
   int BlockFrames() const;
   /// Fills block_cols_ from byte_frames_[f0, f0 + count); returns count.
   int BlockColsFromBytes(int f0, int n);

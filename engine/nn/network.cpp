@@ -179,8 +179,8 @@ Network<S>::Network(const NetShape& shape, const Capacity& cap)
   const std::size_t f = cap.frames;
   for (int l = 0; l < 4; ++l) {
     if (l == 0) {
-      conv_[0].ReserveBytes(cap.frames);  // the first layer reads the frames' bytes in blocks
-    } else {
+      conv_[0].ReserveBytes(cap.frames);  // the first layer reads the frames' bytes
+    } else if (!(direct_[l] = conv_[l].ReserveDirect(cap.frames, cap.train))) {
       conv_[l].Reserve(cap.frames, cap.train);
     }
     const ConvShape& c = layout_.conv[l];
@@ -213,11 +213,18 @@ void Network<S>::Encode(const S* params, const std::uint8_t* const* frames, int 
       in = act_[0].data();
       continue;
     }
+    const Layer layer = static_cast<Layer>(int(Layer::kConv1) + l);
+    if (direct_[l]) {
+      const LayerTimer timer(profile_, layer, Pass::kForward);
+      conv_[l].ForwardDirect(params + layout_.conv_offset[l], in, n, act_[l].data(), true);
+      in = act_[l].data();
+      continue;
+    }
     {
       const LayerTimer timer(profile_, Layer::kIm2col, Pass::kForward);
       conv_[l].Im2col(in, n);
     }
-    const LayerTimer timer(profile_, static_cast<Layer>(int(Layer::kConv1) + l), Pass::kForward);
+    const LayerTimer timer(profile_, layer, Pass::kForward);
     conv_[l].FromCols(params + layout_.conv_offset[l], n, act_[l].data(), true);
     in = act_[l].data();
   }
@@ -290,6 +297,11 @@ void Network<S>::Backward(const S* params, const S* dy, S* grads) {
       const LayerTimer timer(profile_, static_cast<Layer>(int(Layer::kConv1) + l), Pass::kBackward);
       if (l == 0) {
         conv_[0].BackwardBytes(dact_[0].data(), n, grads + layout_.conv_offset[0]);
+      } else if (direct_[l]) {  // with the input gradient and its ReLU mask
+        conv_[l].BackwardDirect(params + layout_.conv_offset[l], dact_[l].data(), n,
+                                grads + layout_.conv_offset[l], dact_[l - 1].data(),
+                                act_[l - 1].data());
+        continue;
       } else {
         conv_[l].BackwardToCols(params + layout_.conv_offset[l], dact_[l].data(), n,
                                 grads + layout_.conv_offset[l], true);

@@ -123,6 +123,7 @@ class Network {
   ParamLayout layout_;
   Capacity cap_;
   Conv2d<S> conv_[4];
+  bool direct_[4] = {false, false, false, false};  ///< conv2..4 computed directly
   Linear<S> enc_, head_;
   Lstm<S> lstm_;
   int frames_ = 0, windows_ = 0;
