@@ -118,30 +118,37 @@ std::string Ordinal(int n) {
   return std::to_string(n) + suffix;
 }
 
-std::optional<std::string> RescoreProblem(const TrialInfo& t,
-                                          const std::vector<TrialStep>& steps) {
+std::optional<std::string> RescoreProblem(const TrialInfo& t, const std::vector<TrialStep>& steps) {
   if (t.outcome == TrialOutcome::kRunning) return std::nullopt;
   TrialScore score;
   if (EndOf(t) != TrialEnd::kRan) {
     // Stopped or faulted: judged on what ended it, whoever would have scored it.
     score = ScoreTrialByOperator(steps, false, EndOf(t));
   } else if (t.scorer == "auto") {
-    score = ScoreTrial(steps, EndOf(t));
+    if (!t.rule) return std::string("scored automatically, but its rule is not stored");
+    score = ScoreTrial(steps, EndOf(t), *t.rule);
   } else if (t.scorer == "operator") {
     // The operator judged "settled"; the closures are still counted.
     score = ScoreTrialByOperator(steps, t.outcome == TrialOutcome::kSuccess, EndOf(t));
   } else {
     return "scored by '" + t.scorer + "', which is neither auto nor operator";
   }
-  if (score.outcome != t.outcome || score.reason != t.reason) {
+  // A store before schema 8 called both rejections early_closure; its
+  // migration split those its steps could (all, unless a step was lost).
+  const bool legacy =
+      t.reason == FailureReason::kEarlyClosure &&
+      (score.reason == FailureReason::kNotCentred || score.reason == FailureReason::kNotSettled);
+  if (score.outcome != t.outcome || (score.reason != t.reason && !legacy)) {
     return "stored " + Outcome(t.outcome, t.reason) + ", its steps score " +
            Outcome(score.outcome, score.reason);
   }
   if (score.closures != t.closures) {
     return "stored " + std::to_string(t.closures.size()) + " closures, its steps make " +
-           std::to_string(score.closures.size()) + (score.closures.size() == t.closures.size()
-                                                        ? " at other steps"
-                                                        : "");
+           std::to_string(score.closures.size()) +
+           (score.closures.size() == t.closures.size() ? " at other steps" : "");
+  }
+  if (t.judgement && score.judgement != t.judgement) {
+    return "its stored closure measurements are not those its steps give";
   }
   if (t.behaviour) {
     const std::optional<BehaviourMetrics> measured = MeasureBehaviour(steps);
@@ -299,8 +306,8 @@ std::set<std::int64_t> Store::VerifyExperiment(const ExperimentRecord& e,
           why = "its weights are not of its architecture's size";
         } else {
           nn::Evaluator eval(shape, m.hyper.history);
-          const std::pair<const char*, std::pair<const std::vector<std::int64_t>*,
-                                                 const MseReport*>>
+          const std::pair<const char*,
+                          std::pair<const std::vector<std::int64_t>*, const MseReport*>>
               sets[] = {{"train", {&m.train_demo_ids, &m.train_mse}},
                         {"val", {&m.val_demo_ids, &m.val_mse}},
                         {"test", {&m.test_demo_ids, &m.test_mse}}};
@@ -360,10 +367,9 @@ std::set<std::int64_t> Store::VerifyExperiment(const ExperimentRecord& e,
       }
       if (!why) why = RescoreProblem(t, steps);
       if (!why && plan) {
-        const auto scene =
-            std::find_if(plan->trials.begin(), plan->trials.end(), [&](const PlannedTrial& p) {
-              return p.offset == t.offset && p.seed == t.seed;
-            });
+        const auto scene = std::find_if(
+            plan->trials.begin(), plan->trials.end(),
+            [&](const PlannedTrial& p) { return p.offset == t.offset && p.seed == t.seed; });
         if (scene == plan->trials.end()) {
           why = "at " + t.placement + " with seed " + std::to_string(t.seed) +
                 ", not one of the cell's planned scenes";

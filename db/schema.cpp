@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "db/rejudge.hpp"
 #include "engine/shell_text.hpp"
 
 namespace bc::db {
@@ -15,6 +16,9 @@ struct Migration {
   /// Rebuilds a table that others reference (SQLite's 12-step ALTER): runs
   /// with foreign keys off and checks them before committing.
   bool rebuilds = false;
+  /// Runs after the SQL, in the same transaction: what SQL alone cannot
+  /// compute from the stored rows (the trial rule's code).
+  void (*after)(Connection&) = nullptr;
 };
 
 // Times are Unix epoch ms except t_ms (ms since the episode started). Joint
@@ -278,6 +282,41 @@ CREATE TABLE demo_exclusions (
 );
 ALTER TABLE models ADD COLUMN superseded_by INTEGER REFERENCES models(id) ON DELETE SET NULL;
 )sql"},
+    // The success rule's record. Steps keep the physical arm's angles (the
+    // simulator's servo horns, h0..h5; NULL on hardware and before). Trials
+    // keep the rule they were scored by (NULL for the operator's judgement)
+    // and what it measured at the first closure: the plant's offset from the
+    // image centre, its visible share, the largest single-tick joint move in
+    // the settle window, its joint, and the angles it was measured on. The
+    // one reason early_closure becomes not_centred or not_settled. Every
+    // automatically scored trial before this was judged on the commanded
+    // angles with the tolerances below; rejudge.cpp measures each one's
+    // closure again from its steps with that rule and splits its reason.
+    {8, R"sql(
+ALTER TABLE trial_steps ADD COLUMN h0 REAL;
+ALTER TABLE trial_steps ADD COLUMN h1 REAL;
+ALTER TABLE trial_steps ADD COLUMN h2 REAL;
+ALTER TABLE trial_steps ADD COLUMN h3 REAL;
+ALTER TABLE trial_steps ADD COLUMN h4 REAL;
+ALTER TABLE trial_steps ADD COLUMN h5 REAL;
+ALTER TABLE trials ADD COLUMN rule_centre_px REAL;
+ALTER TABLE trials ADD COLUMN rule_min_visible REAL;
+ALTER TABLE trials ADD COLUMN rule_settle_ticks INTEGER;
+ALTER TABLE trials ADD COLUMN rule_settle_rad REAL;
+ALTER TABLE trials ADD COLUMN rule_settle_on TEXT
+  CHECK (rule_settle_on IS NULL OR rule_settle_on IN ('horns', 'commands'));
+ALTER TABLE trials ADD COLUMN closure_dx REAL;
+ALTER TABLE trials ADD COLUMN closure_dy REAL;
+ALTER TABLE trials ADD COLUMN closure_visible REAL;
+ALTER TABLE trials ADD COLUMN settle_step REAL;
+ALTER TABLE trials ADD COLUMN settle_joint INTEGER CHECK (settle_joint IS NULL OR settle_joint BETWEEN 0 AND 4);
+ALTER TABLE trials ADD COLUMN settled_on TEXT
+  CHECK (settled_on IS NULL OR settled_on IN ('horns', 'commands'));
+UPDATE trials SET rule_centre_px = 5.0, rule_min_visible = 0.9, rule_settle_ticks = 5,
+  rule_settle_rad = 0.02, rule_settle_on = 'commands'
+  WHERE scorer = 'auto' AND outcome IN ('success', 'failure');
+)sql",
+     false, &RejudgeStoredTrials},
 };
 
 static_assert(
@@ -314,6 +353,7 @@ void Apply(Connection& db, const Migration& m) {
   // Re-read under the write lock: another process may have migrated first.
   if (ReadPragmaInt(db, "PRAGMA user_version") >= m.version) return;
   db.Exec(m.sql);
+  if (m.after != nullptr) m.after(db);
   if (m.rebuilds) {
     Statement violations(db, "PRAGMA foreign_key_check");
     if (violations.Step()) {

@@ -39,7 +39,9 @@ constexpr const char* kTrialColumns =
     " t.ended_ms, (SELECT count(*) FROM trial_steps s WHERE s.trial_id = t.id), t.outcome,"
     " t.reason, t.scorer, t.seed, t.fault, t.notes, t.writer_pid, t.time_to_centre_s,"
     " t.base_path, t.max_base_step, t.base_overshoots, t.final_base, t.bench, t.clock,"
-    " t.late_ticks, t.worst_period_ms FROM trials t";
+    " t.late_ticks, t.worst_period_ms, t.rule_centre_px, t.rule_min_visible,"
+    " t.rule_settle_ticks, t.rule_settle_rad, t.rule_settle_on, t.closure_dx, t.closure_dy,"
+    " t.closure_visible, t.settle_step, t.settle_joint, t.settled_on FROM trials t";
 
 // Everything but the weights blob, which GetModel reads on its own.
 constexpr const char* kModelColumns =
@@ -112,7 +114,8 @@ DemoInfo ReadDemo(const Connection& db, const Statement& st) {
   ++c;
   if (!st.IsNull(c)) d.worst_period_ms = st.Double(c);
   ++c;
-  if (!st.IsNull(c) && st.Int(c) == 1) d.excluded = DemoInfo::Exclusion{st.Text(c + 1), st.Int(c + 2)};
+  if (!st.IsNull(c) && st.Int(c) == 1)
+    d.excluded = DemoInfo::Exclusion{st.Text(c + 1), st.Int(c + 2)};
   return d;
 }
 
@@ -150,6 +153,8 @@ TrialInfo ReadTrial(const Connection& db, const Statement& st) {
   if (!st.IsNull(c + 6)) t.clock = st.Text(c + 6);
   if (!st.IsNull(c + 7)) t.late_ticks = static_cast<int>(st.Int(c + 7));
   if (!st.IsNull(c + 8)) t.worst_period_ms = st.Double(c + 8);
+  c += 9;
+  ReadTrialJudgement(db, st, c, t);
   return t;
 }
 
@@ -676,32 +681,7 @@ std::vector<TrialInfo> Store::ListTrials(std::optional<std::int64_t> experiment_
 }
 
 std::vector<TrialStep> Store::LoadTrialSteps(std::int64_t trial_id) const {
-  Statement st(
-      *db_,
-      "SELECT idx, t_ms, j0, j1, j2, j3, j4, j5, c0, c1, c2, c3, c4, c5, has_truth,"
-      " centre_x, centre_y, visible, frame, frame_xxh64 FROM trial_steps WHERE trial_id = ?"
-      " ORDER BY idx");
-  st.Add(trial_id);
-  std::vector<TrialStep> out;
-  while (st.Step()) {
-    TrialStep& s = out.emplace_back();
-    int c = 0;
-    s.index = static_cast<int>(st.Int(c++));
-    s.t_ms = st.Int(c++);
-    s.joints = ReadJoints(st, c);
-    s.command = ReadJoints(st, c);
-    if (st.Int(c++) != 0) s.truth = GroundTruth{st.Double(c), st.Double(c + 1), st.Double(c + 2)};
-    c += 3;
-    if (!st.IsNull(c) && !ReadFrame(st.Blob(c), s.frame.emplace())) {
-      db_->Fail("trial " + std::to_string(trial_id) + " step " + std::to_string(s.index) +
-                ": image blob has the wrong size");
-    }
-    if (!st.IsNull(c) && !st.IsNull(c + 1) && FrameChecksum(st.Blob(c)) != st.Uint64(c + 1)) {
-      db_->Fail("trial " + std::to_string(trial_id) + " step " + std::to_string(s.index) +
-                ": checksum mismatch");
-    }
-  }
-  return out;
+  return ReadTrialSteps(*db_, trial_id, true);
 }
 
 std::int64_t Store::CreateExperiment(const ExperimentRecord& e,

@@ -10,9 +10,10 @@ TrialWriter::TrialWriter(Connection& db, std::int64_t id, FlushPolicy policy)
       id_(id),
       insert_(db,
               "INSERT INTO trial_steps (trial_id, idx, t_ms, j0, j1, j2, j3, j4, j5,"
-              " c0, c1, c2, c3, c4, c5, has_truth, centre_x, centre_y, visible, frame,"
-              " frame_xxh64)"
-              " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"),
+              " c0, c1, c2, c3, c4, c5, has_truth, centre_x, centre_y, visible,"
+              " h0, h1, h2, h3, h4, h5, frame, frame_xxh64)"
+              " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?,"
+              " ?, ?, ?, ?, ?, ?, ?, ?)"),
       commits_(db, policy),
       batched_(policy == FlushPolicy::kBatched) {}
 
@@ -78,6 +79,11 @@ Status TrialWriter::AppendStep(const TrialStep& step) {
     } else {
       insert_.AddAll(std::nullopt, std::nullopt, std::nullopt);
     }
+    if (step.truth && step.truth->horns) {
+      AddJoints(insert_, *step.truth->horns);
+    } else {
+      for (int j = 0; j < kJointCount; ++j) insert_.Add(std::nullopt);
+    }
     if (step.frame) {
       const auto rgb = FrameBytes(*step.frame);
       insert_.AddAll(rgb, FrameChecksum(rgb));
@@ -102,7 +108,10 @@ Status TrialWriter::Finish(const TrialInfo& final_info) {
       Statement st(db_,
                    "UPDATE trials SET ended_ms = ?, outcome = ?, reason = ?, scorer = ?, fault = ?,"
                    " notes = ?, time_to_centre_s = ?, base_path = ?, max_base_step = ?,"
-                   " base_overshoots = ?, final_base = ?, late_ticks = ?, worst_period_ms = ?"
+                   " base_overshoots = ?, final_base = ?, late_ticks = ?, worst_period_ms = ?,"
+                   " rule_centre_px = ?, rule_min_visible = ?, rule_settle_ticks = ?,"
+                   " rule_settle_rad = ?, rule_settle_on = ?, closure_dx = ?, closure_dy = ?,"
+                   " closure_visible = ?, settle_step = ?, settle_joint = ?, settled_on = ?"
                    " WHERE id = ?");
       st.AddAll(final_info.ended_ms, ToString(final_info.outcome), ToString(final_info.reason),
                 final_info.scorer, final_info.fault, final_info.notes);
@@ -113,6 +122,7 @@ Status TrialWriter::Finish(const TrialInfo& final_info) {
         st.AddAll(std::nullopt, std::nullopt, std::nullopt, std::nullopt, std::nullopt);
       }
       st.AddAll(final_info.late_ticks, final_info.worst_period_ms);
+      AddTrialJudgement(st, final_info.rule, final_info.judgement);
       st.Add(id_).Run();
       Statement clear(db_, "DELETE FROM trial_closures WHERE trial_id = ?");
       clear.Add(id_).Run();

@@ -19,6 +19,9 @@ class Judge {
   virtual TrialScore Score(const std::vector<TrialStep>& steps, TrialEnd end) = 0;
   /// Stored as the trial's scorer: "auto" or "operator".
   virtual std::string Scorer() const = 0;
+  /// The rule an automatic judge applies, stored with the trial; empty for
+  /// the operator's judgement.
+  virtual std::optional<SuccessRule> Rule() const = 0;
 };
 
 /// Scores from ground truth with the SuccessRule.
@@ -31,6 +34,7 @@ class GroundTruthJudge final : public Judge {
     return ScoreTrial(steps, end, rule_);
   }
   std::string Scorer() const override { return "auto"; }
+  std::optional<SuccessRule> Rule() const override { return rule_; }
 
  private:
   std::function<GroundTruth()> truth_;
@@ -50,6 +54,7 @@ class OperatorJudge final : public Judge {
     return ScoreTrialByOperator(steps, settled, end);
   }
   std::string Scorer() const override { return "operator"; }
+  std::optional<SuccessRule> Rule() const override { return std::nullopt; }
 
  private:
   std::function<bool()> ask_;

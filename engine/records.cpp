@@ -18,8 +18,10 @@ constexpr std::array<std::string_view, 4> kDemoStatusNames = {"recording", "comp
 constexpr std::array<std::string_view, 2> kRepNames = {"delta", "position"};
 constexpr std::array<std::string_view, 5> kOutcomeNames = {"running", "success", "failure",
                                                            "aborted", "estopped"};
-constexpr std::array<std::string_view, 7> kReasonNames = {
-    "", "no_closure", "early_closure", "repeated_closure", "fault", "aborted", "estop"};
+constexpr std::array<std::string_view, 9> kReasonNames = {
+    "",        "no_closure", "early_closure", "repeated_closure", "fault",
+    "aborted", "estop",      "not_centred",   "not_settled"};
+constexpr std::array<std::string_view, 2> kSettleOnNames = {"horns", "commands"};
 }  // namespace
 
 std::string_view ToString(DemoStatus s) { return kDemoStatusNames[static_cast<int>(s)]; }
@@ -37,6 +39,11 @@ std::optional<TrialOutcome> ParseTrialOutcome(std::string_view s) {
 }
 std::optional<FailureReason> ParseFailureReason(std::string_view s) {
   return ParseName<FailureReason>(s, kReasonNames);
+}
+
+std::string_view ToString(SettleOn s) { return kSettleOnNames[static_cast<int>(s)]; }
+std::optional<SettleOn> ParseSettleOn(std::string_view s) {
+  return ParseName<SettleOn>(s, kSettleOnNames);
 }
 
 std::string StopDescription(const TrialInfo& t) {

@@ -153,7 +153,13 @@ struct ModelRecord {
 /// emergency stop is not, and is reported beside the count instead.
 enum class TrialOutcome { kRunning, kSuccess, kFailure, kAborted, kEstopped };
 /// Why a trial did not succeed: the failure's cause, or what stopped an
-/// aborted (kAborted) or e-stopped (kEstop) trial.
+/// aborted (kAborted) or e-stopped (kEstop) trial. One closure that the rule
+/// rejected is kNotCentred (the plant was off centre or not visible enough
+/// at the closure, whether or not the arm was still) or kNotSettled (centred,
+/// but the arm moved in the ticks before it; on hardware: the operator said
+/// it had not settled on the plant). kEarlyClosure is what stores before
+/// schema 8 called both; their migration splits it wherever the trial's
+/// steps allow (db/rejudge.hpp).
 enum class FailureReason {
   kNone,
   kNoClosure,
@@ -161,7 +167,9 @@ enum class FailureReason {
   kRepeatedClosure,
   kFault,
   kAborted,
-  kEstop
+  kEstop,
+  kNotCentred,
+  kNotSettled
 };
 /// True for the outcomes counted in k/n (success, failure).
 constexpr bool IsScored(TrialOutcome o) {
@@ -176,6 +184,11 @@ std::optional<FailureReason> ParseFailureReason(std::string_view s);
 struct GroundTruth {
   double centre_x = 0.0, centre_y = 0.0;  ///< plant's projected centre, pixels (64x64 image)
   double visible = 0.0;                   ///< visible fraction of the plant, 0..1
+  /// The physical arm's joint angles when the truth was taken (the servo
+  /// horns after the servo model, radians): what an observer sees move,
+  /// where the step's `joints` are the board's pulses. Absent in steps
+  /// stored before schema 8.
+  std::optional<Joints> horns;
   bool operator==(const GroundTruth&) const = default;
 };
 
@@ -207,6 +220,42 @@ struct BehaviourMetrics {
   bool operator==(const BehaviourMetrics&) const = default;
 };
 
+/// Which joint angles the success rule's "settled" looked at.
+enum class SettleOn {
+  kHorns,     ///< the physical arm (GroundTruth::horns, simulator): what an observer sees
+  kCommands,  ///< the commanded angles read back (TrialStep::joints): stores before schema 8
+};
+std::string_view ToString(SettleOn s);
+std::optional<SettleOn> ParseSettleOn(std::string_view s);
+
+/// The success rule's tolerances (paper, Sec. III; engine/trial_rules.hpp
+/// applies them). Stored with every automatically scored trial.
+struct SuccessRule {
+  double centre_tolerance_px = 5.0;  ///< |projected centre - image centre| per axis, 64x64 image
+  double min_visible = 0.90;         ///< visible fraction of the plant at the closure
+  int settle_ticks = 5;              ///< ticks before the closure that must be still
+  double settle_step_rad = 0.02;     ///< max |q[t+1]-q[t]| of base..wrist_rotate in those ticks
+  SettleOn settle_on = SettleOn::kHorns;
+  bool operator==(const SuccessRule&) const = default;
+};
+
+/// What the rule measured at a trial's first closure.
+struct ClosureJudgement {
+  /// Projected plant centre minus image centre, pixels (x right, y down),
+  /// and the visible fraction, at the closure: sim ground truth, absent on
+  /// hardware.
+  std::optional<double> dx_px, dy_px, visible;
+  /// The largest single-tick move of base..wrist_rotate over the settle
+  /// window ending at the closure, radians, and its joint (0 = base);
+  /// absent when the closure came before the window was complete.
+  std::optional<double> settle_step_rad;
+  std::optional<int> settle_joint;
+  /// The angles the settle step was measured on (the rule's choice when the
+  /// window was not complete).
+  SettleOn settled_on = SettleOn::kCommands;
+  bool operator==(const ClosureJudgement&) const = default;
+};
+
 struct TrialInfo {
   std::int64_t id = 0;
   std::int64_t model_id = 0;
@@ -234,6 +283,11 @@ struct TrialInfo {
   std::string clock;
   std::optional<int> late_ticks;
   std::optional<double> worst_period_ms;
+  /// The rule an automatically scored trial was judged by (absent for the
+  /// operator's judgement and while running), and what it measured at the
+  /// first closure (absent without one).
+  std::optional<SuccessRule> rule;
+  std::optional<ClosureJudgement> judgement;
 };
 
 /// What ended a trial that was not judged on its closures, for `db check`

@@ -33,16 +33,32 @@ bool IsCentred(const GroundTruth& truth, const SuccessRule& rule) {
          truth.visible >= rule.min_visible;
 }
 
-bool IsSettled(const std::vector<TrialStep>& steps, int at, const SuccessRule& rule) {
-  if (at < rule.settle_ticks || at >= static_cast<int>(steps.size())) return false;
-  for (int t = at - rule.settle_ticks; t < at; ++t) {
+std::optional<SettleMeasure> MeasureSettle(const std::vector<TrialStep>& steps, int at,
+                                           const SuccessRule& rule) {
+  if (at < rule.settle_ticks || at >= static_cast<int>(steps.size())) return std::nullopt;
+  const int first = at - rule.settle_ticks;
+  bool horns = rule.settle_on == SettleOn::kHorns;
+  for (int t = first; horns && t <= at; ++t) horns = steps[t].truth && steps[t].truth->horns;
+  const auto angles = [&](int t) -> const Joints& {
+    return horns ? *steps[t].truth->horns : steps[t].joints;
+  };
+  SettleMeasure m;
+  m.on = horns ? SettleOn::kHorns : SettleOn::kCommands;
+  for (int t = first; t < at; ++t) {
     for (int j = 0; j < kGripper; ++j) {
-      if (std::abs(steps[t + 1].joints[j] - steps[t].joints[j]) > rule.settle_step_rad) {
-        return false;
+      const double step = std::abs(angles(t + 1)[j] - angles(t)[j]);
+      if (step > m.step_rad) {
+        m.step_rad = step;
+        m.joint = j;
       }
     }
   }
-  return true;
+  return m;
+}
+
+bool IsSettled(const std::vector<TrialStep>& steps, int at, const SuccessRule& rule) {
+  const std::optional<SettleMeasure> m = MeasureSettle(steps, at, rule);
+  return m && m->step_rad <= rule.settle_step_rad;
 }
 
 namespace {
@@ -73,15 +89,40 @@ TrialScore ScoreCommon(const std::vector<TrialStep>& steps, TrialEnd end) {
 }
 }  // namespace
 
+namespace {
+// What the rule measured at the closure at position `at` (-1: not in the log).
+ClosureJudgement Judge(const std::vector<TrialStep>& steps, int at, const SuccessRule& rule) {
+  ClosureJudgement j;
+  j.settled_on = rule.settle_on;  // until measured: the window may not be complete
+  if (at < 0) return j;
+  if (const auto& truth = steps[at].truth) {
+    j.dx_px = truth->centre_x - kImageCentrePx;
+    j.dy_px = truth->centre_y - kImageCentrePx;
+    j.visible = truth->visible;
+  }
+  if (const std::optional<SettleMeasure> m = MeasureSettle(steps, at, rule)) {
+    j.settle_step_rad = m->step_rad;
+    j.settle_joint = m->joint;
+    j.settled_on = m->on;
+  }
+  return j;
+}
+}  // namespace
+
 TrialScore ScoreTrial(const std::vector<TrialStep>& steps, TrialEnd end, const SuccessRule& rule) {
   TrialScore score = ScoreCommon(steps, end);
+  if (!score.closures.empty() && end == TrialEnd::kRan) {
+    score.judgement = Judge(steps, PositionOf(steps, score.closures.front().step), rule);
+  }
   if (score.reason != FailureReason::kNone) return score;
   const int at = PositionOf(steps, score.closures.front().step);
   const bool centred = at >= 0 && steps[at].truth && IsCentred(*steps[at].truth, rule);
-  if (centred && IsSettled(steps, at, rule)) {
-    score.outcome = TrialOutcome::kSuccess;
+  if (!centred) {
+    score.reason = FailureReason::kNotCentred;
+  } else if (!IsSettled(steps, at, rule)) {
+    score.reason = FailureReason::kNotSettled;
   } else {
-    score.reason = FailureReason::kEarlyClosure;
+    score.outcome = TrialOutcome::kSuccess;
   }
   return score;
 }
@@ -89,11 +130,16 @@ TrialScore ScoreTrial(const std::vector<TrialStep>& steps, TrialEnd end, const S
 TrialScore ScoreTrialByOperator(const std::vector<TrialStep>& steps, bool operator_says_settled,
                                 TrialEnd end) {
   TrialScore score = ScoreCommon(steps, end);
+  if (!score.closures.empty() && end == TrialEnd::kRan) {
+    SuccessRule commands;
+    commands.settle_on = SettleOn::kCommands;
+    score.judgement = Judge(steps, PositionOf(steps, score.closures.front().step), commands);
+  }
   if (score.reason != FailureReason::kNone) return score;
   if (operator_says_settled) {
     score.outcome = TrialOutcome::kSuccess;
   } else {
-    score.reason = FailureReason::kEarlyClosure;
+    score.reason = FailureReason::kNotSettled;
   }
   return score;
 }

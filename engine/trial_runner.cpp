@@ -83,6 +83,8 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
   info.closures = score.closures;
   info.outcome = score.outcome;
   info.reason = score.reason;
+  info.judgement = score.judgement;
+  info.rule = judge.Rule();
   info.scorer = judge.Scorer();
   info.fault = fault.what();
   info.ended_ms = UnixMsNow();

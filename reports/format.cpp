@@ -364,6 +364,8 @@ std::optional<Section> ParseSection(std::string_view s) {
   if (s == "behaviour" || s == "behavior") return Section::kBehaviour;
   if (s == "paper") return Section::kPaper;
   if (s == "seeds") return Section::kSeeds;
+  if (s == "reasons") return Section::kReasons;
+  if (s == "rule") return Section::kRule;
   return std::nullopt;
 }
 
@@ -397,17 +399,33 @@ std::string TrialContext(const ReportData& data) {
   std::string bench_list;
   for (const std::string& b : benches) bench_list += (bench_list.empty() ? "" : ", ") + b;
   const bool by_truth = scorers.size() == 1 && *scorers.begin() == "auto";
-  const SuccessRule rule;
+  std::string rules;
+  const std::vector<SuccessRule> judged_by = RulesOf(data);
+  for (std::size_t i = 0; i < judged_by.size(); ++i) {
+    rules += (i == 0                      ? ""
+              : i + 1 == judged_by.size() ? " (or, for some trials, "
+                                          : "; or ") +
+             RuleText(judged_by[i]);
+  }
+  if (judged_by.size() > 1) rules += ")";
   return "Each model ran " + range(lo, hi) + " trials of 10 s at the demonstrated placements (" +
          range(s_lo, s_hi) + " model seed" + (s_hi == 1 ? "" : "s") + " per cell), on " +
-         bench_list +
-         ". A trial succeeds with exactly one gripper closure made while the plant is centred "
-         "within " +
-         Fixed(rule.centre_tolerance_px, 0) + " px and the arm has moved under " +
-         Fixed(rule.settle_step_rad, 2) + " rad a tick for the " +
-         std::to_string(rule.settle_ticks) + " ticks before it, scored " +
+         bench_list + ". A trial succeeds with exactly one gripper closure, made while " +
+         (rules.empty() ? std::string("the operator judged the arm settled on the plant") : rules) +
+         ", scored " +
          (by_truth ? "from the simulator's ground truth" : "by the operator or from ground truth") +
          ".";
+}
+
+std::string RuleText(const SuccessRule& rule) {
+  return "the plant is centred within " + Fixed(rule.centre_tolerance_px, 1) +
+         " px with at least " + Fixed(100 * rule.min_visible, 0) +
+         "% of it in view, and no joint of base..wrist_rotate moved more than " +
+         Fixed(rule.settle_step_rad, 3) + " rad in a tick over the " +
+         std::to_string(rule.settle_ticks) + " ticks before it (" +
+         (rule.settle_on == SettleOn::kHorns ? "on the servo horns: the arm an observer sees"
+                                             : "on the commanded angles") +
+         ")";
 }
 
 std::string RenderTable1(const std::vector<Table1Row>& rows, Format f, const std::string& context) {
@@ -488,6 +506,91 @@ std::string RenderBehaviour(const std::vector<BehaviourRow>& rows, Format f,
   return RenderGrid(BehaviourGrid(rows), f);
 }
 
+namespace {
+std::string Signed(const std::optional<double>& px) {
+  return px ? (*px >= 0 ? "+" : "") + Fixed(*px, 1) : "-";
+}
+
+Grid ReasonsGrid(const std::vector<ReasonRow>& rows) {
+  Grid g{{"Demo Count", "Rep", "Placement", "Success", "Not centred", "Not settled", "No closure",
+          "Repeated", "Fault", "Closure dx px", "Closure dy px", "Settle step rad",
+          "Largest settle rad", "Base largest"},
+         {}};
+  for (const ReasonRow& r : rows) {
+    const ReasonCell& c = r.cell;
+    std::string not_centred = std::to_string(c.not_centred);
+    if (c.early_closure > 0) not_centred += " (+" + std::to_string(c.early_closure) + " early)";
+    const int settled = c.median_settle_rad ? c.measured : 0;
+    g.rows.push_back(
+        {std::to_string(r.demo_count), std::string(ToString(r.rep)), PlacementLabel(r.offset),
+         Kn(c.success), not_centred, std::to_string(c.not_settled), std::to_string(c.no_closure),
+         std::to_string(c.repeated), std::to_string(c.fault), Signed(c.median_dx_px),
+         Signed(c.median_dy_px), Opt(c.median_settle_rad, 3), Opt(c.max_settle_rad, 3),
+         settled > 0 ? std::to_string(c.base_largest) + "/" + std::to_string(settled) : "-"});
+  }
+  return g;
+}
+}  // namespace
+
+std::string RenderReasons(const std::vector<ReasonRow>& rows, Format f,
+                          const std::string& context) {
+  const std::string what =
+      "Why the trials at the demonstrated placements failed: not centred (the closure came "
+      "with the plant off centre or not enough in view, whether or not the arm was still), not "
+      "settled (centred, but the arm moved in the ticks before it), no closure, a repeated "
+      "closure, a fault. Over the trials that closed: the plant's offset from the image centre "
+      "at the first closure (medians, px, + right, + down), the largest single-tick joint "
+      "move in the settle window (median, and the largest, rad), and how often that move was "
+      "the base's.";
+  if (f == Format::kLatex) {
+    return LatexGrid(ReasonsGrid(rows), LatexText(what) + Sentence(context), "tab:reasons");
+  }
+  std::string out = RenderGrid(ReasonsGrid(rows), f);
+  if (f == Format::kTable) out += what + "\n" + (context.empty() ? "" : context + "\n");
+  return out;
+}
+
+namespace {
+Grid RuleGrid(const std::vector<RuleRow>& rows, const std::vector<SuccessRule>& stored) {
+  Grid g{{"Demo Count", "Rep", "Centred within px"}, {}};
+  for (const double rad : kSensitivitySettleRad) g.header.push_back("settle " + Fixed(rad, 2));
+  g.header.push_back("any motion");
+  const auto is_stored = [&](double centre, double settle) {
+    for (const SuccessRule& r : stored) {
+      if (r.centre_tolerance_px == centre && r.settle_step_rad == settle) return true;
+    }
+    return false;
+  };
+  for (const RuleRow& r : rows) {
+    std::vector<std::string> row = {std::to_string(r.demo_count), std::string(ToString(r.rep)),
+                                    Fixed(r.centre_px, 0)};
+    for (std::size_t k = 0; k < r.by_settle.size(); ++k) {
+      const bool mark =
+          k < std::size(kSensitivitySettleRad) && is_stored(r.centre_px, kSensitivitySettleRad[k]);
+      row.push_back(Kn(r.by_settle[k]) + (mark ? "*" : ""));
+    }
+    g.rows.push_back(std::move(row));
+  }
+  return g;
+}
+}  // namespace
+
+std::string RenderRuleSensitivity(const std::vector<RuleRow>& rows,
+                                  const std::vector<SuccessRule>& stored, Format f,
+                                  const std::string& context) {
+  const std::string what =
+      "Success at the demonstrated placements with the stored trials scored again by the same "
+      "rule under other tolerances: the plant centred within 3-10 px, and no joint moving more "
+      "than 0.01-0.15 rad in a tick over the settle window (any motion: no settle requirement). "
+      "* marks the tolerances the trials were scored with.";
+  if (f == Format::kLatex) {
+    return LatexGrid(RuleGrid(rows, stored), LatexText(what) + Sentence(context), "tab:rule");
+  }
+  std::string out = RenderGrid(RuleGrid(rows, stored), f);
+  if (f == Format::kTable) out += what + "\n";
+  return out;
+}
+
 std::string RenderTrials(const ReportData& data, Format f) {
   std::unordered_map<std::int64_t, const ModelRecord*> by_id;
   for (const ModelRecord& m : data.models) by_id[m.id] = &m;
@@ -534,6 +637,10 @@ std::string RenderReport(const ReportData& data, Format f, Section s) {
       return RenderSeedSummary(BuildSeedSummary(data), f, context);
     case Section::kTrials:
       return RenderTrials(data, f);
+    case Section::kReasons:
+      return RenderReasons(BuildReasons(data), f, context);
+    case Section::kRule:
+      return RenderRuleSensitivity(BuildRuleSensitivity(data), RulesOf(data), f, context);
     case Section::kAll:
       break;
   }

@@ -17,13 +17,30 @@ enum class Format { kTable, kMarkdown, kCsv, kLatex };
 std::optional<Format> ParseFormat(std::string_view s);
 
 /// Which part of the report to render.
-enum class Section { kAll, kTable1, kWilson, kGeneralisation, kBehaviour, kPaper, kSeeds, kTrials };
+enum class Section {
+  kAll,
+  kTable1,
+  kWilson,
+  kGeneralisation,
+  kBehaviour,
+  kPaper,
+  kSeeds,
+  kTrials,
+  kReasons,
+  kRule
+};
 std::optional<Section> ParseSection(std::string_view s);
 
 /// The sentence under a Table I about the trials it left out of k/n:
 /// "Aborted and e-stopped trials are not counted in k/n (8 demos delta: 2
 /// aborted, 1 e-stopped)." Plain text; empty when none were.
 std::string NotCountedNote(const std::vector<Table1Row>& rows);
+
+/// The success rule in words, for captions and the card: "the plant is
+/// centred within 5 px with at least 90% of it in view, and no joint of
+/// base..wrist_rotate moved more than 0.02 rad in a tick over the 5 ticks
+/// before it (on the servo horns: the arm an observer sees)". Plain text.
+std::string RuleText(const SuccessRule& rule);
 
 /// The station's account of the trials behind a report, for captions: how
 /// many trials a model ran at the demonstrated placements, over how many
@@ -58,6 +75,18 @@ std::string RenderSeedSummary(const std::vector<SeedRow>& rows, Format f,
 /// placements where the arm ended between the demonstrated configurations.
 std::string RenderBehaviour(const std::vector<BehaviourRow>& rows, Format f,
                             const std::string& context = {});
+/// Why the trials at the demonstrated placements failed, per demo count,
+/// representation and placement, with what the rule measured at the
+/// closures: the plant's offset (median px) and the largest joint move in the
+/// settle window (median and largest rad; how often it was the base's).
+std::string RenderReasons(const std::vector<ReasonRow>& rows, Format f,
+                          const std::string& context = {});
+/// Success re-scored under other tolerances (BuildRuleSensitivity): rows per
+/// demo count, representation and centring tolerance, a column per settle
+/// threshold; the stored rule's cell is marked with *.
+std::string RenderRuleSensitivity(const std::vector<RuleRow>& rows,
+                                  const std::vector<SuccessRule>& stored, Format f,
+                                  const std::string& context = {});
 /// One line per trial: model, rep, demos, placement, closures, closure times,
 /// outcome, reason, scorer, seed.
 std::string RenderTrials(const ReportData& data, Format f);

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <tuple>
 #include <unordered_map>
 
 #include "engine/behaviour.hpp"
+#include "engine/trial_rules.hpp"
 
 namespace bc::reports {
 namespace {
@@ -277,6 +280,118 @@ std::vector<BehaviourRow> BuildBehaviour(const ReportData& data) {
     rows.push_back(row);
   }
   return rows;
+}
+
+namespace {
+std::optional<double> Median(std::vector<double> v) {
+  if (v.empty()) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  const std::size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : (v[h - 1] + v[h]) / 2.0;
+}
+}  // namespace
+
+std::vector<ReasonRow> BuildReasons(const ReportData& data) {
+  struct Acc {
+    ReasonCell cell;
+    std::vector<double> dx, dy, settle;
+  };
+  std::unordered_map<std::int64_t, const ModelRecord*> by_id;
+  for (const ModelRecord& m : data.models) by_id[m.id] = &m;
+  std::map<std::tuple<int, int, double>, Acc> cells;
+  for (const TrialInfo& t : data.trials) {
+    if (!IsScored(t.outcome) || !Demonstrated(t.offset)) continue;
+    const auto it = by_id.find(t.model_id);
+    if (it == by_id.end()) continue;
+    Acc& a = cells[{DemoCount(*it->second), static_cast<int>(it->second->rep),
+                    t.offset < 0 ? -1.0 : 1.0}];
+    ReasonCell& c = a.cell;
+    c.success.Add(t.outcome);
+    switch (t.reason) {
+      case FailureReason::kNotCentred:
+        ++c.not_centred;
+        break;
+      case FailureReason::kNotSettled:
+        ++c.not_settled;
+        break;
+      case FailureReason::kNoClosure:
+        ++c.no_closure;
+        break;
+      case FailureReason::kRepeatedClosure:
+        ++c.repeated;
+        break;
+      case FailureReason::kFault:
+        ++c.fault;
+        break;
+      case FailureReason::kEarlyClosure:
+        ++c.early_closure;
+        break;
+      default:
+        break;
+    }
+    if (!t.judgement) continue;
+    ++c.measured;
+    if (t.judgement->dx_px) a.dx.push_back(*t.judgement->dx_px);
+    if (t.judgement->dy_px) a.dy.push_back(*t.judgement->dy_px);
+    if (t.judgement->settle_step_rad) {
+      a.settle.push_back(*t.judgement->settle_step_rad);
+      const bool moved = *t.judgement->settle_step_rad > 0.0;
+      if (moved && t.judgement->settle_joint == 0) ++c.base_largest;
+    }
+  }
+  std::vector<ReasonRow> out;
+  for (auto& [key, a] : cells) {
+    a.cell.median_dx_px = Median(a.dx);
+    a.cell.median_dy_px = Median(a.dy);
+    a.cell.median_settle_rad = Median(a.settle);
+    if (!a.settle.empty())
+      a.cell.max_settle_rad = *std::max_element(a.settle.begin(), a.settle.end());
+    out.push_back(
+        {std::get<0>(key), static_cast<ActionRep>(std::get<1>(key)), std::get<2>(key), a.cell});
+  }
+  return out;
+}
+
+std::vector<SuccessRule> RulesOf(const ReportData& data) {
+  std::vector<SuccessRule> out;
+  for (const TrialInfo& t : data.trials) {
+    if (t.rule && std::find(out.begin(), out.end(), *t.rule) == out.end()) out.push_back(*t.rule);
+  }
+  return out;
+}
+
+std::vector<RuleRow> BuildRuleSensitivity(const ReportData& data) {
+  std::unordered_map<std::int64_t, const ModelRecord*> by_id;
+  for (const ModelRecord& m : data.models) by_id[m.id] = &m;
+  constexpr std::size_t kSettles = std::size(kSensitivitySettleRad) + 1;
+  std::map<std::tuple<int, int, double>, std::vector<SuccessCount>> cells;
+  for (const TrialInfo& t : data.trials) {
+    if (!IsScored(t.outcome) || !Demonstrated(t.offset)) continue;
+    const auto model = by_id.find(t.model_id);
+    const auto steps = data.steps.find(t.id);
+    if (model == by_id.end() || steps == data.steps.end()) continue;
+    const bool ran = t.reason != FailureReason::kFault;
+    for (const double centre : kSensitivityCentrePx) {
+      auto& counts =
+          cells[{DemoCount(*model->second), static_cast<int>(model->second->rep), centre}];
+      counts.resize(kSettles);
+      for (std::size_t k = 0; k < kSettles; ++k) {
+        SuccessRule rule = t.rule.value_or(SuccessRule{});
+        rule.centre_tolerance_px = centre;
+        rule.settle_step_rad = k < std::size(kSensitivitySettleRad)
+                                   ? kSensitivitySettleRad[k]
+                                   : std::numeric_limits<double>::infinity();
+        counts[k].Add(ran ? ScoreTrial(steps->second, TrialEnd::kRan, rule).outcome
+                          : TrialOutcome::kFailure);
+      }
+    }
+  }
+  std::vector<RuleRow> out;
+  for (auto& [key, counts] : cells) {
+    out.push_back({std::get<0>(key), static_cast<ActionRep>(std::get<1>(key)), std::get<2>(key),
+                   std::move(counts)});
+  }
+  return out;
 }
 
 }  // namespace bc::reports

@@ -28,6 +28,9 @@ struct ReportData {
   /// The models' training demos by id (for where a trial ends relative to
   /// the demonstrated configurations).
   std::map<std::int64_t, DemoEnd> demo_ends;
+  /// Per trial id: its steps without frames, for re-scoring under other
+  /// tolerances (BuildRuleSensitivity).
+  std::map<std::int64_t, std::vector<TrialStep>> steps;
 };
 
 /// k successes out of n trials with a Wilson score 95% interval. Only
@@ -96,6 +99,52 @@ struct BehaviourRow {
 /// Per demo count: the demonstrated placements, then each intermediate one.
 /// Only rows with measured trials.
 std::vector<BehaviourRow> BuildBehaviour(const ReportData& data);
+
+/// Why the scored trials at one demonstrated placement failed, and what the
+/// success rule measured at their first closures (engine/trial_rules.hpp).
+struct ReasonCell {
+  SuccessCount success;
+  int not_centred = 0, not_settled = 0, no_closure = 0, repeated = 0, fault = 0;
+  /// Stored before schema 8 and not split by its migration (steps lost).
+  int early_closure = 0;
+  /// Over the trials with a closure the rule measured: the plant's offset
+  /// from the image centre at the closure (medians, px; signed, + right and
+  /// + down) and the largest single-tick joint move in the settle
+  /// window (median and largest, rad), and how many of those moves were the
+  /// base's (a window with no move at all counts for no joint).
+  int measured = 0;
+  std::optional<double> median_dx_px, median_dy_px, median_settle_rad, max_settle_rad;
+  int base_largest = 0;
+};
+struct ReasonRow {
+  int demo_count = 0;
+  ActionRep rep = ActionRep::kDelta;
+  double offset = -1.0;  ///< -1 left, +1 right
+  ReasonCell cell;
+};
+/// Per demo count, representation and demonstrated placement (left, right),
+/// rows with scored trials only.
+std::vector<ReasonRow> BuildReasons(const ReportData& data);
+
+/// Success at the demonstrated placements when the stored trials are scored
+/// again with other tolerances (the rule's code on the stored steps): per
+/// demo count, representation and centring tolerance, k/n at each settle
+/// threshold. Trials a fault ended stay failures; aborted and e-stopped
+/// ones stay uncounted.
+inline constexpr double kSensitivitySettleRad[] = {0.01, 0.02, 0.03, 0.05, 0.10, 0.15};
+inline constexpr double kSensitivityCentrePx[] = {3.0, 5.0, 7.0, 10.0};
+struct RuleRow {
+  int demo_count = 0;
+  ActionRep rep = ActionRep::kDelta;
+  double centre_px = 0.0;
+  /// One per kSensitivitySettleRad, then one with no settle requirement.
+  std::vector<SuccessCount> by_settle;
+};
+std::vector<RuleRow> BuildRuleSensitivity(const ReportData& data);
+
+/// The rules the automatically scored trials were judged by, each once, in
+/// the order first met.
+std::vector<SuccessRule> RulesOf(const ReportData& data);
 
 /// Mean and sample standard deviation of values over model seeds (sd
 /// absent below two values).

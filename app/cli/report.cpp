@@ -139,7 +139,8 @@ void RunReport(const ReportArgs& a) {
   const auto section = reports::ParseSection(a.section.empty() ? "all" : a.section);
   if (!section) {
     throw CliError("--table '" + a.section +
-                   "': use all, table1, wilson, generalisation, behaviour, paper, seeds or trials");
+                   "': use all, table1, wilson, generalisation, behaviour, paper, seeds, reasons, "
+                   "rule or trials");
   }
   const OutputPolicy policy{a.force, a.db};
   if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
@@ -164,18 +165,19 @@ void AddReportCommand(CLI::App& app) {
       app.add_subcommand("report", "Table I, the other results tables and the figures");
   AddDbOption(*report, r->db);
   CLI::Option* experiment =
-      report->add_option("--experiment", r->experiment,
-                         "Experiment id (default: the newest, a sweep or the console's work)")
+      report
+          ->add_option("--experiment", r->experiment,
+                       "Experiment id (default: the newest, a sweep or the console's work)")
           ->check(RecordId());
-  report->add_flag("--all", r->all,
-                   "The whole store: per cell its newest model nothing supersedes")
+  report->add_flag("--all", r->all, "The whole store: per cell its newest model nothing supersedes")
       ->excludes(experiment);
   report->add_option("--format", r->format,
                      "table (default), markdown, csv or latex; with --figure: pgfplots "
                      "(default), svg or png");
   report->add_option("--table", r->section,
                      "all (default), table1, wilson, generalisation, behaviour, paper, seeds, "
-                     "trials");
+                     "reasons (why trials failed, what the rule measured), rule (success under "
+                     "other tolerances), trials");
   report->add_option("--figure", r->figure, "mse, success, behaviour or curves (not with --table)");
   report->add_flag("--paper", r->paper, "With --figure mse or success: the paper's values, dashed");
   report->add_option("--models", r->models, "With --figure curves: these model ids (default: all)")

@@ -8,6 +8,7 @@
 #include "app/common/progress.hpp"
 #include "db/store.hpp"
 #include "reports/escape.hpp"
+#include "reports/format.hpp"
 
 namespace bc::app {
 namespace {
@@ -44,6 +45,27 @@ void RunTrialsList(const TrialsArgs& a) {
   }
 }
 
+// "dx +8.0 px, dy -0.5 px, 100% in view; largest settle step 0.050 rad (base,
+// on the servo horns)".
+std::string JudgementText(const ClosureJudgement& j) {
+  char buf[160];
+  std::string out;
+  if (j.dx_px && j.dy_px && j.visible) {
+    std::snprintf(buf, sizeof buf, "dx %+.1f px, dy %+.1f px, %.0f%% in view; ", *j.dx_px, *j.dy_px,
+                  100 * *j.visible);
+    out += buf;
+  }
+  if (j.settle_step_rad && j.settle_joint) {
+    std::snprintf(buf, sizeof buf, "largest settle step %.3f rad (%s, on the %s)",
+                  *j.settle_step_rad, kJointNames[*j.settle_joint].data(),
+                  j.settled_on == SettleOn::kHorns ? "servo horns" : "commanded angles");
+    out += buf;
+  } else {
+    out += "closed before the settle window was complete";
+  }
+  return out;
+}
+
 void RunTrialsShow(const TrialsArgs& a) {
   db::Store store = db::Store::OpenReadOnly(a.db);
   const TrialInfo t = store.GetTrial(a.id);
@@ -57,22 +79,34 @@ void RunTrialsShow(const TrialsArgs& a) {
         std::string(ToString(t.outcome)).c_str(), std::string(ToString(t.reason)).c_str(),
         reports::TerminalText(t.scorer).c_str());
     if (!t.fault.empty()) std::printf("  fault: %s\n", reports::TerminalText(t.fault).c_str());
+    if (t.rule) std::printf("  rule: %s\n", reports::RuleText(*t.rule).c_str());
+    if (t.judgement) std::printf("  at the closure: %s\n", JudgementText(*t.judgement).c_str());
   }
   const char* sep = a.csv ? "," : " ";
   std::printf("step%st_ms", sep);
   for (const auto& n : kJointNames) std::printf("%s%s", sep, n.data());
   for (const auto& n : kJointNames) std::printf("%scmd_%s", sep, n.data());
-  std::printf("%scentre_x%scentre_y%svisible\n", sep, sep, sep);
+  std::printf("%scentre_x%scentre_y%svisible", sep, sep, sep);
+  for (const auto& n : kJointNames) std::printf("%shorn_%s", sep, n.data());
+  std::printf("\n");
   for (const TrialStep& s : steps) {
     std::printf("%d%s%lld", s.index, sep, static_cast<long long>(s.t_ms));
     for (double v : s.joints) std::printf("%s%.4f", sep, v);
     for (double v : s.command) std::printf("%s%.4f", sep, v);
     if (s.truth) {
-      std::printf("%s%.2f%s%.2f%s%.3f\n", sep, s.truth->centre_x, sep, s.truth->centre_y, sep,
+      std::printf("%s%.2f%s%.2f%s%.3f", sep, s.truth->centre_x, sep, s.truth->centre_y, sep,
                   s.truth->visible);
     } else {
-      std::printf("%s%s%s\n", sep, sep, sep);
+      std::printf("%s%s%s", sep, sep, sep);
     }
+    for (int j = 0; j < kJointCount; ++j) {
+      if (s.truth && s.truth->horns) {
+        std::printf("%s%.4f", sep, (*s.truth->horns)[j]);
+      } else {
+        std::printf("%s", sep);
+      }
+    }
+    std::printf("\n");
   }
 }
 

@@ -48,6 +48,7 @@ SimWorld::SimWorld(double offset, std::uint64_t seed, const Clock& clock, const 
 GroundTruth SimWorld::TruthAt(const Joints& q) const {
   const Pose cam = CameraPose(q, opt_.geometry);
   GroundTruth t;
+  t.horns = q;
   double u = 0, v = 0;
   if (Project(intrinsics_, cam.ToLocal(scene_.centre), u, v)) {
     // Far outside the image the value only has to say "not centred".

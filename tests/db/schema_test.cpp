@@ -48,7 +48,7 @@ TEST_F(StoreTest, MigratesEmptyFileAndReopens) {
 }
 
 TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
-  static_assert(kSchemaVersion == 7, "a new migration needs its own test here");
+  static_assert(kSchemaVersion == 8, "a new migration needs its own test here");
   const std::string path = PathIn("v1.db");
   {
     Connection raw(path, true);
@@ -159,6 +159,76 @@ TEST_F(StoreTest, MigratesSchemaSixToSevenNamingDemoSources) {
   EXPECT_FALSE(store.GetDemo(3).excluded);
   EXPECT_TRUE(store.ExclusionLog(3).empty());
   EXPECT_TRUE(store.Check().problems.empty());
+}
+
+// Schema 8 splits early_closure by the rule's own code on the stored steps,
+// stores what it measured at the closure and the rule (on the commanded
+// angles, as every older store was scored), and leaves every outcome as it
+// was; db check then re-scores every trial the same way.
+TEST_F(StoreTest, MigratesSchemaSevenToEightSplittingEarlyClosures) {
+  const std::string path = PathIn("v7.db");
+  {
+    Connection raw(path, true);
+    MakeOlderStore(raw, 7);
+    raw.Exec(
+        "INSERT INTO models (id, arch, rep, hyper_json, split_seed, norm_json, weight_count,"
+        " weight_checksum, curve_json, best_epoch, train_mse_joints, val_mse_joints,"
+        " test_mse_joints, code_version, created_ms, experiment_id, notes, weights)"
+        " VALUES (1, 'cnn4-lstm', 'delta', '{}', 0, '{}', 0, 0, '[]', 0, '[]', '[]', '[]', '',"
+        " 0, NULL, '', x'');");
+    // Trial t: 8 steps, one closure at step 7; base j0 at step i is base(i),
+    // the plant at the closure at (cx, 32) with `visible` in view.
+    const auto trial = [&](int id, const char* outcome, const char* reason, const char* scorer,
+                           double cx, double visible, double jump) {
+      raw.Exec(
+          "INSERT INTO trials (id, model_id, placement, offset, driver, started_ms,"
+          " ended_ms, outcome, reason, scorer, seed, fault, notes, writer_pid) VALUES (" +
+          std::to_string(id) + ", 1, 'left', -1, 'sim', 1, 2, '" + outcome + "', '" + reason +
+          "', '" + scorer + "', 0, '', '', 0)");
+      for (int i = 0; i < 8; ++i) {
+        const double base = i >= 5 ? jump : 0.0;  // one jump from step 4 to 5
+        const bool closed = i == 7;
+        raw.Exec(
+            "INSERT INTO trial_steps (trial_id, idx, t_ms, j0, j1, j2, j3, j4, j5, c0, c1,"
+            " c2, c3, c4, c5, has_truth, centre_x, centre_y, visible) VALUES (" +
+            std::to_string(id) + ", " + std::to_string(i) + ", " + std::to_string(100 * i) + ", " +
+            std::to_string(base) + ", 0, 0, 0, 0, " + (closed ? "1.2" : "0") + ", " +
+            std::to_string(base) + ", 0, 0, 0, 0, " + (closed ? "1.2" : "0") + ", 1, " +
+            std::to_string(cx) + ", 32, " + std::to_string(visible) + ")");
+      }
+      raw.Exec("INSERT INTO trial_closures VALUES (" + std::to_string(id) + ", 0, 7, 700)");
+    };
+    trial(1, "failure", "early_closure", "auto", 40.0, 1.0, 0.0);     // 8 px off centre
+    trial(2, "failure", "early_closure", "auto", 33.0, 1.0, 0.05);    // centred, moved 0.05
+    trial(3, "success", "", "auto", 31.0, 1.0, 0.01);                 // centred and still
+    trial(4, "failure", "early_closure", "operator", 0.0, 0.0, 0.0);  // the operator said no
+    trial(5, "failure", "early_closure", "auto", 32.0, 0.5, 0.0);     // centred, half in view
+  }
+  Store store(path);
+  EXPECT_EQ(UserVersion(path), kSchemaVersion);
+  const TrialInfo off = store.GetTrial(1), moved = store.GetTrial(2), ok = store.GetTrial(3);
+  EXPECT_EQ(off.reason, FailureReason::kNotCentred);
+  EXPECT_EQ(moved.reason, FailureReason::kNotSettled);
+  EXPECT_EQ(store.GetTrial(4).reason, FailureReason::kNotSettled);
+  EXPECT_EQ(store.GetTrial(5).reason, FailureReason::kNotCentred);
+  EXPECT_EQ(ok.outcome, TrialOutcome::kSuccess);
+  EXPECT_EQ(ok.reason, FailureReason::kNone);
+  ASSERT_TRUE(off.judgement && off.judgement->dx_px && off.judgement->settle_step_rad);
+  EXPECT_DOUBLE_EQ(*off.judgement->dx_px, 8.0);
+  EXPECT_DOUBLE_EQ(*off.judgement->dy_px, 0.0);
+  EXPECT_DOUBLE_EQ(*off.judgement->settle_step_rad, 0.0);
+  ASSERT_TRUE(moved.judgement && moved.judgement->settle_step_rad);
+  EXPECT_DOUBLE_EQ(*moved.judgement->settle_step_rad, 0.05);
+  EXPECT_EQ(moved.judgement->settle_joint, 0);
+  EXPECT_EQ(moved.judgement->settled_on, SettleOn::kCommands);
+  ASSERT_TRUE(moved.rule);
+  EXPECT_EQ(moved.rule->settle_on, SettleOn::kCommands);
+  EXPECT_DOUBLE_EQ(moved.rule->settle_step_rad, 0.02);
+  EXPECT_FALSE(store.GetTrial(4).rule);  // the operator's judgement has no rule
+  ASSERT_TRUE(store.GetTrial(4).judgement);
+  for (const std::string& problem : store.Check().problems) {  // the model row is a stub
+    EXPECT_EQ(problem.rfind("trial", 0), std::string::npos) << problem;
+  }
 }
 
 // Schema 3 rebuilds the trials table (a wider outcome CHECK): every trial,

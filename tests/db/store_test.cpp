@@ -292,8 +292,8 @@ TEST_F(StoreTest, TrialWithStepsTruthFramesAndClosuresRoundTrips) {
       steps[i].command[j] = -0.02 * i - j;
     }
   }
-  steps[0].truth = GroundTruth{31.5, 30.25, 0.4};
-  steps[1].truth = GroundTruth{32.0, 29.0, 0.0};
+  steps[0].truth = GroundTruth{31.5, 30.25, 0.4, Joints{0.5, -0.25, 1.0, 0.0, 0.125, 1.5}};
+  steps[1].truth = GroundTruth{32.0, 29.0, 0.0, std::nullopt};
   steps[1].frame = SampleFrame(9).frame;
   for (const TrialStep& s : steps) ASSERT_TRUE(writer->AppendStep(s).ok());
   TrialInfo done = info;
@@ -303,6 +303,8 @@ TEST_F(StoreTest, TrialWithStepsTruthFramesAndClosuresRoundTrips) {
   done.closures = {{1, 100}, {2, 200}};
   done.fault = "";
   done.behaviour = BehaviourMetrics{std::nullopt, 0.125, 0.0625, 3, -0.375};
+  done.rule = SuccessRule{4.5, 0.8, 6, 0.03, SettleOn::kHorns};
+  done.judgement = ClosureJudgement{-0.5, 3.25, 0.75, std::nullopt, std::nullopt, SettleOn::kHorns};
   ASSERT_TRUE(writer->Finish(done).ok());
 
   const TrialInfo got = store.GetTrial(writer->id());
@@ -322,6 +324,8 @@ TEST_F(StoreTest, TrialWithStepsTruthFramesAndClosuresRoundTrips) {
   EXPECT_EQ(got.notes, "n");
   EXPECT_EQ(got.writer_pid, getpid());
   EXPECT_EQ(got.behaviour, done.behaviour);
+  EXPECT_EQ(got.rule, done.rule);
+  EXPECT_EQ(got.judgement, done.judgement);
 
   const auto loaded = store.LoadTrialSteps(writer->id());
   ASSERT_EQ(loaded.size(), 3u);

@@ -16,7 +16,7 @@ std::vector<TrialStep> Steps(const std::vector<double>& base, int centred_from =
     s.t_ms = static_cast<std::int64_t>(i) * kTickMs;
     s.joints[kBase] = base[i];
     const bool centred = centred_from >= 0 && static_cast<int>(i) >= centred_from;
-    s.truth = GroundTruth{centred ? kImageCentrePx : 5.0, kImageCentrePx, 1.0};
+    s.truth = GroundTruth{centred ? kImageCentrePx : 5.0, kImageCentrePx, 1.0, std::nullopt};
     steps.push_back(s);
   }
   return steps;

@@ -1,7 +1,6 @@
 #include "engine/trial_runner.hpp"
 
 #include <gtest/gtest.h>
-
 #include <sched.h>
 
 #include <chrono>
@@ -16,8 +15,8 @@ namespace {
 
 using testing::FakeArm;
 using testing::FakeCamera;
-using testing::StallingCamera;
 using testing::MemoryTrialSink;
+using testing::StallingCamera;
 
 // Turns the base toward 0.4 rad, then closes the gripper once.
 class ScriptedPolicy : public ControlPolicy {
@@ -41,7 +40,7 @@ class ScriptedPolicy : public ControlPolicy {
 
 GroundTruth TruthFor(const FakeArm& arm) {
   const double err = (0.4 - arm.joints[0]) * 100.0;
-  return {32.0 + err, 32.0, err < 5 ? 1.0 : 0.5};
+  return {32.0 + err, 32.0, err < 5 ? 1.0 : 0.5, std::nullopt};
 }
 
 TEST(RunTrial, HundredStepsStoredAndScoredAsSuccess) {

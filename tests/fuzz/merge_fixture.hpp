@@ -90,7 +90,8 @@ inline void MakeMergeMain(const std::string& path) {
         f.index = i;
         f.t_ms = i * kTickMs;
         for (std::size_t b = 0; b < f.frame.rgb.size(); ++b) {
-          f.frame.rgb[b] = static_cast<std::uint8_t>((b * 7 + static_cast<std::size_t>(i * 13 + d)) % 251);
+          f.frame.rgb[b] =
+              static_cast<std::uint8_t>((b * 7 + static_cast<std::size_t>(i * 13 + d)) % 251);
         }
         for (int j = 0; j < kJointCount; ++j) f.joints[j] = 0.01 * (i + j) * (d + 1);
         (void)w->Append(f);
@@ -122,7 +123,7 @@ inline std::vector<TrialStep> MergeSteps(bool close) {
     s.joints[kBase] = 0.1;
     s.joints[kGripper] = close && i >= 6 ? 1.0 : 0.2;
     s.command = s.joints;
-    s.truth = GroundTruth{32.0, 32.0, 1.0};
+    s.truth = GroundTruth{32.0, 32.0, 1.0, std::nullopt};
   }
   return steps;
 }
@@ -206,6 +207,8 @@ inline void MakeMergeShard(const std::string& main, const std::string& path, boo
         t.outcome = score.outcome;
         t.reason = score.reason;
         t.closures = score.closures;
+        t.rule = SuccessRule{};
+        t.judgement = score.judgement;
         t.behaviour = MeasureBehaviour(steps);
         (void)w->Finish(t);
       }

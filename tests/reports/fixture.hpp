@@ -41,21 +41,27 @@ inline ReportData ReportFixture() {
     t.outcome = success ? TrialOutcome::kSuccess : TrialOutcome::kFailure;
     t.reason = why;
     t.scorer = "auto";
+    t.rule = SuccessRule{};
     t.seed = 1000 + t.id;
     for (int s : closure_steps) t.closures.push_back({s, s * 100});
+    if (!closure_steps.empty()) {  // measured at the first closure
+      const double settle = why == FailureReason::kNotSettled ? 0.06 : 0.01;
+      t.judgement = ClosureJudgement{
+          dx, 0.5, 1.0, settle, why == FailureReason::kNotSettled ? 0 : 1, SettleOn::kHorns};
+    }
     d.trials.push_back(t);
     d.final_centre_dx[t.id] = dx;
   };
   for (double off : {-1.0, 1.0}) {
     trial(d2, off, false, FailureReason::kNoClosure, {}, 20.0);
-    trial(p2, off, false, FailureReason::kEarlyClosure, {12}, -15.5);
+    trial(p2, off, false, FailureReason::kNotCentred, {12}, -15.5);
     trial(d4a, off, true, FailureReason::kNone, {55}, 0.5);
     trial(d4b, off, true, FailureReason::kNone, {61}, -1.0);
     trial(p4, off, false, FailureReason::kRepeatedClosure, {40, 70}, 3.0);
   }
   for (double off : {-0.5, 0.5}) {
     trial(d4a, off, true, FailureReason::kNone, {50}, 1.5);
-    trial(p4, off, false, FailureReason::kEarlyClosure, {30}, 14.0);
+    trial(p4, off, false, FailureReason::kNotSettled, {30}, 14.0);
   }
   return d;
 }

@@ -41,7 +41,9 @@ INSTANTIATE_TEST_SUITE_P(Formats, ReportGolden,
                                            Case{"generalisation.csv", Format::kCsv,
                                                 Section::kGeneralisation},
                                            Case{"wilson.csv", Format::kCsv, Section::kWilson},
-                                           Case{"trials.csv", Format::kCsv, Section::kTrials}),
+                                           Case{"trials.csv", Format::kCsv, Section::kTrials},
+                                           Case{"reasons.txt", Format::kTable, Section::kReasons},
+                                           Case{"reasons.tex", Format::kLatex, Section::kReasons}),
                          [](const auto& info) {
                            std::string n = info.param.file;
                            for (char& ch : n) {
@@ -295,6 +297,7 @@ TEST(Captions, SayHowManyTrialsOnWhichBenchAndHowScored) {
   for (TrialInfo& t : data.trials) {
     t.bench = "bench:1";
     t.scorer = "auto";
+    t.rule = SuccessRule{};
   }
   const std::string tex = RenderReport(data, Format::kLatex, Section::kTable1);
   EXPECT_EQ(tex.find("Mean squared error (MSE) of joint predictions"), std::string::npos);
@@ -302,7 +305,13 @@ TEST(Captions, SayHowManyTrialsOnWhichBenchAndHowScored) {
   EXPECT_NE(tex.find("Each model ran 2 trials of 10 s at the demonstrated placements"),
             std::string::npos);
   EXPECT_NE(tex.find("on bench:1."), std::string::npos);
-  EXPECT_NE(tex.find("centred within 5 px"), std::string::npos);
+  // The rule the trials were scored by, as stored with them.
+  EXPECT_NE(tex.find("centred within 5.0 px with at least 90\\% of it in view"), std::string::npos);
+  EXPECT_NE(tex.find("0.020 rad in a tick over the 5 ticks before it (on the servo horns"),
+            std::string::npos);
+  data.trials.front().rule->settle_step_rad = 0.05;
+  EXPECT_NE(RenderReport(data, Format::kLatex, Section::kTable1).find("(or, for some trials, "),
+            std::string::npos);
   EXPECT_NE(tex.find("scored from the simulator's ground truth"), std::string::npos);
   for (Section s : {Section::kWilson, Section::kGeneralisation, Section::kPaper, Section::kSeeds,
                     Section::kBehaviour}) {

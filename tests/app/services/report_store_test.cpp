@@ -57,7 +57,8 @@ TEST(ReportFromStore, FixtureStoreRendersTheGoldenFiles) {
       auto w = store.BeginTrial(t);
       ASSERT_EQ(w->id(), t.id);
       TrialStep last;
-      last.truth = GroundTruth{kImageCentrePx + fixture.final_centre_dx.at(t.id), 32.0, 1.0};
+      last.truth =
+          GroundTruth{kImageCentrePx + fixture.final_centre_dx.at(t.id), 32.0, 1.0, std::nullopt};
       ASSERT_TRUE(w->AppendStep(last).ok());
       ASSERT_TRUE(w->Finish(t).ok());
     }

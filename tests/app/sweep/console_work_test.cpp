@@ -62,13 +62,13 @@ class ConsoleWork : public bc::testing::CliFixture {
       t.seed = static_cast<std::uint64_t>(100 + i);
       auto w = store.BeginTrial(t);
       t.outcome = outcome;
-      t.reason = outcome == TrialOutcome::kSuccess ? FailureReason::kNone
-                                                   : FailureReason::kNoClosure;
+      t.reason =
+          outcome == TrialOutcome::kSuccess ? FailureReason::kNone : FailureReason::kNoClosure;
       t.scorer = "auto";
+      t.rule = SuccessRule{};
       ASSERT_TRUE(w->Finish(t).ok());
     }
   }
-
 };
 
 // The defect: two models on the same 8 demos and seed shared a cell and
@@ -161,8 +161,8 @@ TEST_F(ConsoleWork, ReportsWithoutAnExperimentTakeTheNewest) {
     db::Store store(db_);
     EXPECT_NE(ConsoleExperiment(store, "ssc32"), e);  // the arm's work is its own
   }
-  const bc::testing::RunResult resume = bc::testing::Bcstation(
-      "experiment --sim --resume " + std::to_string(e) + " --db " + db_);
+  const bc::testing::RunResult resume =
+      bc::testing::Bcstation("experiment --sim --resume " + std::to_string(e) + " --db " + db_);
   EXPECT_NE(resume.code, 0);
   EXPECT_NE(resume.out.find("console's work, not a sweep"), std::string::npos) << resume.out;
   EXPECT_EQ(bc::testing::Lines(resume.out), 1) << resume.out;

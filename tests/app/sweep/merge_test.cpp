@@ -48,13 +48,12 @@ class Merge : public ::testing::Test {
     ASSERT_GE(lock, 0);
     ::flock(lock, LOCK_EX);
     if (!fs::exists(*base_ / "done")) {
-      for (const char* f : {"main.db", "main.db-wal", "main.db-shm", "shard.db", "shard.db-wal",
-                            "shard.db-shm"}) {
+      for (const char* f :
+           {"main.db", "main.db-wal", "main.db-shm", "shard.db", "shard.db-wal", "shard.db-shm"}) {
         fs::remove(*base_ / f);
       }
       const std::string main = (*base_ / "main.db").string();
-      const RunResult plan =
-          Bcstation("experiment plan --sim --quiet --db " + main + " " + kSweep);
+      const RunResult plan = Bcstation("experiment plan --sim --quiet --db " + main + " " + kSweep);
       const RunResult work = Bcstation("experiment work --quiet --db " + main +
                                        " --experiment 1 --shard " + (*base_ / "shard.db").string());
       if (plan.code == 0 && work.code == 0) std::ofstream(*base_ / "done") << "made\n";
@@ -181,7 +180,7 @@ TEST_F(Merge, ExtraTrialRowIsRefused) {
                    " FROM trials WHERE id = " + std::to_string(trial) + ";" +
                    "INSERT INTO trial_steps SELECT last_insert_rowid(), idx, t_ms, j0, j1, j2, "
                    "j3, j4, j5, c0, c1, c2, c3, c4, c5, has_truth, centre_x, centre_y, visible, "
-                   "frame, frame_xxh64 FROM trial_steps WHERE trial_id = " +
+                   "frame, frame_xxh64, h0, h1, h2, h3, h4, h5 FROM trial_steps WHERE trial_id = " +
                    std::to_string(trial));
   ExpectRefused("cell 1: trial ");
 }
