@@ -45,10 +45,10 @@ std::string JointsToJson(const Joints& j) { return Array(j).dump(); }
 Joints JointsFromJson(const std::string& text) { return ToJoints(json::parse(text)); }
 
 std::string HyperToJson(const HyperParams& h) {
-  return json{{"history", h.history}, {"conv1", h.conv1},   {"conv2", h.conv2},
-              {"conv3", h.conv3},     {"conv4", h.conv4},   {"feature", h.feature},
-              {"hidden", h.hidden},   {"lr", Number(h.lr)}, {"batch", h.batch},
-              {"epochs", h.epochs},   {"seed", h.seed}}
+  return json{{"history", h.history}, {"conv1", h.conv1},       {"conv2", h.conv2},
+              {"conv3", h.conv3},     {"conv4", h.conv4},       {"feature", h.feature},
+              {"hidden", h.hidden},   {"lr", Number(h.lr)},     {"batch", h.batch},
+              {"epochs", h.epochs},   {"patience", h.patience}, {"seed", h.seed}}
       .dump();
 }
 
@@ -65,6 +65,8 @@ HyperParams HyperFromJson(const std::string& text) {
   h.lr = Number(j.at("lr"));
   h.batch = j.at("batch").get<int>();
   h.epochs = j.at("epochs").get<int>();
+  // Models stored before the stopping rule ran every epoch.
+  h.patience = j.value("patience", 0);
   h.seed = j.at("seed").get<std::uint64_t>();
   return h;
 }

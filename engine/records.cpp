@@ -46,6 +46,10 @@ std::optional<SettleOn> ParseSettleOn(std::string_view s) {
   return ParseName<SettleOn>(s, kSettleOnNames);
 }
 
+bool StillImproving(const ModelRecord& m) {
+  return !m.curve.empty() && m.best_epoch == m.curve.back().epoch;
+}
+
 std::string StopDescription(const TrialInfo& t) {
   char after[64];
   std::snprintf(after, sizeof after, "after %d steps (%.1f s)", t.step_count,

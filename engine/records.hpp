@@ -99,7 +99,12 @@ struct HyperParams {
   int hidden = 128;
   double lr = 1e-3;
   int batch = 32;  ///< windows per Adam step
-  int epochs = 30;
+  /// With patience: the most epochs (engine/nn/trainer.hpp says when it
+  /// stops). Without (0, models stored before): the epochs run.
+  int epochs = 100;
+  /// Epochs without a 0.5% improvement of the best validation MSE before
+  /// training stops; 0: run every epoch.
+  int patience = 10;
   std::uint64_t seed = 0;
   bool operator==(const HyperParams&) const = default;
 };
@@ -147,6 +152,10 @@ struct ModelRecord {
   /// with its trials but never counted.
   std::optional<std::int64_t> superseded_by;
 };
+
+/// True when the model's best epoch was the last it ran: it stopped at its
+/// budget while the validation MSE was still falling (engine/nn/trainer.hpp).
+bool StillImproving(const ModelRecord& m);
 
 /// A trial's outcome. Success and failure are evidence about the model and
 /// are counted in k/n; a trial the operator aborted or stopped with the

@@ -6,9 +6,16 @@
 #include <string>
 
 #include "reports/escape.hpp"
+#include "reports/format.hpp"
 
 namespace bc::reports {
 namespace {
+
+std::string Fixed1(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
 
 std::string Mse3(double rad2) {
   char buf[32];
@@ -115,26 +122,41 @@ std::string RenderCard(const CardData& c) {
   o << "## Hyper-parameters\n\n";
   if (c.console) o << "Of the model trained on the most demos; each model stores its own.\n\n";
   o << ""
-    << "| history H | conv channels | feature | LSTM hidden | learning rate | batch | epochs | "
-       "min Adam steps |\n|---:|---|---:|---:|---:|---:|---:|---:|\n"
+    << "| history H | conv channels | feature | LSTM hidden | learning rate | batch | most epochs "
+       "| "
+       "patience | min Adam steps |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|\n"
     << "| " << h.history << " | " << h.conv1 << ", " << h.conv2 << ", " << h.conv3 << ", "
     << h.conv4 << " | " << h.feature << " | " << h.hidden << " | " << h.lr << " | " << h.batch
-    << " | " << h.epochs << " | " << (c.min_steps >= 0 ? std::to_string(c.min_steps) : "-")
-    << " |\n\n";
+    << " | " << h.epochs << " | " << (h.patience > 0 ? std::to_string(h.patience) : "-") << " | "
+    << (c.min_steps >= 0 ? std::to_string(c.min_steps) : "-") << " |\n\n";
+  if (h.patience > 0) {
+    o << "Each model trains until its validation MSE has not improved by 0.5% in " << h.patience
+      << " epochs (at least that many, and at least the min Adam steps; at most the most "
+         "epochs), and keeps the epoch with the lowest validation MSE.\n\n";
+  }
 
   o << "## Models\n\nMSE x1e-3 (rad^2); weights checksum XXH64 over the float32 weights.\n\n"
-    << "| id | rep | demos | seed | best epoch | train MSE | val MSE | test MSE | weights XXH64 "
-       "| code |\n|---:|---|---:|---:|---:|---:|---:|---:|---|---|\n";
+    << "| id | rep | demos | seed | best epoch / run | train MSE | val MSE | test MSE | weights "
+       "XXH64 | code |\n|---:|---|---:|---:|---:|---:|---:|---:|---|---|\n";
+  int improving = 0;
   for (const CardModel& m : c.models) {
+    improving += m.still_improving ? 1 : 0;
     o << "| " << m.id << " | " << ToString(m.rep) << " | " << m.demos << " | " << m.seed << " | "
-      << m.best_epoch << "/" << m.epochs << " | " << Mse3(m.train_mse) << " | " << Mse3(m.val_mse)
-      << " | " << Mse3(m.test_mse) << " | `" << m.weights_xxh64 << "` | `" << m.code_version
-      << "` |\n";
+      << m.best_epoch << "/" << m.epochs << (m.still_improving ? " still improving" : "") << " | "
+      << Mse3(m.train_mse) << " | " << Mse3(m.val_mse) << " | " << Mse3(m.test_mse) << " | `"
+      << m.weights_xxh64 << "` | `" << m.code_version << "` |\n";
+  }
+
+  if (improving > 0) {
+    o << "\n"
+      << improving << " model" << (improving == 1 ? "" : "s")
+      << " stopped at the budget with the best epoch the last (still improving): more epochs "
+         "might have lowered the validation MSE.\n";
   }
 
   if (!c.superseded.empty()) {
-    o << "\nSuperseded by a retrain in their cell (kept, never counted; their " << c.superseded_trials
-      << " trials are not in the counts below):\n\n";
+    o << "\nSuperseded by a retrain in their cell (kept, never counted; their "
+      << c.superseded_trials << " trials are not in the counts below):\n\n";
     for (const std::string& line : c.superseded) o << "- " << Cell(line) << "\n";
   }
 
@@ -144,12 +166,36 @@ std::string RenderCard(const CardData& c) {
     << t.success + t.failure << " are counted in k/n: " << t.demonstrated
     << " at the demonstrated placements, " << t.intermediate << " between them), " << t.aborted
     << " aborted and " << t.estopped
-    << (c.console ? " e-stopped (not counted), " : " e-stopped (not counted; rerun by the experiment), ")
+    << (c.console ? " e-stopped (not counted), "
+                  : " e-stopped (not counted; rerun by the experiment), ")
     << t.running << " left running.\n\n";
+
+  o << "## Success rule\n\n";
+  if (c.trial_steps > 0) {
+    o << "A trial is " << c.trial_steps << " ticks at 10 Hz (" << Fixed1(c.trial_steps / 10.0)
+      << " s). Every command is clamped to the joint limits and to at most ";
+    for (int j = 0; j < kJointCount; ++j) {
+      o << (j == 0                 ? ""
+            : j + 1 == kJointCount ? " and "
+                                   : ", ")
+        << c.max_step[j] << " (" << kJointNames[j] << ")";
+    }
+    o << " rad of change a tick. ";
+  }
+  if (c.rules.empty()) {
+    o << "The operator judged whether the arm had settled on the plant; the closures were "
+         "counted automatically.\n\n";
+  } else {
+    o << "A trial succeeds with exactly one gripper closure, made while ";
+    for (std::size_t i = 0; i < c.rules.size(); ++i) {
+      o << (i == 0 ? "" : "; or, for some trials, while ") << RuleText(c.rules[i]);
+    }
+    o << ".\n\n";
+  }
 
   o << "## Results\n\n" << c.results_markdown << "\n";
   o << "Figures: `bcstation report --experiment " << c.experiment_id
-    << " --figure mse|success|behaviour --format pgfplots|svg|png -o FILE`.\n";
+    << " --figure mse|success|behaviour|curves --format pgfplots|svg|png -o FILE`.\n";
   return o.str();
 }
 

@@ -22,7 +22,9 @@ struct CardModel {
   ActionRep rep = ActionRep::kDelta;
   int demos = 0;
   std::uint64_t seed = 0;
-  int best_epoch = 0, epochs = 0;
+  int best_epoch = 0;
+  int epochs = 0;                ///< epochs run (its curve's length)
+  bool still_improving = false;  ///< its best epoch was its last (nn::StillImproving)
   double train_mse = 0, val_mse = 0, test_mse = 0;  ///< rad^2
   std::string weights_xxh64;                        ///< hex, over the float32 weights
   std::string code_version;
@@ -65,6 +67,10 @@ struct CardData {
   /// The console's work (app/sweep/console_work.hpp): no command reruns it.
   bool console = false;
   CardTrials trials;
+  /// The rules the trials were scored by (each once); empty: the operator's.
+  std::vector<SuccessRule> rules;
+  int trial_steps = 0;           ///< ticks of a trial, at 10 Hz
+  Joints max_step{};             ///< the safety clamp's largest change of a command per tick, rad
   std::string results_markdown;  ///< the report's tables, Markdown
 };
 

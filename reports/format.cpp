@@ -235,7 +235,7 @@ std::string Range(const Spread& s, double scale, int digits) {
 
 Grid SeedGrid(const std::vector<SeedRow>& rows) {
   Grid g{{"Demo Count", "Rep", "Seeds", "Train MSE", "Test MSE", "Test MSE range", "Success rate",
-          "Success range"},
+          "Success range", "Still improving"},
          {}};
   for (const SeedRow& r : rows) {
     const std::pair<const char*, const SeedCell*> reps[] = {{"delta", &r.delta},
@@ -245,7 +245,7 @@ Grid SeedGrid(const std::vector<SeedRow>& rows) {
       g.rows.push_back({std::to_string(r.demo_count), rep, std::to_string(c->seeds),
                         MeanSd(c->train_mse, 1e3, 2), MeanSd(c->test_mse, 1e3, 2),
                         Range(c->test_mse, 1e3, 2), MeanSd(c->success_rate, 1.0, 2),
-                        Range(c->success_rate, 1.0, 2)});
+                        Range(c->success_rate, 1.0, 2), std::to_string(c->still_improving)});
     }
   }
   return g;
@@ -481,7 +481,9 @@ std::string RenderSeedSummary(const std::vector<SeedRow>& rows, Format f,
                               const std::string& context) {
   const std::string what =
       "Over the model seeds of each cell: MSE x1e-3 (rad^2) and each seed's success rate at the "
-      "demonstrated placements, mean +- sample standard deviation, and their range.";
+      "demonstrated placements, mean +- sample standard deviation, and their range; still "
+      "improving: models whose best epoch was the last they ran (stopped at the budget while "
+      "the validation MSE was still falling).";
   if (f == Format::kLatex) {
     return LatexGrid(SeedGrid(rows), LatexText(what) + Sentence(context), "tab:seeds");
   }

@@ -97,12 +97,14 @@ std::vector<SeedRow> BuildSeedSummary(const ReportData& data) {
   }
   struct Acc {
     std::vector<double> train, test, rate;
+    int improving = 0;
   };
   std::map<int, std::array<Acc, 2>> cells;
   for (const ModelRecord& m : data.models) {
     Acc& a = cells[DemoCount(m)][static_cast<int>(m.rep)];
     a.train.push_back(m.train_mse.overall);
     a.test.push_back(m.test_mse.overall);
+    a.improving += StillImproving(m) ? 1 : 0;
     const SuccessCount& k = per_model[m.id];
     if (k.trials > 0) a.rate.push_back(static_cast<double>(k.successes) / k.trials);
   }
@@ -113,7 +115,7 @@ std::vector<SeedRow> BuildSeedSummary(const ReportData& data) {
     SeedCell* out[2] = {&row.delta, &row.position};
     for (int r = 0; r < 2; ++r) {
       *out[r] = {static_cast<int>(acc[r].train.size()), SpreadOf(acc[r].train),
-                 SpreadOf(acc[r].test), SpreadOf(acc[r].rate)};
+                 SpreadOf(acc[r].test), SpreadOf(acc[r].rate), acc[r].improving};
     }
     rows.push_back(row);
   }

@@ -160,6 +160,7 @@ Spread SpreadOf(const std::vector<double>& values);
 struct SeedCell {
   int seeds = 0;
   Spread train_mse, test_mse, success_rate;
+  int still_improving = 0;  ///< models whose best epoch was their last (StillImproving)
 };
 struct SeedRow {
   int demo_count = 0;

@@ -37,7 +37,7 @@ struct ExperimentArgs {
   std::vector<std::uint64_t> seeds;
   std::vector<double> offsets;
   // Empty unless given; a given value has passed its range check.
-  std::optional<int> trials, gen_trials, pool, epochs, min_steps;
+  std::optional<int> trials, gen_trials, pool, epochs, patience, min_steps;
   std::uint64_t pool_seed = 0;
   std::optional<std::int64_t> resume;
   /// Empty unless given: a new sweep's default, and with --resume the stored bench.
@@ -62,6 +62,7 @@ ExperimentConfig ConfigFrom(const ExperimentArgs& a) {
   if (a.trials) c.trials = *a.trials;
   if (a.gen_trials) c.gen_trials = *a.gen_trials;
   if (a.epochs) c.epochs = *a.epochs;
+  if (a.patience) c.patience = *a.patience;
   if (a.min_steps) c.min_steps = *a.min_steps;
   if (a.pool) {
     c.pool = *a.pool;
@@ -144,7 +145,7 @@ std::vector<CLI::Option*> AddSweepSettings(CLI::App& cmd, ExperimentArgs& a) {
   settings.push_back(
       cmd.add_option("--reps", a.reps, "Representations (default delta,position)")->delimiter(','));
   settings.push_back(
-      cmd.add_option("--seeds", a.seeds, "Model seeds, one model per seed and cell (default 0)")
+      cmd.add_option("--seeds", a.seeds, "Model seeds, one model per seed and cell (default 0,1,2)")
           ->delimiter(',')
           ->check(Seed()));
   settings.push_back(
@@ -163,8 +164,13 @@ std::vector<CLI::Option*> AddSweepSettings(CLI::App& cmd, ExperimentArgs& a) {
   settings.push_back(
       cmd.add_option("--pool-seed", a.pool_seed, "Seed of the split, the draws and new demos")
           ->check(Seed()));
-  settings.push_back(AddOptional(cmd, "--epochs", a.epochs, "Epochs per model (default 30)")
-                         ->check(IntIn(1, kMaxEpochs)));
+  settings.push_back(
+      AddOptional(cmd, "--epochs", a.epochs, "The most epochs per model (default 100)")
+          ->check(IntIn(1, kMaxEpochs)));
+  settings.push_back(AddOptional(cmd, "--patience", a.patience,
+                                 "Stop a model once its validation MSE has not improved by 0.5% "
+                                 "in this many epochs (default 10; 0: every epoch)")
+                         ->check(IntIn(0, kMaxEpochs)));
   settings.push_back(
       AddOptional(cmd, "--min-steps", a.min_steps, "Adam steps at least per model (default 300)")
           ->check(IntIn(0, kMaxMinSteps)));

@@ -26,30 +26,42 @@ struct TrainArgs {
   int demos = 8;
   std::uint64_t seed = 0;
   std::uint64_t split_seed = 0;
-  int epochs = 30;
+  int epochs = 100;
+  int patience = 10;
   int min_steps = 300;
   std::string driver;
   bool iid = false;
   bool quiet = false;
 };
 
-/// What will run, before it runs: `--min-steps` raises the epochs when an
-/// epoch has few batches, and a budget under a third of the defaults'
-/// (`--epochs 30 --min-steps 300` for these batches) gets a warning.
+/// What will run, before it runs: the least and most epochs (nn::TrainLength)
+/// and when it stops between them; a budget under a third of the defaults'
+/// least for these batches gets a warning.
 void PrintTrainingPlan(const TrainArgs& a, const nn::TrainProgress& p) {
   const long steps = long(p.epochs) * long(p.batches);
-  std::string plan = "train: " + std::to_string(p.epochs) + " epochs of " +
-                     std::to_string(p.batches) + " batches, " + std::to_string(steps) +
-                     " Adam steps";
-  if (p.epochs > a.epochs) {
+  std::string plan = "train: ";
+  if (a.patience > 0 && p.least_epochs < p.epochs) {
+    plan += "at least " + std::to_string(p.least_epochs) + " and at most " +
+            std::to_string(p.epochs) + " epochs of " + std::to_string(p.batches) +
+            " batches (at most " + std::to_string(steps) +
+            " Adam steps), stopping once the validation MSE has not improved by 0.5% in " +
+            std::to_string(a.patience) + " epochs";
+  } else {
+    plan += std::to_string(p.epochs) + " epochs of " + std::to_string(p.batches) + " batches, " +
+            std::to_string(steps) + " Adam steps";
+  }
+  if (p.least_epochs > a.epochs || (a.patience == 0 && p.epochs > a.epochs)) {
     plan += " (--min-steps " + std::to_string(a.min_steps) + " needs more than --epochs " +
             std::to_string(a.epochs) + ")";
   }
   std::fprintf(stderr, "%s\n", plan.c_str());
   const TrainArgs defaults;
+  HyperParams h;
+  h.epochs = defaults.epochs;
+  h.patience = defaults.patience;
   const long default_steps =
-      std::max(long(defaults.epochs) * long(p.batches), long(defaults.min_steps));
-  if (3 * steps < default_steps) {
+      long(nn::TrainLength(h, defaults.min_steps, p.batches).least) * long(p.batches);
+  if (3 * long(p.least_epochs) * long(p.batches) < default_steps) {
     std::fprintf(stderr,
                  "warning: %ld Adam steps is under a third of the defaults' %ld (--epochs %d "
                  "--min-steps %d); the model will likely be undertrained\n",
@@ -64,6 +76,7 @@ void RunTrain(const TrainArgs& a) {
   req.seed = a.seed;
   req.split_seed = a.split_seed;
   req.epochs = a.epochs;
+  req.patience = a.patience;
   req.min_steps = a.min_steps;
   req.driver = a.driver;
   req.iid_batches = a.iid;
@@ -220,8 +233,15 @@ void AddTrainCommands(CLI::App& app) {
   train->add_option("--seed", t->seed, "Initialisation and batch-order seed")->check(Seed());
   train->add_option("--split-seed", t->split_seed, "Seed of the 80/10/10 split and the draw of N")
       ->check(Seed());
-  train->add_option("--epochs", t->epochs, "Epochs (at least --min-steps Adam steps are run)")
+  train
+      ->add_option("--epochs", t->epochs,
+                   "The most epochs (default 100; at least --min-steps Adam steps are run)")
       ->check(IntIn(1, kMaxEpochs));
+  train
+      ->add_option("--patience", t->patience,
+                   "Stop once the validation MSE has not improved by 0.5% in this many epochs "
+                   "(default 10; 0: run every epoch)")
+      ->check(IntIn(0, kMaxEpochs));
   train->add_option("--min-steps", t->min_steps, "Adam steps at least")
       ->check(IntIn(0, kMaxMinSteps));
   train->add_option("--driver", t->driver, "Only demos of this driver (sim, ssc32)");

@@ -10,9 +10,9 @@
 #include "app/common/cost_meter.hpp"
 #include "app/common/error.hpp"
 #include "app/services/provenance.hpp"
-#include "engine/recorder.hpp"
 #include "engine/nn/policy.hpp"
 #include "engine/nn/split.hpp"
+#include "engine/recorder.hpp"
 
 namespace bc::app {
 
@@ -85,6 +85,7 @@ TrainedModel TrainAndStore(db::Store& store, const TrainRequest& request,
   options.rep = request.rep;
   options.hyper.seed = request.seed;
   options.hyper.epochs = request.epochs;
+  options.hyper.patience = request.patience;
   options.min_steps = request.min_steps;
   options.threads = request.threads;
   options.background = request.background;

@@ -22,7 +22,8 @@ struct TrainRequest {
   int demos = 8;                 ///< training-set size N
   std::uint64_t seed = 0;        ///< model initialisation and batch order
   std::uint64_t split_seed = 0;  ///< the 80/10/10 split and the nested draw of N
-  int epochs = 30;
+  int epochs = 100;              ///< the most (nn::TrainLength)
+  int patience = 10;             ///< epochs without a 0.5% val gain before stopping; 0: every epoch
   int min_steps = 300;
   std::string driver;  ///< use demos of this driver only; empty: the only one present
   /// Split only these demos (an experiment's pool); empty: every complete demo.

@@ -1,5 +1,6 @@
 #include "app/sweep/card.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -13,6 +14,8 @@
 #include "app/sweep/console_work.hpp"
 #include "app/sweep/experiment.hpp"
 #include "db/frame_checksum.hpp"
+#include "engine/nn/trainer.hpp"
+#include "engine/trial_runner.hpp"
 #include "reports/format.hpp"
 
 namespace bc::app {
@@ -154,21 +157,19 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
   int widest = -1;
   for (const ModelRecord& m : models) {
     if (counted.count(m.id) == 0) {
-      c.superseded.push_back("model " + std::to_string(m.id) + " (" +
-                             std::string(ToString(m.rep)) + ", " +
-                             std::to_string(m.train_demo_ids.size()) + " demos, seed " +
-                             std::to_string(m.hyper.seed) + ", " + std::to_string(m.hyper.epochs) +
-                             " epochs): superseded" +
-                             (m.superseded_by ? " by model " + std::to_string(*m.superseded_by)
-                                              : std::string()));
+      c.superseded.push_back(
+          "model " + std::to_string(m.id) + " (" + std::string(ToString(m.rep)) + ", " +
+          std::to_string(m.train_demo_ids.size()) + " demos, seed " + std::to_string(m.hyper.seed) +
+          ", " + std::to_string(m.hyper.epochs) + " epochs): superseded" +
+          (m.superseded_by ? " by model " + std::to_string(*m.superseded_by) : std::string()));
       continue;
     }
     const ModelRecord full = store.GetModel(m.id);
     const auto* bytes = reinterpret_cast<const std::uint8_t*>(full.weights.data());
     c.models.push_back(
         {full.id, full.rep, static_cast<int>(full.train_demo_ids.size()), full.hyper.seed,
-         full.best_epoch, full.hyper.epochs, full.train_mse.overall, full.val_mse.overall,
-         full.test_mse.overall,
+         full.best_epoch, static_cast<int>(full.curve.size()), StillImproving(full),
+         full.train_mse.overall, full.val_mse.overall, full.test_mse.overall,
          Hex64(db::FrameChecksum(std::span(bytes, full.weights.size() * sizeof(float)))),
          full.code_version});
     versions.insert(full.code_version);
@@ -210,7 +211,12 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
       (std::abs(t.offset) >= 1.0 ? c.trials.demonstrated : c.trials.intermediate) += 1;
     }
     if (!t.bench.empty()) benches.insert(t.bench);
+    if (t.rule && std::find(c.rules.begin(), c.rules.end(), *t.rule) == c.rules.end()) {
+      c.rules.push_back(*t.rule);
+    }
   }
+  c.trial_steps = TrialOptions{}.steps;
+  c.max_step = kAl5dLimits.max_step;
   c.benches.assign(benches.begin(), benches.end());
   c.results_markdown = reports::RenderReport(LoadReportData(store, id), reports::Format::kMarkdown,
                                              reports::Section::kAll);

@@ -27,11 +27,13 @@ namespace bc::app {
 ExperimentConfig ExperimentConfig::Quick() {
   ExperimentConfig c;
   c.counts = {2, 4};
+  c.seeds = {0};
   c.trials = 2;
   c.offsets = {0.5};
   c.gen_trials = 1;
   c.pool = 12;
   c.epochs = 5;
+  c.patience = 3;
   c.min_steps = 100;
   return c;
 }
@@ -49,6 +51,7 @@ std::string ExperimentConfig::ToJson() const {
   j["pool"] = pool;
   j["pool_seed"] = pool_seed;
   j["epochs"] = epochs;
+  j["patience"] = patience;
   j["min_steps"] = min_steps;
   j["demo_ids"] = demo_ids;
   j["bench"] = bench.Id();
@@ -77,6 +80,7 @@ ExperimentConfig ExperimentConfig::FromJson(const std::string& text) {
     c.pool = j.at("pool").get<int>();
     c.pool_seed = j.at("pool_seed").get<std::uint64_t>();
     c.epochs = j.at("epochs").get<int>();
+    c.patience = j.value("patience", 0);  // sweeps before the stopping rule ran every epoch
     c.min_steps = j.at("min_steps").get<int>();
     c.demo_ids = j.at("demo_ids").get<std::vector<std::int64_t>>();
     // Experiments stored before benches were chosen all ran on the randomised scenes.
@@ -99,6 +103,7 @@ void ExperimentConfig::Validate() const {
   RequireIntIn("--gen-trials", gen_trials, 0, kMaxTrials);
   RequireIntIn("--pool", pool, kMinPool, kMaxDemos, kMaxDemosWhy);
   RequireIntIn("--epochs", epochs, 1, kMaxEpochs);
+  RequireIntIn("--patience", patience, 0, kMaxEpochs);
   RequireIntIn("--min-steps", min_steps, 0, kMaxMinSteps);
   for (double o : offsets) {
     if (!(o > -1.0 && o < 1.0)) {

@@ -22,13 +22,16 @@ namespace bc::app {
 struct ExperimentConfig {
   std::vector<int> counts{2, 4, 8, 16, 32, 64};
   std::vector<ActionRep> reps{ActionRep::kDelta, ActionRep::kPosition};
-  std::vector<std::uint64_t> seeds{0};  ///< model seeds; one model per seed and cell
+  /// Model seeds; one model per seed and cell. Three: success varies between
+  /// training runs more than between trials, and one run per cell cannot show it.
+  std::vector<std::uint64_t> seeds{0, 1, 2};
   int trials = 20;  ///< per model at the demonstrated placements, alternating left/right
   std::vector<double> offsets{-0.5, -0.25, 0.25, 0.5};  ///< never demonstrated
   int gen_trials = 2;                                   ///< per model and intermediate offset
   int pool = 80;                ///< demos in the pool: 80/10/10 leaves 64 to train on
   std::uint64_t pool_seed = 0;  ///< seeds the split, the nested draws and new demos
-  int epochs = 30;
+  int epochs = 100;             ///< the most per model (nn::TrainLength)
+  int patience = 10;            ///< 0 in sweeps stored before the stopping rule: every epoch ran
   int min_steps = 300;
   std::vector<std::int64_t> demo_ids;  ///< the pool, fixed when the experiment starts
   /// Where the pool is recorded and every trial runs (stored as its id,
@@ -97,6 +100,5 @@ int TrainThreadsPerJob(int jobs);
 /// Refuses (CliError) resuming experiment `id`, stored with `stored`, on a
 /// bench other than its own: `bench` is the one --bench asked for.
 void RequireSameBench(const ExperimentConfig& stored, std::int64_t id, const sim::Bench& bench);
-
 
 }  // namespace bc::app

@@ -13,6 +13,7 @@ TrainRequest CellTrainRequest(const ExperimentConfig& config, const db::Experime
   req.seed = cell.seed;
   req.split_seed = config.pool_seed;
   req.epochs = config.epochs;
+  req.patience = config.patience;
   req.min_steps = config.min_steps;
   req.driver = "sim";
   req.demo_ids = config.demo_ids;
@@ -33,6 +34,7 @@ std::optional<db::CellPlan> SweepRules::Plan(const ExperimentRecord& experiment,
   const TrainRequest req = CellTrainRequest(config, cell);
   plan.hyper.seed = cell.seed;
   plan.hyper.epochs = config.epochs;
+  plan.hyper.patience = config.patience;
   plan.split_seed = config.pool_seed;
   if (demos != nullptr) {
     const TrainingDemos chosen = ChooseTrainingDemos(*demos, req, "the store");

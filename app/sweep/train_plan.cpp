@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/nn/split.hpp"
+#include "engine/nn/trainer.hpp"
 
 namespace bc::app {
 namespace {
@@ -30,9 +31,12 @@ int MaxTrainDemos(std::span<const PoolDemo> pool, std::uint64_t split_seed) {
   }
 }
 
-int EpochsRun(int epochs, int min_steps, int steps_per_epoch) {
+int EpochsRun(int epochs, int patience, int min_steps, int steps_per_epoch) {
   if (steps_per_epoch <= 0) return epochs;
-  return std::max(epochs, (min_steps + steps_per_epoch - 1) / steps_per_epoch);
+  HyperParams h;
+  h.epochs = epochs;
+  h.patience = patience;
+  return nn::TrainLength(h, min_steps, steps_per_epoch).most;
 }
 
 int StepsPerEpoch(std::span<const PoolDemo> pool, int n, std::uint64_t split_seed,

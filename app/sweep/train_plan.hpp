@@ -2,8 +2,8 @@
 // What the trainer will do with a request, worked out before it runs (the
 // console's Train form): the largest training set the 80/10/10 split of the
 // store's complete demos can serve, found with the same nn::SplitDemos that
-// TrainAndStore calls, and the epochs nn::Train will actually run,
-// max(epochs, ceil(min_steps / steps per epoch)) (engine/nn/trainer.hpp).
+// TrainAndStore calls, and the most epochs nn::Train will run
+// (nn::TrainLength).
 #include <cstdint>
 #include <span>
 
@@ -23,8 +23,9 @@ struct PoolDemo {
 /// the pool cannot be split (fewer than 3 demos).
 int MaxTrainDemos(std::span<const PoolDemo> pool, std::uint64_t split_seed = 0);
 
-/// The epochs nn::Train runs: max(epochs, ceil(min_steps / steps_per_epoch)).
-int EpochsRun(int epochs, int min_steps, int steps_per_epoch);
+/// The most epochs nn::Train runs (nn::TrainLength); all of them without
+/// patience.
+int EpochsRun(int epochs, int patience, int min_steps, int steps_per_epoch);
 
 /// Adam steps per epoch of the frame-sharing batches over the N demos
 /// SampleTrainingSet picks: each demo's frames-1 windows cut into runs of

@@ -124,12 +124,15 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
   std::vector<Chunk> chunks(cap.chunks);
 
   std::vector<Batch> plan = PlanEpoch(data.train, o, rng);
-  const int epochs = std::max<int>(o.hyper.epochs,
-                                   static_cast<int>((o.min_steps + plan.size() - 1) / plan.size()));
+  const EpochBudget budget = TrainLength(o.hyper, o.min_steps, static_cast<int>(plan.size()));
+  const int epochs = budget.most;
   const long total_steps = long(epochs) * long(plan.size());
   double best_val = std::numeric_limits<double>::infinity();
+  double patience_best = std::numeric_limits<double>::infinity();  // the last real improvement
+  int patience_epoch = 0;
   double last_val = std::numeric_limits<double>::quiet_NaN();
   long steps = 0;
+  int ran = 0;
   for (int epoch = 1; epoch <= epochs; ++epoch) {
     const double epoch_start = elapsed();
     if (epoch > 1) plan = PlanEpoch(data.train, o, rng);
@@ -145,7 +148,8 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
       ++steps;
       if (progress) {
         const double eta = elapsed() / steps * double(std::max(0L, total_steps - steps));
-        progress({epoch, epochs, int(b) + 1, int(plan.size()), loss, last_val, eta});
+        progress({epoch, epochs, int(b) + 1, int(plan.size()), loss, last_val, eta, budget.least,
+                  o.hyper.patience});
       }
     }
     const double step_end = elapsed();
@@ -164,6 +168,14 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
       best = params;
       m.best_epoch = epoch;
     }
+    if (val.overall < patience_best * (1.0 - kMinImprovement)) {
+      patience_best = val.overall;
+      patience_epoch = epoch;
+    }
+    ran = epoch;
+    const bool patient =
+        o.hyper.patience > 0 && epoch >= budget.least && epoch - patience_epoch >= o.hyper.patience;
+    if (patient) break;
   }
   if (m.best_epoch == 0) throw std::runtime_error("training diverged: val MSE was never finite");
   m.weights.assign(best.begin(), best.end());
@@ -176,14 +188,27 @@ ModelRecord Train(const TrainSet& data, const TrainOptions& o, const ProgressFn&
     stats->eval_windows += Windows(data.train) + Windows(data.val) + Windows(data.test);
   }
   m.wall_seconds = elapsed();
-  m.notes = "trained " + std::to_string(epochs) + " epochs (" + std::to_string(steps) +
-            " Adam steps, at least " + std::to_string(o.min_steps) + "); batches: " +
+  const std::string why = o.hyper.patience == 0 ? "a fixed length"
+                          : ran < epochs
+                              ? "no 0.5% gain in " + std::to_string(o.hyper.patience) + " epochs"
+                              : "its budget of " + std::to_string(epochs) + " epochs";
+  m.notes = "trained " + std::to_string(ran) + " epochs (" + std::to_string(steps) +
+            " Adam steps, at least " + std::to_string(budget.least) + " epochs and " +
+            std::to_string(o.min_steps) + " steps), stopped by " + why + "; batches: " +
             (o.mode == BatchMode::kFrameSharing
                  ? std::to_string(o.runs_per_batch) + " contiguous runs of " +
                        std::to_string(cap.windows) + " windows"
                  : std::string("i.i.d. windows")) +
             "; target std floor " + std::to_string(kStdFloor) + " rad";
   return m;
+}
+
+EpochBudget TrainLength(const HyperParams& hyper, int min_steps, int steps_per_epoch) {
+  const int per = std::max(1, steps_per_epoch);
+  const int for_steps = (std::max(0, min_steps) + per - 1) / per;
+  const int most = std::max({1, hyper.epochs, for_steps});
+  if (hyper.patience <= 0) return {most, most};
+  return {std::min(most, std::max(hyper.patience, for_steps)), most};
 }
 
 }  // namespace bc::nn

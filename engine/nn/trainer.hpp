@@ -8,9 +8,18 @@
 // Adam step; a run's frames are encoded once. kIid: windows shuffled
 // individually, `batch` per step (the speed trick's control).
 //
-// Length. An epoch of 2 demos is only a few steps, so training runs
-// max(hyper.epochs, ceil(min_steps / steps per epoch)) epochs; the count run
-// is written into ModelRecord::notes.
+// Length: a stopping rule that scales with the data, not a fixed epoch
+// count (TrainLength). The validation MSE is measured after every epoch and
+// the checkpoint kept is the epoch with the lowest. The budget is counted in
+// epochs, so in Adam steps it grows with the data (an epoch of 2 demos is a
+// few steps, of 64 demos over a hundred): at most
+// most = max(hyper.epochs, ceil(min_steps / steps per epoch)) epochs, at
+// least min(most, max(patience, ceil(min_steps / steps per epoch))). Between
+// the two, training stops once `patience` epochs have passed without the best
+// validation MSE improving by kMinImprovement. A model whose best epoch is
+// its last stopped while still improving (StillImproving). With patience 0
+// (models stored before) it runs exactly `most` epochs. What ran and why it
+// stopped is written into ModelRecord::notes.
 //
 // Determinism: the same data, options and seed give bit-identical weights for
 // any thread count (batch_trainer.hpp).
@@ -25,6 +34,16 @@
 namespace bc::nn {
 
 enum class BatchMode { kFrameSharing, kIid };
+
+/// A new best validation MSE resets the patience only when it is this much
+/// lower (relative): noise-level gains do not keep training alive.
+inline constexpr double kMinImprovement = 0.005;
+
+/// The epochs a training run takes at least and at most.
+struct EpochBudget {
+  int least = 0, most = 0;
+};
+EpochBudget TrainLength(const HyperParams& hyper, int min_steps, int steps_per_epoch);
 
 struct TrainOptions {
   ActionRep rep = ActionRep::kDelta;
@@ -55,11 +74,13 @@ struct TrainSet {
 };
 
 struct TrainProgress {
-  int epoch = 0, epochs = 0;   ///< 1-based epoch of the batch just done
+  int epoch = 0, epochs = 0;   ///< 1-based epoch of the batch just done; the most
   int batch = 0, batches = 0;  ///< 1-based batch within the epoch
   double loss = 0.0;           ///< this batch's standardised MSE
   double val_mse = 0.0;        ///< last finished epoch's val MSE, rad^2 (NaN before)
-  double eta_seconds = 0.0;
+  double eta_seconds = 0.0;    ///< assuming every epoch up to `epochs` runs
+  int least_epochs = 0;        ///< the least epochs (TrainLength); = epochs without patience
+  int patience = 0;            ///< the options' patience (0: every epoch runs)
 };
 using ProgressFn = std::function<void(const TrainProgress&)>;
 

@@ -39,9 +39,13 @@ CardData FixtureCard() {
   c.split_val = 1;
   c.split_test = 1;
   c.min_steps = 10;
-  c.models = {{1, ActionRep::kDelta, 2, 0, 2, 2, 0.0001, 0.0002, 0.0003, "00112233aabbccdd", "v1"},
-              {2, ActionRep::kPosition, 4, 0, 1, 2, 0.001, 0.002, 0.003, "ffeeddccbbaa9988", "v1"}};
+  c.models = {
+      {1, ActionRep::kDelta, 2, 0, 2, 2, true, 0.0001, 0.0002, 0.0003, "00112233aabbccdd", "v1"},
+      {2, ActionRep::kPosition, 4, 0, 1, 2, false, 0.001, 0.002, 0.003, "ffeeddccbbaa9988", "v1"}};
   c.trials = {10, 4, 4, 1, 1, 0, 6, 2};
+  c.rules = {SuccessRule{}};
+  c.trial_steps = 100;
+  c.max_step = kAl5dLimits.max_step;
   c.results_markdown = RenderReport(testing::ReportFixture(), Format::kMarkdown, Section::kTable1);
   return c;
 }
@@ -57,7 +61,15 @@ TEST(Card, SaysEverythingAReaderNeedsWithoutTheStore) {
        {"## How to reproduce", "--bench bench:1", "## Bench and calibration", "`bench:1`",
         "| left | 0 | 1 |", "| right | 2 | 0 |", "8 train, 1 validation, 1 test",
         "`00112233aabbccdd`", "10 trials: 4 success, 4 failure", "1 aborted and 1 e-stopped",
-        "## Results", "Demo Count"}) {
+        "## Results", "Demo Count",
+        // The denominator is the epochs run, and a model still improving says so.
+        "| 2/2 still improving |", "| 1/2 |", "1 model stopped at the budget",
+        // The rule, the trial's length and the per-tick clamp.
+        "## Success rule", "A trial is 100 ticks at 10 Hz (10.0 s)", "0.15 (base), 0.15 (shoulder)",
+        "0.3 (gripper) rad of change a tick",
+        "centred within 5.0 px with at least 90% of it in view",
+        "0.020 rad in a tick over the 5 ticks before it (on the servo horns", "| patience |",
+        "--figure mse|success|behaviour|curves"}) {
     EXPECT_NE(card.find(want), std::string::npos) << want;
   }
 }

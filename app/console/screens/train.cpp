@@ -71,7 +71,8 @@ std::string CancelTrainingQuestion(const StationSnapshot& s) {
   const TrainState& t = s.train;
   const nn::TrainProgress& p = t.progress;
   std::string q = "cancel training " + t.what + " at " + Fmt("%.0f%%", 100 * Done(p));
-  if (p.epochs > 0) q += " (epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs) + ")";
+  if (p.epochs > 0)
+    q += " (epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs) + ")";
   return q + " and lose it? y/n";
 }
 
@@ -159,14 +160,15 @@ View TrainScreen::Draw(const StationSnapshot& s) const {
   AddField(v, field_ == kDemos, "demos N", demos_text);
   std::string epochs_text = std::to_string(kEpochChoices[epochs_]);
   if (!plan.empty()) {
-    // The most any model of the plan runs; the trainer runs at least min steps.
+    // The most any model of the plan runs: the trainer stops earlier once
+    // the validation MSE stops improving, and runs at least min steps.
     int runs = 0;
     for (const TrainRequest& q : plan) {
-      runs = std::max(
-          runs, EpochsRun(q.epochs, q.min_steps, StepsPerEpoch(s.pool, q.demos, q.split_seed)));
+      runs = std::max(runs, EpochsRun(q.epochs, q.patience, q.min_steps,
+                                      StepsPerEpoch(s.pool, q.demos, q.split_seed)));
     }
     if (runs > kEpochChoices[epochs_]) {
-      epochs_text += " (runs ~" + std::to_string(runs) + ": min " +
+      epochs_text += " (up to ~" + std::to_string(runs) + ": min " +
                      std::to_string(kMinStepChoices[min_steps_]) + " steps)";
     }
   }

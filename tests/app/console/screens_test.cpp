@@ -20,7 +20,8 @@ const T* Find(const std::vector<Command>& out) {
 StationSnapshot Idle() {
   StationSnapshot s;
   s.demos = {{"left", 5, 0, 0, 0}, {"right", 5, 1, 0, 0}};
-  s.models = {{1, ActionRep::kDelta, 2, 1e-3, {0, 0}, {}}, {2, ActionRep::kPosition, 4, 2e-3, {3, 5}, {}}};
+  s.models = {{1, ActionRep::kDelta, 2, 1e-3, {0, 0}, {}},
+              {2, ActionRep::kPosition, 4, 2e-3, {3, 5}, {}}};
   return s;
 }
 
@@ -376,8 +377,11 @@ TEST(Train, ShowsTheEpochsThatWillRun) {
   // steps need 22 epochs.
   const std::vector<PoolDemo> pool = Pool(10);
   EXPECT_EQ(StepsPerEpoch(pool, 8), 14);
-  EXPECT_EQ(EpochsRun(30, 300, 14), 30);
-  EXPECT_EQ(EpochsRun(10, 300, 14), 22);
+  EXPECT_EQ(EpochsRun(30, 0, 300, 14), 30);  // without patience: every epoch
+  EXPECT_EQ(EpochsRun(10, 0, 300, 14), 22);
+  // With patience the most is the same; it may stop earlier.
+  EXPECT_EQ(EpochsRun(30, 10, 300, 14), 30);
+  EXPECT_EQ(EpochsRun(10, 10, 300, 14), 22);
   TrainScreen t;
   StationSnapshot s = Idle();
   s.pool = pool;
@@ -386,7 +390,7 @@ TEST(Train, ShowsTheEpochsThatWillRun) {
   t.HandleKey(Action::kFieldDown, s, out);  // epochs
   t.HandleKey(Action::kValueDown, s, out);  // 30 -> 20
   t.HandleKey(Action::kValueDown, s, out);  // 20 -> 10
-  EXPECT_NE(t.Draw(s).Text().find("< 10 (runs ~22: min 300 steps) >"), std::string::npos)
+  EXPECT_NE(t.Draw(s).Text().find("< 10 (up to ~22: min 300 steps) >"), std::string::npos)
       << t.Draw(s).Text();
 }
 
@@ -542,7 +546,7 @@ TEST(Reports, OneDemoCountReadsOnceAndTheSeriesStayApart) {
       mixed += sp.style == Style::kNormal;
     }
   }
-  EXPECT_EQ(delta, 2);     // one point on each chart
+  EXPECT_EQ(delta, 2);  // one point on each chart
   EXPECT_EQ(position, 2);
   EXPECT_EQ(mixed, 0);
 }

@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 
 // Counts {2, 4} x {delta, position}: four cells, each a few seconds.
 constexpr const char* kSweep =
-    "--counts 2,4 --trials 2 --offsets 0.5 --gen-trials 1 --pool 12 --epochs 1 --min-steps 5";
+    "--counts 2,4 --seeds 0 --trials 2 --offsets 0.5 --gen-trials 1 --pool 12 --epochs 1 "
+    "--min-steps 5";
 
 /// Every shell metacharacter, quotes, a backslash, sbatch's `%` and spaces in
 /// one folder name; two commands in it would make PWNED if the shell ran them.

@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 
 // Counts {2, 4} x {delta, position}: four cells, each a few seconds.
 constexpr const char* kSweep =
-    "--counts 2,4 --trials 2 --offsets 0.5 --gen-trials 1 --pool 12 --epochs 1 --min-steps 5";
+    "--counts 2,4 --seeds 0 --trials 2 --offsets 0.5 --gen-trials 1 --pool 12 --epochs 1 "
+    "--min-steps 5";
 
 class Cluster : public CliFixture {
  protected:
@@ -123,7 +124,9 @@ TEST_F(Cluster, ThreeConcurrentWorkersMergeToTheOneProcessTable) {
 
 TEST_F(Cluster, KilledWorkersCellIsTakenOverAndFinishedOnce) {
   // Training long enough (about a second) that the kill lands in cell 1.
-  Plan("--counts 2,4 --trials 2 --offsets 0.5 --gen-trials 1 --pool 12 --epochs 1 --min-steps 60");
+  Plan(
+      "--counts 2,4 --seeds 0 --trials 2 --offsets 0.5 --gen-trials 1 --pool 12 --epochs 1 "
+      "--min-steps 60");
   const fs::path holder = fs::path(db_ + "-claims") / "experiment-1" / "cell-1" / "holder";
   const pid_t child = fork();
   ASSERT_GE(child, 0);

@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 // Two cells (count 2, delta and position), three trials each: 2 at
 // left/right and 1 at +0.50. A few seconds in all.
 constexpr const char* kSweep =
-    "--counts 2 --reps delta,position --trials 2 --offsets 0.5 --gen-trials 1 --pool 12"
+    "--counts 2 --reps delta,position --seeds 0 --trials 2 --offsets 0.5 --gen-trials 1 --pool 12"
     " --epochs 1 --min-steps 5";
 
 /// One planned main store and one shard holding both cells, made once per

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "engine/nn/batch_trainer.hpp"
 #include "engine/nn/network.hpp"
@@ -116,6 +117,63 @@ TEST(NnTrainer, FillsTheRecordAndKeepsTheBestValCheckpoint) {
   EXPECT_LT(m.curve.back().train_loss, m.curve.front().train_loss);
   EXPECT_GT(m.test_mse.overall, 0.0);
   EXPECT_NE(m.notes.find(std::to_string(m.curve.size()) + " epochs"), std::string::npos) << m.notes;
+}
+
+// The budget in epochs scales with the data through the steps an epoch has.
+TEST(NnTrainLength, LeastAndMostEpochsScaleWithTheData) {
+  HyperParams h;
+  h.epochs = 100;
+  h.patience = 10;
+  EXPECT_EQ(TrainLength(h, 300, 4).least, 75);  // 2 demos: 300 steps need 75 epochs
+  EXPECT_EQ(TrainLength(h, 300, 4).most, 100);
+  EXPECT_EQ(TrainLength(h, 300, 114).least, 10);  // 64 demos: the patience
+  EXPECT_EQ(TrainLength(h, 300, 1).least, 300);   // min_steps raises the least ...
+  EXPECT_EQ(TrainLength(h, 300, 1).most, 300);    // ... and the most with it
+  h.epochs = 5;
+  EXPECT_EQ(TrainLength(h, 0, 114).least, 5);  // never past the most
+  h.epochs = 100;
+  h.patience = 0;  // a fixed length: exactly the most
+  EXPECT_EQ(TrainLength(h, 300, 114).least, 100);
+  EXPECT_EQ(TrainLength(h, 300, 114).most, 100);
+}
+
+// Training stops by the stated rule: at the most epochs, or once `patience`
+// epochs have passed (after the least) without the best validation MSE
+// improving by kMinImprovement; the kept checkpoint is the lowest val MSE.
+TEST(NnTrainer, StopsOncePatienceRunsOutAndSaysWhy) {
+  const Data d;
+  for (const int patience : {2, 4}) {
+    SCOPED_TRACE(patience);
+    TrainOptions o;
+    o.hyper = Small();
+    o.hyper.epochs = 60;
+    o.hyper.patience = patience;
+    o.min_steps = 0;
+    const ModelRecord m = Train(d.set, o);
+    const int ran = static_cast<int>(m.curve.size());
+    // Replay the rule on the stored curve.
+    double best = std::numeric_limits<double>::infinity();
+    int improved = 0;
+    int stop = 0;
+    for (const EpochPoint& p : m.curve) {
+      if (p.val_mse < best * (1.0 - kMinImprovement)) {
+        best = p.val_mse;
+        improved = p.epoch;
+      }
+      if (p.epoch >= patience && p.epoch - improved >= patience) {
+        stop = p.epoch;
+        break;
+      }
+    }
+    EXPECT_EQ(ran, stop == 0 ? 60 : stop);
+    if (patience == 2) {
+      EXPECT_LT(ran, 60);  // this data plateaus: the rule stopped it, not the budget
+    }
+    EXPECT_NE(m.notes.find(stop == 0 ? "its budget of 60 epochs" : "no 0.5% gain in"),
+              std::string::npos)
+        << m.notes;
+    EXPECT_EQ(StillImproving(m), m.best_epoch == ran);
+  }
 }
 
 TEST(NnTrainer, EmptySplitOrShortDemoOrCancelThrows) {
