@@ -362,6 +362,27 @@ std::vector<SuccessRule> RulesOf(const ReportData& data) {
   return out;
 }
 
+std::vector<TrialOutcome> RescoreOverGrid(const TrialInfo& t, const std::vector<TrialStep>& steps) {
+  constexpr std::size_t kSettles = std::size(kSensitivitySettleRad) + 1;
+  std::vector<TrialOutcome> out;
+  out.reserve(std::size(kSensitivityCentrePx) * kSettles);
+  const bool ran = t.reason != FailureReason::kFault;
+  for (const double centre : kSensitivityCentrePx) {
+    for (std::size_t k = 0; k < kSettles; ++k) {
+      SuccessRule rule = t.rule.value_or(SuccessRule{});
+      rule.centre_tolerance_px = centre;
+      rule.settle_step_rad = k < std::size(kSensitivitySettleRad)
+                                 ? kSensitivitySettleRad[k]
+                                 : std::numeric_limits<double>::infinity();
+      // A fault stays a failure; an abort or stop stays uncounted.
+      out.push_back(!IsScored(t.outcome) ? t.outcome
+                    : ran                ? ScoreTrial(steps, TrialEnd::kRan, rule).outcome
+                                         : TrialOutcome::kFailure);
+    }
+  }
+  return out;
+}
+
 std::vector<RuleRow> BuildRuleSensitivity(const ReportData& data) {
   std::unordered_map<std::int64_t, const ModelRecord*> by_id;
   for (const ModelRecord& m : data.models) by_id[m.id] = &m;
@@ -370,21 +391,14 @@ std::vector<RuleRow> BuildRuleSensitivity(const ReportData& data) {
   for (const TrialInfo& t : data.trials) {
     if (!IsScored(t.outcome) || !Demonstrated(t.offset)) continue;
     const auto model = by_id.find(t.model_id);
-    const auto steps = data.steps.find(t.id);
-    if (model == by_id.end() || steps == data.steps.end()) continue;
-    const bool ran = t.reason != FailureReason::kFault;
-    for (const double centre : kSensitivityCentrePx) {
-      auto& counts =
-          cells[{DemoCount(*model->second), static_cast<int>(model->second->rep), centre}];
+    const auto outcomes = data.rescored.find(t.id);
+    if (model == by_id.end() || outcomes == data.rescored.end()) continue;
+    for (std::size_t c = 0; c < std::size(kSensitivityCentrePx); ++c) {
+      auto& counts = cells[{DemoCount(*model->second), static_cast<int>(model->second->rep),
+                            kSensitivityCentrePx[c]}];
       counts.resize(kSettles);
       for (std::size_t k = 0; k < kSettles; ++k) {
-        SuccessRule rule = t.rule.value_or(SuccessRule{});
-        rule.centre_tolerance_px = centre;
-        rule.settle_step_rad = k < std::size(kSensitivitySettleRad)
-                                   ? kSensitivitySettleRad[k]
-                                   : std::numeric_limits<double>::infinity();
-        counts[k].Add(ran ? ScoreTrial(steps->second, TrialEnd::kRan, rule).outcome
-                          : TrialOutcome::kFailure);
+        counts[k].Add(outcomes->second.at(c * kSettles + k));
       }
     }
   }

@@ -28,9 +28,10 @@ struct ReportData {
   /// The models' training demos by id (for where a trial ends relative to
   /// the demonstrated configurations).
   std::map<std::int64_t, DemoEnd> demo_ends;
-  /// Per trial id: its steps without frames, for re-scoring under other
-  /// tolerances (BuildRuleSensitivity).
-  std::map<std::int64_t, std::vector<TrialStep>> steps;
+  /// Per trial id: its outcome scored again under each tolerance of the
+  /// sensitivity grid (RescoreOverGrid), for BuildRuleSensitivity. The
+  /// outcomes, not the steps, so a sweep's report holds a few bytes a trial.
+  std::map<std::int64_t, std::vector<TrialOutcome>> rescored;
 };
 
 /// k successes out of n trials with a Wilson score 95% interval. Only
@@ -141,6 +142,10 @@ struct RuleRow {
   std::vector<SuccessCount> by_settle;
 };
 std::vector<RuleRow> BuildRuleSensitivity(const ReportData& data);
+/// A trial's outcome under each tolerance of the grid, centring tolerance
+/// major: index c * (settles + 1) + k, the last k without a settle
+/// requirement. The trial's stored rule otherwise (the default when none).
+std::vector<TrialOutcome> RescoreOverGrid(const TrialInfo& t, const std::vector<TrialStep>& steps);
 
 /// The rules the automatically scored trials were judged by, each once, in
 /// the order first met.

@@ -67,12 +67,11 @@ reports::ReportData LoadReportData(const db::Store& store,
     }
   }
   for (const TrialInfo& t : data.trials) {
-    std::vector<TrialStep> steps = store.LoadTrialSteps(t.id);
+    const std::vector<TrialStep> steps = store.LoadTrialSteps(t.id);
     if (!steps.empty() && steps.back().truth) {
       data.final_centre_dx[t.id] = steps.back().truth->centre_x - kImageCentrePx;
     }
-    for (TrialStep& s : steps) s.frame.reset();
-    data.steps[t.id] = std::move(steps);
+    data.rescored[t.id] = reports::RescoreOverGrid(t, steps);
   }
   for (const ModelRecord& m : data.models) {
     for (const std::int64_t id : m.train_demo_ids) {

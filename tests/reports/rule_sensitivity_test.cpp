@@ -44,12 +44,13 @@ ReportData Data() {
       t.placement = PlacementLabel(offset);
       t.scorer = "auto";
       t.rule = SuccessRule{};
-      d.steps[t.id] = Steps(offset < 0 ? -dx : dx, jump);
-      const TrialScore score = ScoreTrial(d.steps[t.id], TrialEnd::kRan, *t.rule);
+      const std::vector<TrialStep> steps = Steps(offset < 0 ? -dx : dx, jump);
+      const TrialScore score = ScoreTrial(steps, TrialEnd::kRan, *t.rule);
       t.outcome = score.outcome;
       t.reason = score.reason;
       t.closures = score.closures;
       t.judgement = score.judgement;
+      d.rescored[t.id] = RescoreOverGrid(t, steps);
       d.trials.push_back(t);
     }
   }
