@@ -235,7 +235,7 @@ std::string Range(const Spread& s, double scale, int digits) {
 
 Grid SeedGrid(const std::vector<SeedRow>& rows) {
   Grid g{{"Demo Count", "Rep", "Seeds", "Train MSE", "Test MSE", "Test MSE range", "Success rate",
-          "Success range", "Still improving"},
+          "Success range", "Pooled k/n", "95% over runs and trials", "Still improving"},
          {}};
   for (const SeedRow& r : rows) {
     const std::pair<const char*, const SeedCell*> reps[] = {{"delta", &r.delta},
@@ -245,7 +245,9 @@ Grid SeedGrid(const std::vector<SeedRow>& rows) {
       g.rows.push_back({std::to_string(r.demo_count), rep, std::to_string(c->seeds),
                         MeanSd(c->train_mse, 1e3, 2), MeanSd(c->test_mse, 1e3, 2),
                         Range(c->test_mse, 1e3, 2), MeanSd(c->success_rate, 1.0, 2),
-                        Range(c->success_rate, 1.0, 2), std::to_string(c->still_improving)});
+                        Range(c->success_rate, 1.0, 2), Kn(c->pooled),
+                        c->low ? Fixed(*c->low, 2) + ".." + Fixed(*c->high, 2) : "-",
+                        std::to_string(c->still_improving)});
     }
   }
   return g;
@@ -481,7 +483,10 @@ std::string RenderSeedSummary(const std::vector<SeedRow>& rows, Format f,
                               const std::string& context) {
   const std::string what =
       "Over the model seeds of each cell: MSE x1e-3 (rad^2) and each seed's success rate at the "
-      "demonstrated placements, mean +- sample standard deviation, and their range; still "
+      "demonstrated placements, mean +- sample standard deviation, and their range; the "
+      "seeds' trials pooled, with a 95% interval from a two-stage bootstrap (training runs "
+      "with replacement, then each run's trials; at least the pooled Wilson interval), which "
+      "widens when the runs disagree; still "
       "improving: models whose best epoch was the last they ran (stopped at the budget while "
       "the validation MSE was still falling).";
   if (f == Format::kLatex) {

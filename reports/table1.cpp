@@ -98,6 +98,8 @@ std::vector<SeedRow> BuildSeedSummary(const ReportData& data) {
   struct Acc {
     std::vector<double> train, test, rate;
     int improving = 0;
+    SuccessCount pooled;
+    std::vector<std::pair<int, int>> kn;
   };
   std::map<int, std::array<Acc, 2>> cells;
   for (const ModelRecord& m : data.models) {
@@ -107,6 +109,11 @@ std::vector<SeedRow> BuildSeedSummary(const ReportData& data) {
     a.improving += StillImproving(m) ? 1 : 0;
     const SuccessCount& k = per_model[m.id];
     if (k.trials > 0) a.rate.push_back(static_cast<double>(k.successes) / k.trials);
+    a.pooled.successes += k.successes;
+    a.pooled.trials += k.trials;
+    a.pooled.aborted += k.aborted;
+    a.pooled.estopped += k.estopped;
+    a.kn.emplace_back(k.successes, k.trials);
   }
   std::vector<SeedRow> rows;
   for (const auto& [count, acc] : cells) {
@@ -114,8 +121,20 @@ std::vector<SeedRow> BuildSeedSummary(const ReportData& data) {
     row.demo_count = count;
     SeedCell* out[2] = {&row.delta, &row.position};
     for (int r = 0; r < 2; ++r) {
-      *out[r] = {static_cast<int>(acc[r].train.size()), SpreadOf(acc[r].train),
-                 SpreadOf(acc[r].test), SpreadOf(acc[r].rate), acc[r].improving};
+      *out[r] = {static_cast<int>(acc[r].train.size()),
+                 SpreadOf(acc[r].train),
+                 SpreadOf(acc[r].test),
+                 SpreadOf(acc[r].rate),
+                 acc[r].improving,
+                 acc[r].pooled,
+                 std::nullopt,
+                 std::nullopt};
+      if (const auto ci = ClusterBootstrap(acc[r].kn)) {
+        // Never narrower than the pooled trials' own Wilson interval: with
+        // no success (or no failure) in any run there is nothing to redraw.
+        out[r]->low = std::min(ci->low, acc[r].pooled.WilsonLow());
+        out[r]->high = std::max(ci->high, acc[r].pooled.WilsonHigh());
+      }
     }
     rows.push_back(row);
   }
@@ -408,6 +427,42 @@ std::vector<RuleRow> BuildRuleSensitivity(const ReportData& data) {
                    std::move(counts)});
   }
   return out;
+}
+
+std::optional<RateInterval> ClusterBootstrap(const std::vector<std::pair<int, int>>& per_model) {
+  std::vector<std::pair<int, int>> models;
+  for (const auto& kn : per_model) {
+    if (kn.second > 0) models.push_back(kn);
+  }
+  if (models.empty()) return std::nullopt;
+  // splitmix64: a fixed, portable sequence (std:: distributions are not).
+  std::uint64_t state = 0x5eed5eed5eed5eedULL;
+  const auto next = [&state] {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  const auto uniform = [&next] { return static_cast<double>(next() >> 11) * 0x1.0p-53; };
+  std::vector<double> rates;
+  rates.reserve(kBootstrapReplicates);
+  const std::size_t m = models.size();
+  for (int b = 0; b < kBootstrapReplicates; ++b) {
+    long k = 0, n = 0;
+    for (std::size_t s = 0; s < m; ++s) {
+      const auto& [ks, ns] = models[next() % m];
+      const double p = static_cast<double>(ks) / ns;
+      for (int t = 0; t < ns; ++t) k += uniform() < p ? 1 : 0;
+      n += ns;
+    }
+    rates.push_back(static_cast<double>(k) / static_cast<double>(n));
+  }
+  std::sort(rates.begin(), rates.end());
+  const auto at = [&rates](double q) {
+    const auto i = static_cast<std::size_t>(q * static_cast<double>(rates.size() - 1) + 0.5);
+    return rates[std::min(i, rates.size() - 1)];
+  };
+  return RateInterval{at(0.025), at(0.975)};
 }
 
 }  // namespace bc::reports

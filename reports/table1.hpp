@@ -166,7 +166,26 @@ struct SeedCell {
   int seeds = 0;
   Spread train_mse, test_mse, success_rate;
   int still_improving = 0;  ///< models whose best epoch was their last (StillImproving)
+  SuccessCount pooled;      ///< every seed's trials at the demonstrated placements
+  /// 95% interval of the cell's success rate over training runs and trials
+  /// (ClusterBootstrap), widened to the pooled Wilson interval where that is
+  /// wider (no success or no failure anywhere); absent without scored trials.
+  std::optional<double> low, high;
 };
+
+/// A 95% interval for the success rate of a cell whose trials come from a
+/// few training runs: a two-stage (cluster) bootstrap. Each replicate draws
+/// as many models as there are, with replacement, then each drawn model's n
+/// trials with replacement from its own k/n, and takes the pooled rate; the
+/// interval is the 2.5th and 97.5th percentiles of kBootstrapReplicates
+/// replicates from a fixed seed (the same data gives the same interval). It
+/// is wider than the pooled binomial's whenever the runs disagree, which the
+/// pooled k/n hides. Per model (k, n); models without trials are ignored.
+inline constexpr int kBootstrapReplicates = 4000;
+struct RateInterval {
+  double low = 0.0, high = 1.0;
+};
+std::optional<RateInterval> ClusterBootstrap(const std::vector<std::pair<int, int>>& per_model);
 struct SeedRow {
   int demo_count = 0;
   SeedCell delta, position;

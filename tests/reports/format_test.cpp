@@ -271,7 +271,7 @@ TEST(SeedSummary, MeanSampleSdAndRangeOverTheSeedsOfACell) {
   EXPECT_FALSE(rows[0].delta.test_mse.sd);  // one seed: no spread
   const std::string csv = RenderSeedSummary(rows, Format::kCsv);
   EXPECT_NE(csv.find("4,position,2,13.23 +- 0.00,190.08 +- 1.41,189.08..191.08,0.25 +- 0.35,"
-                     "0.00..0.50,0\n"),
+                     "0.00..0.50,1/4,0.00..0.75,0\n"),
             std::string::npos)
       << csv;
 }

@@ -100,3 +100,38 @@ TEST(RuleSensitivity, ScoresTheStoredStepsAgainUnderEachTolerance) {
 
 }  // namespace
 }  // namespace bc::reports
+
+namespace bc::reports {
+namespace {
+
+// Three training runs that agree and three that disagree pool to the same
+// 30/60; only the interval over runs and trials tells them apart.
+TEST(ClusterBootstrap, WidensWhenTheTrainingRunsDisagree) {
+  const auto agree = ClusterBootstrap({{10, 20}, {10, 20}, {10, 20}});
+  const auto disagree = ClusterBootstrap({{0, 20}, {20, 20}, {10, 20}});
+  ASSERT_TRUE(agree && disagree);
+  SuccessCount pooled;
+  pooled.successes = 30;
+  pooled.trials = 60;
+  const double wilson = pooled.WilsonHigh() - pooled.WilsonLow();
+  // Agreeing runs: about the binomial's width (trials are the only noise).
+  EXPECT_NEAR(agree->high - agree->low, wilson, 0.1 * wilson);
+  EXPECT_LT(agree->low, 0.5);
+  EXPECT_GT(agree->high, 0.5);
+  // Disagreeing runs: a rate anywhere from about a third to two thirds is
+  // one redraw of the runs away.
+  EXPECT_GT(disagree->high - disagree->low, 1.5 * wilson);
+  EXPECT_LE(disagree->low, 0.2);
+  EXPECT_GE(disagree->high, 0.8);
+  // A fixed seed: the same data gives the same interval.
+  const auto again = ClusterBootstrap({{0, 20}, {20, 20}, {10, 20}});
+  EXPECT_EQ(again->low, disagree->low);
+  EXPECT_EQ(again->high, disagree->high);
+  EXPECT_FALSE(ClusterBootstrap({}));
+  EXPECT_FALSE(ClusterBootstrap({{0, 0}}));  // a model without scored trials
+  const auto all = ClusterBootstrap({{20, 20}, {20, 20}});
+  EXPECT_EQ(all->low, 1.0);  // no failure anywhere: nothing to redraw
+}
+
+}  // namespace
+}  // namespace bc::reports
