@@ -44,8 +44,9 @@ std::string ReproduceCommand(const ExperimentConfig& c) {
          Joined(c.seeds, [](std::uint64_t s) { return std::to_string(s); }) + " --trials " +
          std::to_string(c.trials) + " --offsets " + Joined(c.offsets, Number) + " --gen-trials " +
          std::to_string(c.gen_trials) + " --pool " + std::to_string(c.pool) + " --pool-seed " +
-         std::to_string(c.pool_seed) + " --epochs " + std::to_string(c.epochs) + " --min-steps " +
-         std::to_string(c.min_steps) + " --bench " + c.bench.Id();
+         std::to_string(c.pool_seed) + " --epochs " + std::to_string(c.epochs) + " --patience " +
+         std::to_string(c.patience) + " --min-steps " + std::to_string(c.min_steps) + " --bench " +
+         c.bench.Id();
 }
 
 std::string Hex64(std::uint64_t v) {

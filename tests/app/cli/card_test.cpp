@@ -28,6 +28,8 @@ TEST_F(CardCli, CardOfAStoredExperimentReproducesAndChecksumsIt) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("--bench bench:1"), std::string::npos);
+  // Every setting of the stopping rule is in the command, so it trains alike.
+  EXPECT_NE(r.out.find("--epochs 1 --patience 3 --min-steps 5"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"id\": \"bench:1\""), std::string::npos);  // the bench, pretty
   db::Store store = db::Store::OpenReadOnly(DbPath());
   const reports::CardData card = LoadCardData(store, id);
