@@ -111,15 +111,16 @@ ClosureJudgement Judge(const std::vector<TrialStep>& steps, int at, const Succes
 
 TrialScore ScoreTrial(const std::vector<TrialStep>& steps, TrialEnd end, const SuccessRule& rule) {
   TrialScore score = ScoreCommon(steps, end);
-  if (!score.closures.empty() && end == TrialEnd::kRan) {
-    score.judgement = Judge(steps, PositionOf(steps, score.closures.front().step), rule);
-  }
-  if (score.reason != FailureReason::kNone) return score;
+  if (score.closures.empty() || end != TrialEnd::kRan) return score;
   const int at = PositionOf(steps, score.closures.front().step);
+  score.judgement = Judge(steps, at, rule);
+  if (score.reason != FailureReason::kNone) return score;
+  // Settled as IsSettled says, from the window Judge measured.
+  const auto& settle = score.judgement->settle_step_rad;
   const bool centred = at >= 0 && steps[at].truth && IsCentred(*steps[at].truth, rule);
   if (!centred) {
     score.reason = FailureReason::kNotCentred;
-  } else if (!IsSettled(steps, at, rule)) {
+  } else if (!settle || *settle > rule.settle_step_rad) {
     score.reason = FailureReason::kNotSettled;
   } else {
     score.outcome = TrialOutcome::kSuccess;

@@ -186,11 +186,8 @@ std::string RenderCard(const CardData& c) {
     o << "The operator judged whether the arm had settled on the plant; the closures were "
          "counted automatically.\n\n";
   } else {
-    o << "A trial succeeds with exactly one gripper closure, made while ";
-    for (std::size_t i = 0; i < c.rules.size(); ++i) {
-      o << (i == 0 ? "" : "; or, for some trials, while ") << RuleText(c.rules[i]);
-    }
-    o << ".\n\n";
+    o << "A trial succeeds with exactly one gripper closure, made while " << RulesText(c.rules)
+      << ".\n\n";
   }
 
   o << "## Results\n\n" << c.results_markdown << "\n";

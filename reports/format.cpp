@@ -401,15 +401,7 @@ std::string TrialContext(const ReportData& data) {
   std::string bench_list;
   for (const std::string& b : benches) bench_list += (bench_list.empty() ? "" : ", ") + b;
   const bool by_truth = scorers.size() == 1 && *scorers.begin() == "auto";
-  std::string rules;
-  const std::vector<SuccessRule> judged_by = RulesOf(data);
-  for (std::size_t i = 0; i < judged_by.size(); ++i) {
-    rules += (i == 0                      ? ""
-              : i + 1 == judged_by.size() ? " (or, for some trials, "
-                                          : "; or ") +
-             RuleText(judged_by[i]);
-  }
-  if (judged_by.size() > 1) rules += ")";
+  const std::string rules = RulesText(RulesOf(data));
   return "Each model ran " + range(lo, hi) + " trials of 10 s at the demonstrated placements (" +
          range(s_lo, s_hi) + " model seed" + (s_hi == 1 ? "" : "s") + " per cell), on " +
          bench_list + ". A trial succeeds with exactly one gripper closure, made while " +
@@ -417,6 +409,18 @@ std::string TrialContext(const ReportData& data) {
          ", scored " +
          (by_truth ? "from the simulator's ground truth" : "by the operator or from ground truth") +
          ".";
+}
+
+std::string RulesText(const std::vector<SuccessRule>& rules) {
+  std::string out;
+  for (std::size_t i = 0; i < rules.size(); ++i) {
+    out += (i == 0                  ? ""
+            : i + 1 == rules.size() ? " (or, for some trials, "
+                                    : "; or ") +
+           RuleText(rules[i]);
+  }
+  if (rules.size() > 1) out += ")";
+  return out;
 }
 
 std::string RuleText(const SuccessRule& rule) {

@@ -42,6 +42,10 @@ std::string NotCountedNote(const std::vector<Table1Row>& rows);
 /// before it (on the servo horns: the arm an observer sees)". Plain text.
 std::string RuleText(const SuccessRule& rule);
 
+/// The rules trials were judged by, as one clause: RuleText of the first,
+/// then " (or, for some trials, ...)" for the others. Empty for none.
+std::string RulesText(const std::vector<SuccessRule>& rules);
+
 /// The station's account of the trials behind a report, for captions: how
 /// many trials a model ran at the demonstrated placements, over how many
 /// model seeds, on which bench, how success was scored. Plain text, one or

@@ -212,15 +212,14 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
       (std::abs(t.offset) >= 1.0 ? c.trials.demonstrated : c.trials.intermediate) += 1;
     }
     if (!t.bench.empty()) benches.insert(t.bench);
-    if (t.rule && std::find(c.rules.begin(), c.rules.end(), *t.rule) == c.rules.end()) {
-      c.rules.push_back(*t.rule);
-    }
   }
   c.trial_steps = TrialOptions{}.steps;
   c.max_step = kAl5dLimits.max_step;
   c.benches.assign(benches.begin(), benches.end());
-  c.results_markdown = reports::RenderReport(LoadReportData(store, id), reports::Format::kMarkdown,
-                                             reports::Section::kAll);
+  const reports::ReportData data = LoadReportData(store, id);
+  c.rules = reports::RulesOf(data);
+  c.results_markdown =
+      reports::RenderReport(data, reports::Format::kMarkdown, reports::Section::kAll);
   return c;
 }
 
