@@ -12,11 +12,13 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <thread>
 #include <utility>
 
 namespace bc::formats {
@@ -345,7 +347,8 @@ void CheckGzipChunks(hid_t ds, const std::vector<hsize_t>& dims, const std::vect
       Ok(H5Dread_chunk(ds, H5P_DEFAULT, at.data(), &filters, raw.data()), file, "read " + name);
       if (!InflatesWithin(raw, size - (fletcher_after && size >= 4 ? 4 : 0), chunk_bytes)) {
         throw FormatError(file + ": " + name + " holds a gzip chunk that does not inflate to " +
-                          std::to_string(chunk_bytes) + " bytes (damaged, or a decompression bomb)");
+                          std::to_string(chunk_bytes) +
+                          " bytes (damaged, or a decompression bomb)");
       }
     }
     std::size_t i = dims.size();
@@ -548,8 +551,8 @@ nlohmann::json ReadAttrs(hid_t obj, const std::string& file) {
 }
 
 /// A 1-D dataset of strings (fixed-length or variable-length).
-std::vector<std::string> ReadStrings(hid_t parent, const std::string& link,
-                                     const std::string& file, const std::string& path) {
+std::vector<std::string> ReadStrings(hid_t parent, const std::string& link, const std::string& file,
+                                     const std::string& path) {
   const std::string what = "read " + path;
   Handle ds = Own(H5Dopen2(parent, link.c_str(), H5P_DEFAULT), H5Dclose, file, what);
   Handle type = Own(H5Dget_type(ds.get()), H5Tclose, file, what);
@@ -712,16 +715,19 @@ struct RobomimicReader::Impl {
 namespace {
 
 bool g_in_probe = false;  // the probe's child reads without probing again
+std::chrono::milliseconds g_probe_limit = kDefaultProbeLimit;
 
 extern "C" void ProbeCrashed(int) { _exit(3); }
 
 /// HDF5 1.10 dereferences null on some damaged headers (an attribute table
-/// in H5Aiterate2, found by fuzz_import) instead of failing. So a child
-/// process first reads the file's metadata as the reader will: the
-/// summary, every demo's datasets, attributes and chunks (Check, Shapes,
-/// ReadMeta) and `info`'s actions. A child that dies refuses the file; the
-/// parent then reads the same bytes the same way. Costs a fork and one more
-/// read of the metadata and chunk index, never of the frames.
+/// in H5Aiterate2, found by fuzz_import) instead of failing, and on others
+/// loops for ever (a global heap's collection list under H5HG_read, found by
+/// fuzz_import too). So a child process first reads the file's metadata as
+/// the reader will: the summary, every demo's datasets, attributes and
+/// chunks (Check, Shapes, ReadMeta) and `info`'s actions. A child that dies,
+/// or has not finished within the probe's limit (it is killed), refuses the
+/// file; the parent then reads the same bytes the same way. Costs a fork and
+/// one more read of the metadata and chunk index, never of the frames.
 void ProbeInChild(const std::string& path) {
   std::fflush(nullptr);
   const pid_t pid = ::fork();
@@ -757,8 +763,29 @@ void ProbeInChild(const std::string& path) {
     }
     _exit(0);
   }
+  // Poll the child up to the limit, from 1 ms apart to 20 ms (a sound
+  // file's metadata takes milliseconds; a slow disk may take seconds).
+  const auto deadline = std::chrono::steady_clock::now() + g_probe_limit;
+  auto nap = std::chrono::microseconds(1000);
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) {
+      throw FormatError(path + ": the reader's probe was lost (" + std::strerror(errno) + ")");
+    }
+    if (std::chrono::steady_clock::now() >= deadline) {
+      ::kill(pid, SIGKILL);
+      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      const auto ms = g_probe_limit.count();
+      throw FormatError(
+          path + ": HDF5 did not finish reading its metadata in " +
+          (ms % 1000 == 0 ? std::to_string(ms / 1000) + " s" : std::to_string(ms) + " ms") +
+          " (a damaged file); refused");
+    }
+    std::this_thread::sleep_for(nap);
+    nap = std::min(nap * 2, std::chrono::microseconds(20000));
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     throw FormatError(path + ": HDF5 crashed reading it (a damaged file); refused");
@@ -766,6 +793,8 @@ void ProbeInChild(const std::string& path) {
 }
 
 }  // namespace
+
+void SetProbeLimit(std::chrono::milliseconds limit) { g_probe_limit = limit; }
 
 RobomimicReader::RobomimicReader(const std::string& path) : impl_(new Impl) {
   SilenceHdf5Errors();
@@ -809,10 +838,10 @@ RobomimicReader::RobomimicReader(const std::string& path) : impl_(new Impl) {
       const nlohmann::json attrs = ReadAttrs(g.get(), path);
       std::int64_t samples = 0;
       if (attrs.contains("num_samples") && attrs["num_samples"].is_number_unsigned()) {
-        samples = attrs["num_samples"].get<std::uint64_t>() >
-                          static_cast<std::uint64_t>(kMaxDemoSteps)
-                      ? kMaxDemoSteps + 1
-                      : attrs["num_samples"].get<std::int64_t>();
+        samples =
+            attrs["num_samples"].get<std::uint64_t>() > static_cast<std::uint64_t>(kMaxDemoSteps)
+                ? kMaxDemoSteps + 1
+                : attrs["num_samples"].get<std::int64_t>();
       } else if (attrs.contains("num_samples") && attrs["num_samples"].is_number_integer()) {
         samples = attrs["num_samples"].get<std::int64_t>();
       } else if (KindOf(g.get(), "actions") == H5I_DATASET) {
@@ -822,10 +851,10 @@ RobomimicReader::RobomimicReader(const std::string& path) : impl_(new Impl) {
                       : static_cast<std::int64_t>(a.dims[0]);
       }
       if (samples < 0 || samples > kMaxDemoSteps) {
-        throw FormatError(path + ": " + name + " has " +
-                          (samples < 0 ? std::to_string(samples) : "more than " +
-                                                                       std::to_string(kMaxDemoSteps)) +
-                          " samples, need 0.." + std::to_string(kMaxDemoSteps));
+        throw FormatError(
+            path + ": " + name + " has " +
+            (samples < 0 ? std::to_string(samples) : "more than " + std::to_string(kMaxDemoSteps)) +
+            " samples, need 0.." + std::to_string(kMaxDemoSteps));
       }
       s.samples[name] = samples;
       sum += samples;  // at most kMaxFileDemos * kMaxDemoSteps: no overflow
@@ -1039,11 +1068,11 @@ void RobomimicReader::ForEachStep(const std::string& demo, const DemoLayout& lay
       step.joints = joints[i];
       step.action = actions[i];
       for (int k = 0; k < kJointCount; ++k) {
-        for (const auto& [v, path] : {std::pair{step.joints[k], &paths[1]},
-                                      std::pair{step.action[k], &paths[2]}}) {
+        for (const auto& [v, path] :
+             {std::pair{step.joints[k], &paths[1]}, std::pair{step.action[k], &paths[2]}}) {
           if (!std::isfinite(v)) {
-            throw FormatError(file + ": " + demo + "/" + *path + " has a non-finite value at step " +
-                              std::to_string(step.index));
+            throw FormatError(file + ": " + demo + "/" + *path +
+                              " has a non-finite value at step " + std::to_string(step.index));
           }
         }
       }

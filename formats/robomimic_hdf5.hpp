@@ -17,6 +17,7 @@
 //
 // Every failure is FormatError with one line naming the file and the problem;
 // HDF5's own error stack is never printed.
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -40,18 +41,18 @@ void SilenceHdf5Errors();
 // dataset must also hold what it declares (no unwritten chunks, no
 // external or virtual storage). Reading streams kReadBlockSteps steps at a
 // time, so memory is one block plus one chunk, never a demo or a dataset.
-inline constexpr std::int64_t kMaxDemoSteps = 10000;     ///< per demo (1000 s at 10 Hz, 123 MB)
-inline constexpr std::int64_t kMaxFileSteps = 1000000;   ///< per file (12.3 GB of frames)
-inline constexpr std::int64_t kMaxFileDemos = 10000;     ///< demo_N groups per file
-inline constexpr std::uint64_t kMaxGroupLinks = 20000;   ///< links in any group
-inline constexpr std::size_t kMaxNameBytes = 255;        ///< link names, mask entries
-inline constexpr std::uint64_t kMaxAttributes = 256;     ///< attributes per object
-inline constexpr std::size_t kMaxStringBytes = 1 << 20;  ///< a string attribute (env_args)
-inline constexpr std::size_t kMaxMaskNames = 10000;      ///< names in one filter key
-inline constexpr std::size_t kMaxMasks = 64;             ///< filter keys
+inline constexpr std::int64_t kMaxDemoSteps = 10000;       ///< per demo (1000 s at 10 Hz, 123 MB)
+inline constexpr std::int64_t kMaxFileSteps = 1000000;     ///< per file (12.3 GB of frames)
+inline constexpr std::int64_t kMaxFileDemos = 10000;       ///< demo_N groups per file
+inline constexpr std::uint64_t kMaxGroupLinks = 20000;     ///< links in any group
+inline constexpr std::size_t kMaxNameBytes = 255;          ///< link names, mask entries
+inline constexpr std::uint64_t kMaxAttributes = 256;       ///< attributes per object
+inline constexpr std::size_t kMaxStringBytes = 1 << 20;    ///< a string attribute (env_args)
+inline constexpr std::size_t kMaxMaskNames = 10000;        ///< names in one filter key
+inline constexpr std::size_t kMaxMasks = 64;               ///< filter keys
 inline constexpr std::uint64_t kMaxChunkBytes = 16 << 20;  ///< one chunk, uncompressed
 inline constexpr std::uint64_t kMaxChunks = 100000;        ///< chunks of one dataset
-inline constexpr std::uint64_t kMaxRowValues = 1024;     ///< values per step of `info`'s actions
+inline constexpr std::uint64_t kMaxRowValues = 1024;       ///< values per step of `info`'s actions
 inline constexpr int kReadBlockSteps = 64;
 
 /// One step of a demo as the reader streams it.
@@ -126,6 +127,13 @@ struct DemoLayout {
   std::string joint_key;
   int samples = 0;
 };
+
+/// How long a reader's probe (a child process that reads the file's
+/// metadata first, because HDF5 1.10 crashes or loops on some damaged files)
+/// may take before the file is refused. 30 s unless set; the fuzz targets
+/// and tests set less.
+inline constexpr std::chrono::milliseconds kDefaultProbeLimit{30000};
+void SetProbeLimit(std::chrono::milliseconds limit);
 
 /// Reads a robomimic file. Opening reads the summary; Check and Read look at
 /// one demo.

@@ -4,13 +4,14 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <zlib.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <filesystem>
 #include <tuple>
 
 #include "tests/formats/hdf5_handmade.hpp"
+#include "tests/test_paths.hpp"
 
 namespace bc::formats {
 namespace {
@@ -240,11 +241,13 @@ TEST_F(RobomimicHdf5, RefusesADemoWhoseChunksWereNeverWritten) {
   }
   RobomimicReader r(path);
   EXPECT_EQ(Refusal([&] { r.Check("demo_0"); }),
-            path + ": demo_0/obs/wrist_rgb declares 150 steps but 149 of its 150 chunks were "
-                   "never written");
+            path +
+                ": demo_0/obs/wrist_rgb declares 150 steps but 149 of its 150 chunks were "
+                "never written");
   EXPECT_EQ(Refusal([&] { r.Check("demo_1"); }),
-            path + ": demo_1/obs/joint_pos declares 144 bytes but the file holds 0 of them "
-                   "(never written)");
+            path +
+                ": demo_1/obs/joint_pos declares 144 bytes but the file holds 0 of them "
+                "(never written)");
 }
 
 // A filter key's names are bounded in count and length before any is read
@@ -273,7 +276,8 @@ TEST_F(RobomimicHdf5, ActionRangeRefusesActionsOverTheCaps) {
        {std::tuple{std::vector<hsize_t>{hsize_t{1} << 28, 6}, std::vector<hsize_t>{1024, 6},
                    "demo_0/actions has 268435456 steps, at most 10000"},
         std::tuple{std::vector<hsize_t>{hsize_t{1} << 32, hsize_t{1} << 32},
-                   std::vector<hsize_t>{1, 1024}, "demo_0/actions has 4294967296 steps, at most 10000"},
+                   std::vector<hsize_t>{1, 1024},
+                   "demo_0/actions has 4294967296 steps, at most 10000"},
         std::tuple{std::vector<hsize_t>{4, 6}, std::vector<hsize_t>{1, 6},
                    "demo_0/actions declares 4 steps but 4 of its 4 chunks were never written"}}) {
     const std::string path = Path("actions.hdf5");
@@ -316,8 +320,9 @@ TEST_F(RobomimicHdf5, RefusesAGzipChunkThatInflatesPastTheCap) {
   }
   RobomimicReader r(path);
   EXPECT_EQ(Refusal([&] { r.Check("demo_0"); }),
-            path + ": demo_0/obs/wrist_rgb holds a gzip chunk that does not inflate to 12288 "
-                   "bytes (damaged, or a decompression bomb)");
+            path +
+                ": demo_0/obs/wrist_rgb holds a gzip chunk that does not inflate to 12288 "
+                "bytes (damaged, or a decompression bomb)");
 }
 
 // A FIFO is refused at once (it would block HDF5's open forever).
@@ -325,6 +330,20 @@ TEST_F(RobomimicHdf5, RefusesAFifoWithoutWaitingOnIt) {
   const std::string path = Path("pipe.hdf5");
   ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
   EXPECT_EQ(Refusal([&] { RobomimicReader r(path); }), path + ": a FIFO, not a regular file");
+}
+
+// A damaged global heap on which HDF5 1.10's H5HG_read loops for ever (found
+// by fuzz_import; it hung `dataset info` and the fuzzer) is refused when the
+// reader's probe runs out of time, and the parent never reads it.
+TEST_F(RobomimicHdf5, RefusesAFileOnWhichHdf5LoopsWhenTheProbeRunsOutOfTime) {
+  const std::string path =
+      std::string(bc::testing::TestDataDir()) + "/fuzz/import/hdf5-loops-in-global-heap-read";
+  SetProbeLimit(std::chrono::milliseconds(300));
+  const std::string why = Refusal([&] { RobomimicReader r(path); });
+  SetProbeLimit(kDefaultProbeLimit);
+  EXPECT_EQ(why, path +
+                     ": HDF5 did not finish reading its metadata in 300 ms (a damaged file); "
+                     "refused");
 }
 
 }  // namespace

@@ -112,6 +112,10 @@ inline void FuzzMerge(const std::uint8_t* data, std::size_t size) {
 /// import` checks a file before it touches a store (the import writes only
 /// what CheckImport passed). Refusals are FormatError or CliError.
 inline void FuzzImport(const std::uint8_t* data, std::size_t size) {
+  // A file on which HDF5 loops is refused when the probe's limit runs out:
+  // 2 s, not the station's 30, so such an input costs the fuzzer little.
+  static const bool limited = (formats::SetProbeLimit(std::chrono::seconds(2)), true);
+  (void)limited;
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("bc-fuzz-import-" + std::to_string(::getpid()) + ".hdf5"))
                                .string();
