@@ -70,6 +70,7 @@ struct DemoInfo {
 
 /// The values of DemoInfo::source.
 inline constexpr const char* kSourceSimOperator = "sim operator";
+inline constexpr const char* kSourceSimScripted = "sim scripted expert";
 inline constexpr const char* kSourceKeyboard = "keyboard";
 inline constexpr const char* kSourceGamepad = "gamepad";
 inline constexpr const char* kSourceFile = "file";

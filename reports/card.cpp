@@ -103,6 +103,11 @@ std::string RenderCard(const CardData& c) {
     o << "\nWhere they came from:\n\n";
     for (const std::string& line : c.pool_sources) o << "- " << Cell(line) << "\n";
   }
+  if (!c.operators.empty()) {
+    o << "\nWho recorded them (each habit's range over these demos, drawn from the demo's "
+         "seed):\n\n";
+    for (const std::string& line : c.operators) o << "- " << Cell(line) << "\n";
+  }
   if (!c.other_counts.empty()) {
     o << "\nRecorded on the same bench but not in the pool (discarded, cut short, or beyond "
          "what the pool needed):\n\n";

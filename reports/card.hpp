@@ -52,6 +52,9 @@ struct CardData {
   /// station (driver sim, bench bench:1)", "demo 7: imported from f.hdf5
   /// data/demo_0"); not rendered when empty.
   std::vector<std::string> pool_sources;
+  /// The simulated operators who recorded the pool and the habits they drew
+  /// (sim::SummariseOperators), one line each; empty for no simulated demo.
+  std::vector<std::string> operators;
   bool pool_imported = false;  ///< the pool holds imported demos: no command records them
   std::uint64_t split_seed = 0;
   int split_train = 0, split_val = 0, split_test = 0;

@@ -29,6 +29,7 @@ struct CollectArgs {
   std::uint64_t seed = 0;
   std::string bench = "bench:1";  ///< a fixed bench unless randomised scenes are asked for
   int camera_latency_ms = 0;
+  std::string sim_operator = "human-like";
   bool quiet = false;
 };
 
@@ -55,7 +56,7 @@ void RunCollect(const CollectArgs& a) {
                       p.last.frame_count, std::string(ToString(p.last.status)).c_str());
         line.Update(buf, p.done == p.total, static_cast<double>(p.done) / std::max(1, p.total));
       },
-      nullptr, bench, a.camera_latency_ms);
+      nullptr, bench, a.camera_latency_ms, *sim::ParseSimOperator(a.sim_operator));
   line.Done();
   std::printf("recorded %zu demos (%d complete) into %s: ids %lld..%lld\n", demos.size(), complete,
               a.db.c_str(), demos.empty() ? 0LL : static_cast<long long>(demos.front().id),
@@ -165,6 +166,10 @@ void AddCollectCommand(CLI::App& app) {
       ->add_option("--camera-latency", c->camera_latency_ms,
                    "ms the sim camera's frame lags the arm, 0..100 (100: one tick; default 0)")
       ->check(IntIn(0, 100));
+  collect
+      ->add_option("--operator", c->sim_operator,
+                   "human-like (default) or scripted (the earlier scripted expert)")
+      ->check(SimOperatorName());
   collect->add_flag("--quiet", c->quiet, "No progress line");
   collect->callback([c] { RunCollect(*c); });
 

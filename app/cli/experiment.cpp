@@ -42,6 +42,7 @@ struct ExperimentArgs {
   std::optional<std::int64_t> resume;
   /// Empty unless given: a new sweep's default, and with --resume the stored bench.
   std::optional<std::string> bench;
+  std::string sim_operator = "human-like";
   bool quiet = false;
   int jobs = DefaultJobs();
 };
@@ -73,6 +74,7 @@ ExperimentConfig ConfigFrom(const ExperimentArgs& a) {
   }
   c.pool_seed = a.pool_seed;
   if (a.bench) c.bench = ParseBench(*a.bench);
+  c.sim_operator = *sim::ParseSimOperator(a.sim_operator);  // checked by the option
   c.Validate();
   return c;
 }
@@ -174,6 +176,10 @@ std::vector<CLI::Option*> AddSweepSettings(CLI::App& cmd, ExperimentArgs& a) {
   settings.push_back(
       AddOptional(cmd, "--min-steps", a.min_steps, "Adam steps at least per model (default 300)")
           ->check(IntIn(0, kMaxMinSteps)));
+  settings.push_back(cmd.add_option("--operator", a.sim_operator,
+                                    "Who records the pool: human-like (default) or scripted (the "
+                                    "earlier scripted expert)")
+                         ->check(SimOperatorName()));
   return settings;
 }
 

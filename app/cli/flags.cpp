@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "drivers/sim/sim_operator.hpp"
+
 namespace bc::app {
 
 CLI::Validator IntIn(std::int64_t lo, std::int64_t hi, std::string why) {
@@ -28,6 +30,15 @@ CLI::Validator Seed() {
         return "'" + text + "' is not a seed (a whole number in [0, 18446744073709551615])";
       },
       "[0, 2^64-1]", "Seed");
+}
+
+CLI::Validator SimOperatorName() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (sim::ParseSimOperator(text)) return "";
+        return "'" + text + "': use human-like or scripted";
+      },
+      "human-like|scripted", "SimOperator");
 }
 
 CLI::Validator CameraDevice() {

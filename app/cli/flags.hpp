@@ -25,6 +25,8 @@ CLI::Validator IntIn(std::int64_t lo, std::int64_t hi, std::string why = "");
 CLI::Validator RecordId();
 /// A seed: a whole number in [0, 2^64-1], without a sign.
 CLI::Validator Seed();
+/// A simulated operator: human-like or scripted.
+CLI::Validator SimOperatorName();
 /// A real number strictly between lo and hi.
 CLI::Validator RealBetween(double lo, double hi);
 /// A camera: a V4L2 index in [0, 255] (digits only, as the driver reads it),

@@ -5,7 +5,6 @@
 #include "app/services/benches.hpp"
 #include "app/services/provenance.hpp"
 #include "app/services/timed.hpp"
-#include "drivers/sim/expert_teleop.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
 #include "engine/queued_sink.hpp"
@@ -16,7 +15,7 @@ std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const Placeme
                                       std::uint64_t seed,
                                       const std::function<void(const CollectProgress&)>& progress,
                                       const std::atomic<bool>* stop, const sim::Bench& bench,
-                                      int camera_latency_ms) {
+                                      int camera_latency_ms, sim::SimOperator op) {
   if (count < 1) throw CliError("--count must be at least 1");
   const CostScope cost(Cost::kPool);
   const std::string bench_id = RecordBench(store, bench);
@@ -29,26 +28,26 @@ std::vector<DemoInfo> CollectSimDemos(db::Store& store, int count, const Placeme
     const std::uint64_t demo_seed = DeriveSeed(seed, static_cast<std::uint64_t>(i));
     VirtualClock clock;
     sim::SimWorld world(plan.OffsetFor(i), demo_seed, clock, options);
-    sim::ExpertTeleop expert(world, demo_seed);
+    const std::unique_ptr<Teleop> expert = sim::MakeSimOperator(op, world, demo_seed);
     DemoInfo info;
     info.bench = bench_id;
     info.offset = world.offset();
     info.placement = PlacementLabel(info.offset);
     info.start_pose = world.StartPose();
-    info.operator_name = "expert-sim";
-    info.source = kSourceSimOperator;
+    info.operator_name = sim::SimOperatorDemoName(op);
+    info.source = op == sim::SimOperator::kScripted ? kSourceSimScripted : kSourceSimOperator;
     info.clock = "virtual";
     info.driver = "sim";
     info.started_ms = UnixMsNow();
     info.seed = demo_seed;
     info.config = world.ConfigJson();
-    info.notes = expert.Describe();
+    info.notes = expert->Describe();
     // Simulated demos are regenerated from their seed: batch the commits.
     auto writer = store.BeginDemo(info, db::FlushPolicy::kBatched);
     info.id = writer->id();
     TimedCamera camera(world.camera(), Cost::kPoolRender);
     TimedDemoSink sink(*writer);
-    RecordResult r = RecordDemo(world.arm(), camera, expert, clock, info, sink, {}, stop);
+    RecordResult r = RecordDemo(world.arm(), camera, *expert, clock, info, sink, {}, stop);
     if (writer->store_fault()) {
       // The writer has recorded the cause on this demo (or removed it when
       // it kept no frame); the store takes nothing more, so stop here.

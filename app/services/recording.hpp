@@ -13,6 +13,7 @@
 #include "app/common/inputs.hpp"
 #include "db/store.hpp"
 #include "drivers/sim/bench.hpp"
+#include "drivers/sim/sim_operator.hpp"
 #include "engine/recorder.hpp"
 #include "engine/records.hpp"
 
@@ -23,7 +24,8 @@ struct CollectProgress {
   DemoInfo last;  ///< the demo just recorded
 };
 
-/// Records `count` scripted-expert demos in the simulator on a virtual clock.
+/// Records `count` demos in the simulator on a virtual clock, driven by `op`
+/// (the human-like operator unless the scripted expert is asked for).
 /// Demo i uses seed DeriveSeed(seed, i) and placement plan.OffsetFor(i), on
 /// `bench` (stored, and named by every demo; bench:1 as `collect` records).
 std::vector<DemoInfo> CollectSimDemos(
@@ -31,7 +33,7 @@ std::vector<DemoInfo> CollectSimDemos(
     const std::function<void(const CollectProgress&)>& progress,
     const std::atomic<bool>* stop = nullptr,
     const sim::Bench& bench = sim::Bench::FromSeed(sim::kDefaultBenchSeed),
-    int camera_latency_ms = 0);
+    int camera_latency_ms = 0, sim::SimOperator op = sim::SimOperator::kHumanLike);
 
 /// Records one demo with any arm, camera, teleop and clock (the console's
 /// keyboard or gamepad on the real arm or the sim on a wall clock, the expert

@@ -14,6 +14,7 @@
 #include "app/sweep/console_work.hpp"
 #include "app/sweep/experiment.hpp"
 #include "db/frame_checksum.hpp"
+#include "drivers/sim/sim_operator.hpp"
 #include "engine/nn/trainer.hpp"
 #include "engine/trial_runner.hpp"
 #include "reports/format.hpp"
@@ -46,7 +47,7 @@ std::string ReproduceCommand(const ExperimentConfig& c) {
          std::to_string(c.gen_trials) + " --pool " + std::to_string(c.pool) + " --pool-seed " +
          std::to_string(c.pool_seed) + " --epochs " + std::to_string(c.epochs) + " --patience " +
          std::to_string(c.patience) + " --min-steps " + std::to_string(c.min_steps) + " --bench " +
-         c.bench.Id();
+         c.bench.Id() + " --operator " + sim::SimOperatorName(c.sim_operator);
 }
 
 std::string Hex64(std::uint64_t v) {
@@ -118,6 +119,7 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
   std::set<std::string> benches, calibrations;
   if (!main_bench.empty()) benches.insert(main_bench);
   std::map<std::string, int> recorded;  // "driver sim, bench bench:1" -> demos of the pool
+  std::map<sim::SimOperator, std::vector<std::uint64_t>> operator_seeds;
   for (const DemoInfo& d : store.ListDemos()) {
     const std::string bench = d.bench.empty() ? "randomised" : d.bench;
     const bool in_pool = pool.count(d.id) > 0;
@@ -137,11 +139,15 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
         c.pool_imported = true;
       } else {
         ++recorded["driver " + d.driver + ", bench " + bench];
+        if (const auto op = sim::SimOperatorOfDemo(d)) operator_seeds[*op].push_back(d.seed);
       }
     }
     (in_pool ? c.pool_counts : c.other_counts).push_back({d.placement, StatusName(d.status), 1});
   }
   c.pool = static_cast<int>(pool.size());
+  for (const auto& [op, seeds] : operator_seeds) {
+    c.operators.push_back(sim::SummariseOperators(op, seeds));
+  }
   std::vector<std::string> sources;
   for (const auto& [where, n] : recorded) {
     sources.push_back(std::to_string(n) + " recorded by this station (" + where + ")");

@@ -55,6 +55,7 @@ std::string ExperimentConfig::ToJson() const {
   j["min_steps"] = min_steps;
   j["demo_ids"] = demo_ids;
   j["bench"] = bench.Id();
+  j["operator"] = sim::SimOperatorName(sim_operator);
   j["driver"] = "sim";
   return j.dump();
 }
@@ -85,6 +86,11 @@ ExperimentConfig ExperimentConfig::FromJson(const std::string& text) {
     c.demo_ids = j.at("demo_ids").get<std::vector<std::int64_t>>();
     // Experiments stored before benches were chosen all ran on the randomised scenes.
     c.bench = ParseBench(j.value("bench", sim::Bench::Randomised().Id()));
+    // Sweeps stored before the operator was chosen recorded with the default one.
+    const std::string op = j.value("operator", sim::SimOperatorName(sim::SimOperator::kHumanLike));
+    const auto parsed = sim::ParseSimOperator(op);
+    if (!parsed) throw CliError("stored experiment config: unknown operator '" + op + "'");
+    c.sim_operator = *parsed;
   } catch (const nlohmann::json::exception& e) {
     throw CliError(std::string("stored experiment config is malformed: ") + e.what());
   }

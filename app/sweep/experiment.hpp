@@ -14,6 +14,7 @@
 
 #include "db/store.hpp"
 #include "drivers/sim/bench.hpp"
+#include "drivers/sim/sim_operator.hpp"
 #include "engine/nn/trainer.hpp"
 #include "engine/records.hpp"
 
@@ -38,6 +39,9 @@ struct ExperimentConfig {
   /// "randomised" or "bench:SEED"): one bench per experiment, so its cells
   /// compare alike.
   sim::Bench bench = sim::Bench::FromSeed(sim::kDefaultBenchSeed);
+  /// Who records the pool's new demos (and whose stored demos it reuses):
+  /// the human-like operator, or the earlier scripted expert (the ablation).
+  sim::SimOperator sim_operator = sim::SimOperator::kHumanLike;
 
   /// The `--quick` sweep: demo counts 2 and 4, short training, few trials.
   static ExperimentConfig Quick();

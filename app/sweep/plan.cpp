@@ -16,8 +16,9 @@ constexpr std::uint64_t kPoolSalt = 0x504f4f4cull;     // seeds of new pool demo
 
 /// Fixes the experiment's demo pool: reuses the store's complete sim demos at
 /// the demonstrated placements on the experiment's bench, balanced, and
-/// records the missing ones there. A demo that names no bench ran on the
-/// randomised scenes (as BenchOfModel reads it).
+/// records the missing ones there, by the experiment's operator (a stored
+/// demo counts only if that operator recorded it). A demo that names no
+/// bench ran on the randomised scenes (as BenchOfModel reads it).
 std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
                                     const std::atomic<bool>* stop) {
   const sim::Bench& bench = c.bench;
@@ -31,6 +32,7 @@ std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
     if (d.imported) continue;
     if (d.excluded) continue;  // the operator took it out, with a reason
     if ((d.bench.empty() ? randomised : d.bench) != bench.Id()) continue;  // never mix benches
+    if (sim::SimOperatorOfDemo(d) != c.sim_operator) continue;             // nor operators
     if (d.offset <= -1.0 && static_cast<int>(left.size()) < want_each) left.push_back(d.id);
     if (d.offset >= 1.0 && static_cast<int>(right.size()) < c.pool - want_each) {
       right.push_back(d.id);
@@ -42,7 +44,8 @@ std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
     for (int attempt = 0; static_cast<int>(ids.size()) < want && attempt < 3; ++attempt) {
       const int missing = want - static_cast<int>(ids.size());
       const auto demos = CollectSimDemos(store, missing, PlacementPlan::At(offset),
-                                         DeriveSeed(base, salt + attempt), {}, stop, bench);
+                                         DeriveSeed(base, salt + attempt), {}, stop, bench,
+                                         /*camera_latency_ms=*/0, c.sim_operator);
       for (const DemoInfo& d : demos) {
         if (d.status == DemoStatus::kComplete) ids.push_back(d.id);
       }

@@ -155,19 +155,19 @@ Status ExpertTeleop::Poll(TeleopCommand& out) {
   const long look = std::max(0L, tick_ - style_.reaction_ticks);
   const Seen& view = seen_[look % kMemory];
   ++tick_;
-  ++phase_ticks_;
+  phases_.Tick();
   out = TeleopCommand{};
 
   // Off-screen the person still knows which way the plant was: the error
   // saturates at a little beyond the image edge.
   const double ex = std::clamp(view.truth.centre_x, -12.0, kFrameSide + 12.0) - kImageCentrePx;
   const double ey = std::clamp(view.truth.centre_y, -12.0, kFrameSide + 12.0) - kImageCentrePx;
-  if (phase_ == Phase::kCentre || phase_ == Phase::kHold) {
+  if (phases_.Centring()) {
     // Plant right of centre -> turn right (base -); below centre -> pitch down (wrist +).
     out.velocity[kBase] = Drive(base_, -ex, kBase);
     out.velocity[kWrist] = Drive(wrist_, ey, kWrist);
     if (style_.nudge_joint >= 0 && tick_ > style_.nudge_tick &&
-        tick_ <= style_.nudge_tick + style_.nudge_ticks && phase_ == Phase::kCentre) {
+        tick_ <= style_.nudge_tick + style_.nudge_ticks && phase() == Phase::kCentre) {
       out.velocity[style_.nudge_joint] =
           FullStick()[style_.nudge_joint] * ApplyDeadzone(style_.nudge_push, Deadzone());
     }
@@ -176,35 +176,20 @@ Status ExpertTeleop::Poll(TeleopCommand& out) {
     }
     const bool centred = std::abs(ex) <= style_.accept_px && std::abs(ey) <= style_.accept_px &&
                          view.truth.visible >= 0.95;
-    if (Idle() && centred) {
-      if (phase_ != Phase::kHold) {
-        phase_ = Phase::kHold;
-        phase_ticks_ = 0;
-      } else if (phase_ticks_ >= style_.hold_ticks) {
-        phase_ = Phase::kClose;
-        phase_ticks_ = 0;
-      }
-    } else {
-      phase_ = Phase::kCentre;
-    }
+    phases_.Centre(Idle() && centred, style_.hold_ticks);
   }
-  if (phase_ == Phase::kClose) {
+  if (phase() == Phase::kClose) {
     out.velocity = Joints{};
     if (view.gripper >= kShutSeen) {
-      phase_ = Phase::kAfterClose;
-      phase_ticks_ = 0;
+      phases_.Shut();
     } else {
       out.velocity[kGripper] =
           FullStick()[kGripper] * ApplyDeadzone(Noisy(style_.trigger), Deadzone());
     }
   }
-  if (phase_ == Phase::kAfterClose) {
+  if (phase() == Phase::kAfterClose || phase() == Phase::kDone) {
     out.velocity = Joints{};
-    if (phase_ticks_ >= style_.stop_ticks) phase_ = Phase::kDone;
-  }
-  if (phase_ == Phase::kDone) {
-    out.velocity = Joints{};
-    out.buttons = kButtonStop;
+    if (phases_.Stop(style_.stop_ticks)) out.buttons = kButtonStop;
   }
   return Status::Ok();
 }

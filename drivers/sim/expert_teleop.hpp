@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <string>
 
+#include "drivers/sim/operator_phases.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/nn/rng.hpp"
 #include "engine/teleop.hpp"
@@ -43,14 +44,14 @@ struct ExpertStyle {
 
 class ExpertTeleop final : public Teleop {
  public:
-  enum class Phase { kCentre, kHold, kClose, kAfterClose, kDone };
+  using Phase = OperatorPhases::Phase;
 
   /// `world` must outlive the expert; it is only read.
   ExpertTeleop(const SimWorld& world, std::uint64_t seed);
   /// One tick's stick velocities (rad/s) and buttons. Never allocates or blocks.
   Status Poll(TeleopCommand& out) override;
   std::string Describe() const override;
-  Phase phase() const { return phase_; }
+  Phase phase() const { return phases_.phase(); }
   const ExpertStyle& style() const { return style_; }
   /// Full-stick speeds and deadzone of the gamepad the operator holds.
   static const Joints& FullStick();
@@ -83,8 +84,7 @@ class ExpertTeleop final : public Teleop {
   std::array<Seen, kMemory> seen_{};
   long tick_ = 0;
   long last_move_tick_ = 0;  ///< the last tick any stick was off centre
-  Phase phase_ = Phase::kCentre;
-  int phase_ticks_ = 0;
+  OperatorPhases phases_;
   Axis base_, wrist_;
 };
 

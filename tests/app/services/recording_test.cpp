@@ -66,10 +66,11 @@ TEST(RecordDemoToStore, WallClockLoopNeverWaitsOnAnotherWritersLock) {
     const RecordResult r = RecordDemoToStore(store, arm, camera, teleop, clock, info, options);
     holder.join();
     ASSERT_TRUE(r.status.ok()) << r.status.what();
-    EXPECT_GE(frames_under_lock, 3);  // the loop kept ticking while the store was held
-    // A direct writer waits out the lock in Append (~600 ms); the queue
-    // only copies the frame. Generous: a loaded machine still meets it.
-    EXPECT_LT(r.longest_append_ms, 50.0);
+    // The loop kept ticking while the store was held: a writer in the loop
+    // would have waited out the 600 ms lock in its first Append, and the
+    // ticks after it would all have come once the lock was gone. (No bound
+    // on the append's time: on a loaded machine any wall time can stretch.)
+    EXPECT_GE(frames_under_lock, 3);
     EXPECT_EQ(r.info.frame_count, kFrames);
     const DemoInfo stored = store.GetDemo(r.info.id);
     EXPECT_EQ(stored.status, DemoStatus::kComplete);

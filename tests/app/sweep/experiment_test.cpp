@@ -1,4 +1,3 @@
-#include "app/services/report_data.hpp"
 #include "app/sweep/experiment.hpp"
 
 #include <gtest/gtest.h>
@@ -14,6 +13,7 @@
 #include "app/common/error.hpp"
 #include "app/common/inputs.hpp"
 #include "app/services/recording.hpp"
+#include "app/services/report_data.hpp"
 #include "tests/app/cli/cli_run.hpp"
 #include "tests/app/sweep/experiment_fixture.hpp"
 
@@ -100,6 +100,43 @@ TEST_F(ExperimentTest, PoolReusesOnlyDemosOfItsBenchAndTrialsStoreIt) {
   const std::vector<TrialInfo> trials = store.ListTrials(out.id);
   ASSERT_FALSE(trials.empty());
   for (const TrialInfo& t : trials) EXPECT_EQ(t.bench, "bench:2");
+}
+
+// The operator is stored with the config (a sweep stored before it was
+// chosen recorded with the human-like one), and a pool never mixes
+// operators: the scripted expert's demos on the same bench are left alone by
+// a human-like sweep, and a scripted sweep records and stores its own.
+TEST_F(ExperimentTest, PoolReusesOnlyDemosOfItsOperatorAndTheConfigStoresIt) {
+  ExperimentConfig c = OneCell("bench:2");
+  c.sim_operator = sim::SimOperator::kScripted;
+  EXPECT_EQ(ExperimentConfig::FromJson(c.ToJson()).sim_operator, sim::SimOperator::kScripted);
+  nlohmann::json legacy = nlohmann::json::parse(c.ToJson());
+  legacy.erase("operator");
+  EXPECT_EQ(ExperimentConfig::FromJson(legacy.dump()).sim_operator, sim::SimOperator::kHumanLike);
+  legacy["operator"] = "robot";
+  EXPECT_THROW(ExperimentConfig::FromJson(legacy.dump()), CliError);
+
+  db::Store store(DbPath());
+  const auto scripted = CollectSimDemos(store, 6, PlacementPlan::Alternate(), 5, {}, nullptr,
+                                        sim::Bench::FromSeed(2), 0, sim::SimOperator::kScripted);
+  std::set<std::int64_t> scripted_ids;
+  for (const DemoInfo& d : scripted) {
+    EXPECT_EQ(d.source, kSourceSimScripted);
+    scripted_ids.insert(d.id);
+  }
+  const ExperimentOutcome human = RunExperiment(store, OneCell("bench:2"), std::nullopt, {});
+  ASSERT_TRUE(human.complete);
+  for (const std::int64_t id :
+       ExperimentConfig::FromJson(store.GetExperiment(human.id).config_json).demo_ids) {
+    EXPECT_EQ(scripted_ids.count(id), 0u) << "scripted demo " << id << " in a human-like pool";
+    EXPECT_EQ(sim::SimOperatorOfDemo(store.GetDemo(id)), sim::SimOperator::kHumanLike);
+  }
+  const ExperimentOutcome own = RunExperiment(store, c, std::nullopt, {});
+  ASSERT_TRUE(own.complete);
+  for (const std::int64_t id :
+       ExperimentConfig::FromJson(store.GetExperiment(own.id).config_json).demo_ids) {
+    EXPECT_EQ(sim::SimOperatorOfDemo(store.GetDemo(id)), sim::SimOperator::kScripted);
+  }
 }
 
 // A resume on another bench than the stored one is refused with one line,

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "drivers/sim/expert_teleop.hpp"
+#include "drivers/sim/sim_operator.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
 #include "engine/safety.hpp"
@@ -31,11 +32,13 @@ inline void DriveOneTick(SimWorld& world, const TeleopCommand& cmd) {
   world.arm().Write(CommandFor(a, cmd, world.arm().Limits()));
 }
 
-inline Episode RunExpertEpisode(double offset, std::uint64_t seed, int max_ticks = 200,
-                                const SimOptions& options = {}) {
+/// One episode driven by `op` (the human-like operator or the scripted expert).
+inline Episode RunOperatorEpisode(SimOperator op, double offset, std::uint64_t seed,
+                                  int max_ticks = 200, const SimOptions& options = {}) {
   VirtualClock clock;
   SimWorld world(offset, seed, clock, options);
-  ExpertTeleop expert(world, seed);
+  const std::unique_ptr<Teleop> teleop = MakeSimOperator(op, world, seed);
+  Teleop& expert = *teleop;
   Episode ep;
   clock.Restart();
   for (int t = 0; t < max_ticks; ++t) {
@@ -63,6 +66,11 @@ inline Episode RunExpertEpisode(double offset, std::uint64_t seed, int max_ticks
     ep.steps.push_back(step);
   }
   return ep;
+}
+
+inline Episode RunExpertEpisode(double offset, std::uint64_t seed, int max_ticks = 200,
+                                const SimOptions& options = {}) {
+  return RunOperatorEpisode(SimOperator::kHumanLike, offset, seed, max_ticks, options);
 }
 
 }  // namespace bc::sim::testing
