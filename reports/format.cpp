@@ -32,6 +32,12 @@ std::string KnWilson(const SuccessCount& s) {
   return Kn(s) + " [" + Fixed(s.WilsonLow(), 2) + ", " + Fixed(s.WilsonHigh(), 2) + "]";
 }
 
+/// "40/60 [0.00, 1.00]": k/n with the interval over training runs and trials.
+std::string KnRuns(const Table1Cell& c) {
+  if (c.success.trials == 0 || !c.low) return "-";
+  return Kn(c.success) + " [" + Fixed(*c.low, 2) + ", " + Fixed(*c.high, 2) + "]";
+}
+
 std::string Px(const std::optional<double>& v) { return v ? Fixed(*v, 1) : "-"; }
 
 /// The trials left out of the k/n cells: "8 demos delta: 2 aborted, 1
@@ -181,10 +187,13 @@ Grid Table1Grid(const std::vector<Table1Row>& rows) {
 }
 
 Grid WilsonGrid(const std::vector<Table1Row>& rows) {
-  Grid g{{"Demo Count", "Delta Success (95% CI)", "Position Success (95% CI)"}, {}};
+  Grid g{{"Demo Count", "Delta Models", "Delta Wilson 95%", "Delta over runs 95%", "Position Models",
+          "Position Wilson 95%", "Position over runs 95%"},
+         {}};
   for (const Table1Row& r : rows) {
-    g.rows.push_back(
-        {std::to_string(r.demo_count), KnWilson(r.delta.success), KnWilson(r.position.success)});
+    g.rows.push_back({std::to_string(r.demo_count), std::to_string(r.delta.models),
+                      KnWilson(r.delta.success), KnRuns(r.delta), std::to_string(r.position.models),
+                      KnWilson(r.position.success), KnRuns(r.position)});
   }
   return g;
 }
@@ -254,12 +263,18 @@ Grid SeedGrid(const std::vector<SeedRow>& rows) {
 }
 
 Grid PaperGrid(const std::vector<Table1Row>& rows) {
-  Grid g{{"Demo Count", "Delta Test paper", "Delta Test here", "Delta Success paper",
-          "Delta Success here (95% CI)", "Delta", "Position Test paper", "Position Test here",
-          "Position Success paper", "Position Success here (95% CI)", "Position"},
+  Grid g{{"Demo Count", "Delta Test paper", "Delta Test here", "Delta paper", "Delta here (95%)",
+          "Delta p", "Delta resolves", "Position Test paper", "Position Test here", "Position paper",
+          "Position here (95%)", "Position p", "Position resolves"},
          {}};
-  const auto verdict = [](const std::optional<bool>& a) {
-    return a ? (*a ? "agrees" : "differs") : "-";
+  const auto p_text = [](const std::optional<double>& p) -> std::string {
+    if (!p) return "-";
+    return *p < 0.001 ? "<0.001" : Fixed(*p, 3);
+  };
+  const auto resolves = [](const SuccessCount& c, const PaperRow* p) -> std::string {
+    if (p == nullptr || c.trials == 0) return "-";
+    const auto d = SmallestRejectedDifference(c, p->trials);
+    return d ? ">=" + Fixed(*d, 2) : "nothing";
   };
   // Every demo count of either table, ascending.
   std::map<int, const Table1Row*> counts;
@@ -275,11 +290,12 @@ Grid PaperGrid(const std::vector<Table1Row>& rows) {
     };
     g.rows.push_back(
         {std::to_string(count), p ? Fixed(p->delta_test, 2) : "-", Mse(d.test_mse),
-         kn(p ? p->delta_successes : 0), KnWilson(d.success),
-         verdict(p ? AgreesWithPaper(d.success, p->delta_successes, p->trials) : std::nullopt),
-         p ? Fixed(p->position_test, 2) : "-", Mse(q.test_mse), kn(p ? p->position_successes : 0),
-         KnWilson(q.success),
-         verdict(p ? AgreesWithPaper(q.success, p->position_successes, p->trials) : std::nullopt)});
+         kn(p ? p->delta_successes : 0), KnRuns(d),
+         p_text(p ? PaperP(d.success, p->delta_successes, p->trials) : std::nullopt),
+         resolves(d.success, p), p ? Fixed(p->position_test, 2) : "-", Mse(q.test_mse),
+         kn(p ? p->position_successes : 0), KnRuns(q),
+         p_text(p ? PaperP(q.success, p->position_successes, p->trials) : std::nullopt),
+         resolves(q.success, p)});
   }
   return g;
 }
@@ -447,12 +463,21 @@ std::string RenderWilson(const std::vector<Table1Row>& rows, Format f, const std
   const std::string note = NotCountedNote(rows);
   if (f == Format::kLatex) {
     return LatexGrid(WilsonGrid(rows),
-                     "Task success $k/n$ with Wilson 95\\% intervals at the demonstrated "
-                     "placements, per demo count and representation." +
+                     "Task success $k/n$ at the demonstrated placements, per demo count and "
+                     "representation, with two 95\\% intervals: Wilson's over the pooled trials, "
+                     "and a two-stage bootstrap over training runs (models) and their trials, "
+                     "never narrower than Wilson's." +
                          Sentence(context) + Sentence(note),
                      "tab:success_wilson");
   }
-  return WithNote(RenderGrid(WilsonGrid(rows), f), note, f);
+  std::string out = RenderGrid(WilsonGrid(rows), f);
+  if (f == Format::kTable) {
+    out +=
+        "Success k/n at the demonstrated placements with two 95% intervals: Wilson's, the pooled "
+        "trials as one binomial; over runs, a two-stage bootstrap over the cell's models and "
+        "their trials (never narrower than Wilson's), which widens when training runs disagree.\n";
+  }
+  return WithNote(std::move(out), note, f);
 }
 
 std::string RenderGeneralisation(const std::vector<GeneralisationRow>& rows, Format f,
@@ -473,8 +498,12 @@ std::string RenderPaperComparison(const std::vector<Table1Row>& rows, Format f,
                                   const std::string& context) {
   const std::string what =
       "The paper's Table I beside this station's: test MSE x1e-3 (rad^2) and success at the "
-      "demonstrated placements with this station's Wilson 95% interval; differs: Fisher's exact "
-      "test rejects one common success rate at the 5% level (the paper ran 5 trials a cell).";
+      "demonstrated placements, this station's with a 95% interval over its training runs and "
+      "trials (two-stage bootstrap, at least the pooled Wilson interval); p: Fisher's exact test "
+      "of one common success rate (the station's trials pooled, the paper's 5); resolves: the "
+      "smallest difference from this station's rate that a paper result of k/5 could show at "
+      "the 5% level (nothing: no k/5 would). A large p is not agreement: with 5 paper trials only "
+      "differences that large can be seen.";
   if (f == Format::kLatex) {
     return LatexGrid(PaperGrid(rows), LatexText(what) + Sentence(context), "tab:paper_comparison");
   }
@@ -661,7 +690,7 @@ std::string RenderReport(const ReportData& data, Format f, Section s) {
     out += Heading(Escaped(data.title, f), f) + (f == Format::kTable ? "\n" : "");
   }
   out += Heading("Table I: delta vs position", f) + RenderTable1(table1, f, context) + "\n";
-  out += Heading("Success with Wilson 95% intervals", f) + RenderWilson(table1, f, context) + "\n";
+  out += Heading("Success with 95% intervals", f) + RenderWilson(table1, f, context) + "\n";
   const auto gen = BuildGeneralisation(data);
   if (!gen.empty()) {
     out += Heading("Generalisation: placements never demonstrated", f) +

@@ -129,11 +129,9 @@ std::vector<SeedRow> BuildSeedSummary(const ReportData& data) {
                  acc[r].pooled,
                  std::nullopt,
                  std::nullopt};
-      if (const auto ci = ClusterBootstrap(acc[r].kn)) {
-        // Never narrower than the pooled trials' own Wilson interval: with
-        // no success (or no failure) in any run there is nothing to redraw.
-        out[r]->low = std::min(ci->low, acc[r].pooled.WilsonLow());
-        out[r]->high = std::max(ci->high, acc[r].pooled.WilsonHigh());
+      if (const auto ci = RunsAndTrialsInterval(acc[r].kn, acc[r].pooled)) {
+        out[r]->low = ci->low;
+        out[r]->high = ci->high;
       }
     }
     rows.push_back(row);
@@ -166,10 +164,29 @@ double FisherExactP(int k1, int n1, int k2, int n2) {
   return std::min(1.0, p);
 }
 
-std::optional<bool> AgreesWithPaper(const SuccessCount& measured, int paper_successes,
-                                    int paper_trials) {
+std::optional<double> PaperP(const SuccessCount& measured, int paper_successes, int paper_trials) {
   if (measured.trials == 0 || paper_trials == 0) return std::nullopt;
-  return FisherExactP(measured.successes, measured.trials, paper_successes, paper_trials) >= 0.05;
+  return FisherExactP(measured.successes, measured.trials, paper_successes, paper_trials);
+}
+
+std::optional<double> SmallestRejectedDifference(const SuccessCount& measured, int paper_trials) {
+  if (measured.trials == 0 || paper_trials == 0) return std::nullopt;
+  const double here = static_cast<double>(measured.successes) / measured.trials;
+  std::optional<double> smallest;
+  for (int k = 0; k <= paper_trials; ++k) {
+    if (FisherExactP(measured.successes, measured.trials, k, paper_trials) >= 0.05) continue;
+    const double d = std::abs(static_cast<double>(k) / paper_trials - here);
+    if (!smallest || d < *smallest) smallest = d;
+  }
+  return smallest;
+}
+
+std::optional<RateInterval> RunsAndTrialsInterval(const std::vector<std::pair<int, int>>& per_model,
+                                                  const SuccessCount& pooled) {
+  const auto ci = ClusterBootstrap(per_model);
+  if (!ci || pooled.trials == 0) return std::nullopt;
+  return RateInterval{std::min(ci->low, pooled.WilsonLow()),
+                      std::max(ci->high, pooled.WilsonHigh())};
 }
 
 int DemoCount(const ModelRecord& m) { return static_cast<int>(m.train_demo_ids.size()); }
@@ -179,6 +196,7 @@ std::vector<Table1Row> BuildTable1(const ReportData& data) {
     int models = 0;
     MeanAcc train, test;
     SuccessCount success;
+    std::map<std::int64_t, SuccessCount> per_model;
   };
   std::map<int, std::array<Acc, 2>> cells;  // demo count -> [delta, position]
   std::unordered_map<std::int64_t, const ModelRecord*> by_id;
@@ -193,7 +211,9 @@ std::vector<Table1Row> BuildTable1(const ReportData& data) {
     if (!Demonstrated(t.offset)) continue;
     const auto it = by_id.find(t.model_id);
     if (it == by_id.end()) continue;
-    cells[DemoCount(*it->second)][static_cast<int>(it->second->rep)].success.Add(t.outcome);
+    Acc& a = cells[DemoCount(*it->second)][static_cast<int>(it->second->rep)];
+    a.success.Add(t.outcome);
+    a.per_model[t.model_id].Add(t.outcome);
   }
   std::vector<Table1Row> rows;
   for (const auto& [count, acc] : cells) {
@@ -205,6 +225,12 @@ std::vector<Table1Row> BuildTable1(const ReportData& data) {
       out[r]->train_mse = acc[r].train.Mean();
       out[r]->test_mse = acc[r].test.Mean();
       out[r]->success = acc[r].success;
+      std::vector<std::pair<int, int>> kn;
+      for (const auto& [id, k] : acc[r].per_model) kn.emplace_back(k.successes, k.trials);
+      if (const auto ci = RunsAndTrialsInterval(kn, acc[r].success)) {
+        out[r]->low = ci->low;
+        out[r]->high = ci->high;
+      }
     }
     rows.push_back(row);
   }

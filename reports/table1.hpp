@@ -56,6 +56,9 @@ struct Table1Cell {
   int models = 0;
   std::optional<double> train_mse, test_mse;
   SuccessCount success;  ///< trials at the demonstrated placements (left/right)
+  /// 95% interval of the success rate over training runs and trials
+  /// (RunsAndTrialsInterval of its models' k/n); absent without scored trials.
+  std::optional<double> low, high;
 };
 
 struct Table1Row {
@@ -186,6 +189,11 @@ struct RateInterval {
   double low = 0.0, high = 1.0;
 };
 std::optional<RateInterval> ClusterBootstrap(const std::vector<std::pair<int, int>>& per_model);
+/// ClusterBootstrap over the models' (k, n), never narrower than the pooled
+/// trials' Wilson interval (with no success, or no failure, in any run there
+/// is nothing to redraw). Empty without scored trials.
+std::optional<RateInterval> RunsAndTrialsInterval(const std::vector<std::pair<int, int>>& per_model,
+                                                  const SuccessCount& pooled);
 struct SeedRow {
   int demo_count = 0;
   SeedCell delta, position;
@@ -213,11 +221,16 @@ const PaperRow* PaperRowFor(int demo_count);
 /// Two-sided p-value of Fisher's exact test that k1/n1 and k2/n2 come from
 /// one success rate (small samples: the paper has 5 trials per cell).
 double FisherExactP(int k1, int n1, int k2, int n2);
-/// Whether a measured success count agrees with the paper's: Fisher's exact
-/// test does not reject one common rate at the 5% level. Empty without
-/// measured trials.
-std::optional<bool> AgreesWithPaper(const SuccessCount& measured, int paper_successes,
-                                    int paper_trials);
+/// Fisher's exact p of a measured success count against the paper's k/n;
+/// empty without measured trials.
+std::optional<double> PaperP(const SuccessCount& measured, int paper_successes, int paper_trials);
+/// What the comparison can resolve: the smallest difference between a
+/// paper's k'/paper_trials (k' = 0..paper_trials) and the measured rate that
+/// Fisher's exact test would reject at the 5% level, given the measured
+/// count. Empty when no k' would be rejected (the comparison resolves
+/// nothing) or without measured trials. With 5 paper trials against 60 here
+/// it is rarely below 0.3.
+std::optional<double> SmallestRejectedDifference(const SuccessCount& measured, int paper_trials);
 
 /// A model's number of training demos.
 int DemoCount(const ModelRecord& m);

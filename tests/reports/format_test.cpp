@@ -217,13 +217,18 @@ TEST(PaperComparison, FisherExactMatchesHandComputedTables) {
   EXPECT_NEAR(FisherExactP(10, 20, 5, 5), (184756.0 + 15504.0) / 3268760.0, 1e-9);
 }
 
-TEST(PaperComparison, AgreesUnlessFishersTestRejectsOneRate) {
-  EXPECT_EQ(AgreesWithPaper(SuccessCount{20, 20}, 5, 5), true);
-  EXPECT_EQ(AgreesWithPaper(SuccessCount{19, 20}, 5, 5), true);
-  EXPECT_EQ(AgreesWithPaper(SuccessCount{20, 20}, 0, 5), false);
-  EXPECT_EQ(AgreesWithPaper(SuccessCount{2, 20}, 5, 5), false);
-  EXPECT_EQ(AgreesWithPaper(SuccessCount{1, 2}, 5, 5), true);  // two trials say little
-  EXPECT_EQ(AgreesWithPaper(SuccessCount{}, 5, 5), std::nullopt);
+// The comparison states its p-value and what five paper trials can resolve,
+// never "agrees". 20/20 here: a paper 4/5 leaves one failure among 25
+// trials, in the paper's five with probability 5/25 = 0.2 (not rejected); a
+// paper 3/5 puts both failures there with probability C(5,2)/C(25,2) = 1/30
+// (rejected), a difference of 0.40. 1/2 here: no k/5 is rejected.
+TEST(PaperComparison, StatesPAndTheSmallestDifferenceFivePaperTrialsResolve) {
+  EXPECT_NEAR(*PaperP(SuccessCount{20, 20}, 4, 5), 0.2, 1e-12);
+  EXPECT_NEAR(*PaperP(SuccessCount{20, 20}, 3, 5), 1.0 / 30.0, 1e-12);
+  EXPECT_NEAR(*SmallestRejectedDifference(SuccessCount{20, 20}, 5), 0.40, 1e-12);
+  EXPECT_EQ(SmallestRejectedDifference(SuccessCount{1, 2}, 5), std::nullopt);
+  EXPECT_EQ(PaperP(SuccessCount{}, 5, 5), std::nullopt);
+  EXPECT_EQ(SmallestRejectedDifference(SuccessCount{}, 5), std::nullopt);
   EXPECT_EQ(PaperRowFor(16)->position_test, 30.52);
   EXPECT_EQ(PaperRowFor(3), nullptr);
 }
@@ -231,14 +236,19 @@ TEST(PaperComparison, AgreesUnlessFishersTestRejectsOneRate) {
 TEST(PaperComparison, EveryDemoCountOfEitherTableSideBySide) {
   auto rows = BuildTable1(testing::ReportFixture());
   rows[0].delta.success = SuccessCount{20, 20};  // 2 demos: the paper has 0/5
+  rows[0].delta.low = 0.84;
+  rows[0].delta.high = 1.0;
   const std::string csv = RenderPaperComparison(rows, Format::kCsv);
-  EXPECT_NE(csv.find("2,6.22,6.22,0/5,\"20/20 [0.84, 1.00]\",differs,157.48,157.48,0/5,\"0/2 "
-                     "[0.00, 0.66]\",agrees\n"),
+  // 20/20 against 0/5 is resolved (p < 0.001; a paper 3/5 would already
+  // differ); 0/2 against 0/5 has p = 1 and could only show a paper 5/5.
+  EXPECT_NE(csv.find("2,6.22,6.22,0/5,\"20/20 [0.84, 1.00]\",<0.001,>=0.40,157.48,157.48,0/5,"
+                     "\"0/2 [0.00, 0.66]\",1.000,>=1.00\n"),
             std::string::npos)
       << csv;
-  EXPECT_NE(csv.find("64,5.54,-,5/5,-,-,12.80,-,5/5,-,-\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("64,5.54,-,5/5,-,-,-,12.80,-,5/5,-,-,-\n"), std::string::npos) << csv;
+  EXPECT_EQ(csv.find("agrees"), std::string::npos) << csv;
   const std::string tex = RenderPaperComparison(rows, Format::kLatex);
-  EXPECT_NE(tex.find("Wilson 95\\% interval"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("A large p is not agreement"), std::string::npos) << tex;
 }
 
 TEST(SeedSummary, MeanSampleSdAndRangeOverTheSeedsOfACell) {
