@@ -22,6 +22,16 @@ std::optional<FigureKind> ParseFigureKind(std::string_view s);
 enum class FigureFormat { kPgfplots, kSvg, kPng };
 std::optional<FigureFormat> ParseFigureFormat(std::string_view s);
 
+/// A paper's two figure widths (IEEE two-column): one column, 3.5 in, panels
+/// stacked; the full text width, 7.16 in, panels side by side. Text is 8 pt
+/// at that size either way (pgfplots: \footnotesize of a 10 pt document;
+/// PNG at 300 dpi; SVG at 72 units an inch), and no figure draws a title:
+/// the caption says what it shows.
+enum class FigureSize { kColumn, kPage };
+std::optional<FigureSize> ParseFigureSize(std::string_view s);
+inline constexpr double kColumnInches = 3.5;
+inline constexpr double kPageInches = 7.16;
+
 /// A figure that cannot be made (no data, an unknown model, a missing
 /// PLplot driver): one line naming why.
 struct FigureError : std::runtime_error {
@@ -31,6 +41,7 @@ struct FigureError : std::runtime_error {
 struct FigureOptions {
   bool paper = false;                ///< mse, success: the paper's values as dashed references
   std::vector<std::int64_t> models;  ///< curves: these models (empty: every model)
+  FigureSize size = FigureSize::kColumn;
 };
 
 /// One line (or set of marks) of a panel.
@@ -46,6 +57,7 @@ struct Series {
   /// Horizontal offset, in log2 units of a log2 axis, so two series' error
   /// bars at one demo count do not hide each other.
   double dodge = 0.0;
+  bool in_legend = true;  ///< false: drawn like an earlier series of the same label
 };
 
 struct Panel {
@@ -53,13 +65,14 @@ struct Panel {
   bool log2_x = false;
   bool log_y = false;
   std::optional<double> y_min, y_max;
+  bool marks = true;  ///< marks on series of few points; false: lines only (curves)
   std::vector<Series> series;
 };
 
 struct Figure {
-  std::string title;    ///< a few words, drawn above the SVG/PNG
-  std::string caption;  ///< what is shown and how many trials
+  std::string caption;  ///< what is shown, how many models and trials, what the bars are
   std::vector<Panel> panels;
+  FigureSize size = FigureSize::kColumn;
 };
 
 /// Throws FigureError when the records hold nothing to draw.

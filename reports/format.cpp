@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <set>
 #include <sstream>
@@ -161,6 +162,7 @@ std::string LatexTable1(const std::vector<Table1Row>& rows, const std::string& c
        "placements."
     << Sentence(context) << Sentence(not_counted) << "}\n"
     << "\\label{tab:delta_vs_position}\n"
+    << "\\footnotesize\n\\setlength{\\tabcolsep}{4pt}\n"
     << "\\begin{tabular}{c rr c rr c}\n\\toprule\n"
     << "& \\multicolumn{3}{c}{Delta} & \\multicolumn{3}{c}{Position} \\\\\n"
     << "\\cmidrule(lr){2-4} \\cmidrule(lr){5-7}\n"
@@ -187,8 +189,8 @@ Grid Table1Grid(const std::vector<Table1Row>& rows) {
 }
 
 Grid WilsonGrid(const std::vector<Table1Row>& rows) {
-  Grid g{{"Demo Count", "Delta Models", "Delta Wilson 95%", "Delta over runs 95%", "Position Models",
-          "Position Wilson 95%", "Position over runs 95%"},
+  Grid g{{"Demo Count", "Delta Models", "Delta Wilson 95%", "Delta over runs 95%",
+          "Position Models", "Position Wilson 95%", "Position over runs 95%"},
          {}};
   for (const Table1Row& r : rows) {
     g.rows.push_back({std::to_string(r.demo_count), std::to_string(r.delta.models),
@@ -264,8 +266,8 @@ Grid SeedGrid(const std::vector<SeedRow>& rows) {
 
 Grid PaperGrid(const std::vector<Table1Row>& rows) {
   Grid g{{"Demo Count", "Delta Test paper", "Delta Test here", "Delta paper", "Delta here (95%)",
-          "Delta p", "Delta resolves", "Position Test paper", "Position Test here", "Position paper",
-          "Position here (95%)", "Position p", "Position resolves"},
+          "Delta p", "Delta resolves", "Position Test paper", "Position Test here",
+          "Position paper", "Position here (95%)", "Position p", "Position resolves"},
          {}};
   const auto p_text = [](const std::optional<double>& p) -> std::string {
     if (!p) return "-";
@@ -300,19 +302,67 @@ Grid PaperGrid(const std::vector<Table1Row>& rows) {
   return g;
 }
 
-std::string LatexGrid(const Grid& g, const std::string& caption, const std::string& label) {
-  std::ostringstream o;
-  o << "\\begin{table}[t]\n\\centering\n\\caption{" << caption << "}\n\\label{" << label
-    << "}\n\\begin{tabular}{" << std::string(g.header.size(), 'c') << "}\n\\toprule\n";
-  for (std::size_t i = 0; i < g.header.size(); ++i) {
-    o << (i ? " & " : "") << LatexText(g.header[i]);
+/// The two halves of a header that names its representation first ("Delta
+/// Test" -> {"Delta", "Test"}); {"", header} otherwise.
+std::pair<std::string, std::string> HeaderGroup(const std::string& h) {
+  for (const char* group : {"Delta ", "Position "}) {
+    if (h.rfind(group, 0) == 0) {
+      return {std::string(group, std::strlen(group) - 1), h.substr(std::strlen(group))};
+    }
   }
+  return {"", h};
+}
+
+/// A booktabs table sized for a two-column paper at \footnotesize: in one
+/// column (3.5 in) when its widest cells fit there, else across the page
+/// (table*, 7.16 in), scaled down to the page's width only when even that
+/// is too narrow. Headers that name their representation first get one
+/// spanning "Delta" / "Position" row above them.
+std::string LatexGrid(const Grid& g, const std::string& caption, const std::string& label) {
+  const std::size_t n = g.header.size();
+  std::vector<std::pair<std::string, std::string>> heads;
+  for (const std::string& h : g.header) heads.push_back(HeaderGroup(h));
+  // Width at \footnotesize (8 pt): about 4.4 pt a character, 4 pt of
+  // column separation each side.
+  double width_pt = 0.0;
+  for (std::size_t c = 0; c < n; ++c) {
+    std::size_t chars = heads[c].second.size();
+    for (const auto& r : g.rows) chars = std::max(chars, c < r.size() ? r[c].size() : 0);
+    width_pt += 4.4 * static_cast<double>(chars) + 8.0;
+  }
+  const bool column = width_pt <= 245.0;
+  const bool scaled = width_pt > 510.0;
+  const std::string env = column ? "table" : "table*";
+  std::ostringstream o;
+  o << "\\begin{" << env << "}[t]\n\\centering\n\\footnotesize\n\\setlength{\\tabcolsep}{4pt}\n"
+    << "\\caption{" << caption << "}\n\\label{" << label << "}\n";
+  if (scaled) o << "\\resizebox{\\textwidth}{!}{%\n";
+  o << "\\begin{tabular}{" << std::string(n, 'c') << "}\n\\toprule\n";
+  bool grouped = false;
+  for (const auto& h : heads) grouped = grouped || !h.first.empty();
+  if (grouped) {
+    std::string rules;
+    for (std::size_t c = 0; c < n;) {
+      std::size_t e = c + 1;
+      while (e < n && heads[e].first == heads[c].first) ++e;
+      o << (c ? " & " : "");
+      if (heads[c].first.empty()) {
+        for (std::size_t k = c + 1; k < e; ++k) o << " & ";
+      } else {
+        o << "\\multicolumn{" << e - c << "}{c}{" << LatexText(heads[c].first) << "}";
+        rules += "\\cmidrule(lr){" + std::to_string(c + 1) + "-" + std::to_string(e) + "}";
+      }
+      c = e;
+    }
+    o << " \\\\\n" << rules << "\n";
+  }
+  for (std::size_t i = 0; i < n; ++i) o << (i ? " & " : "") << LatexText(heads[i].second);
   o << " \\\\\n\\midrule\n";
   for (const auto& r : g.rows) {
     for (std::size_t i = 0; i < r.size(); ++i) o << (i ? " & " : "") << LatexText(r[i]);
     o << " \\\\\n";
   }
-  o << "\\bottomrule\n\\end{tabular}\n\\end{table}\n";
+  o << "\\bottomrule\n\\end{tabular}\n" << (scaled ? "}\n" : "") << "\\end{" << env << "}\n";
   return o.str();
 }
 

@@ -26,6 +26,7 @@ struct ReportArgs {
   std::string format;   ///< empty: table (pgfplots with --figure)
   std::string section;  ///< empty: all
   std::string figure;   ///< empty: tables
+  std::string size;     ///< empty: column
   bool paper = false;
   std::vector<std::int64_t> models;
   bool card = false;
@@ -52,9 +53,10 @@ std::string ScopeNote(const std::optional<std::int64_t>& experiment) {
 void RunCard(const ReportArgs& a) {
   if (a.all) throw CliError("--card is one experiment's: leave out --all");
   if (!a.figure.empty() || !a.section.empty() || !a.format.empty() || a.paper ||
-      !a.models.empty()) {
+      !a.models.empty() || !a.size.empty()) {
     throw CliError(
-        "--card is a whole page: leave out --figure, --table, --format, --paper, --models");
+        "--card is a whole page: leave out --figure, --table, --format, --paper, --models, "
+        "--size");
   }
   const OutputPolicy policy{a.force, a.db};
   if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
@@ -82,6 +84,8 @@ void RunFigure(const ReportArgs& a) {
   if (a.paper && *kind != reports::FigureKind::kMse && *kind != reports::FigureKind::kSuccess) {
     throw CliError("--paper only with --figure mse or success (the paper has no other figure)");
   }
+  const auto size = reports::ParseFigureSize(a.size.empty() ? "column" : a.size);
+  if (!size) throw CliError("--size '" + a.size + "': use column (3.5 in) or page (7.16 in)");
   if (!a.models.empty() && *kind != reports::FigureKind::kCurves) {
     throw CliError("--models only with --figure curves");
   }
@@ -93,6 +97,7 @@ void RunFigure(const ReportArgs& a) {
   db::Store store = db::Store::OpenReadOnly(a.db);
   const std::optional<std::int64_t> experiment = Scope(store, a);
   reports::FigureOptions options;
+  options.size = *size;
   options.paper = a.paper;
   options.models = a.models;
   try {
@@ -125,8 +130,11 @@ void RunReport(const ReportArgs& a) {
     RunFigure(a);
     return;
   }
-  if (a.paper || !a.models.empty()) {
-    throw CliError(std::string(a.paper ? "--paper" : "--models") + " only with --figure");
+  if (a.paper || !a.models.empty() || !a.size.empty()) {
+    throw CliError(std::string(a.paper             ? "--paper"
+                               : !a.models.empty() ? "--models"
+                                                   : "--size") +
+                   " only with --figure");
   }
   const std::string format_name = a.format.empty() ? "table" : a.format;
   if (format_name == "pgfplots" || format_name == "svg" || format_name == "png") {
@@ -179,6 +187,9 @@ void AddReportCommand(CLI::App& app) {
                      "reasons (why trials failed, what the rule measured), rule (success under "
                      "other tolerances), trials");
   report->add_option("--figure", r->figure, "mse, success, behaviour or curves (not with --table)");
+  report->add_option("--size", r->size,
+                     "With --figure: column (3.5 in, panels stacked; default) or page (7.16 in, "
+                     "side by side), 8 pt text");
   report->add_flag("--paper", r->paper, "With --figure mse or success: the paper's values, dashed");
   report->add_option("--models", r->models, "With --figure curves: these model ids (default: all)")
       ->delimiter(',')

@@ -82,7 +82,9 @@ INSTANTIATE_TEST_SUITE_P(
       return n;
     });
 
-TEST(Figure, SuccessHasWilsonErrorBarsAndLog2Axis) {
+// The bars are the interval over training runs and trials; for delta@4's two
+// models, 4/4 in all, that is Wilson's (nothing to redraw).
+TEST(Figure, SuccessBarsAreTheIntervalOverRunsAndTrialsOnALog2Axis) {
   const std::string t =
       RenderPgfplots(BuildFigure(FixtureWithCurves(), FigureKind::kSuccess, FigureOptions{}));
   EXPECT_NE(t.find("xmode=log, log basis x=2"), std::string::npos);
