@@ -24,26 +24,6 @@ std::string Slurp(const std::string& path) {
 
 using testing::Golden;
 
-/// The report fixture with a short training curve on every model and
-/// behaviour metrics on every trial.
-ReportData FixtureWithCurves() {
-  ReportData d = testing::ReportFixture();
-  for (TrialInfo& t : d.trials) {
-    BehaviourMetrics b;
-    b.base_overshoots = static_cast<int>(t.id % 3);
-    b.max_base_step_rad = 0.01 * static_cast<double>(t.id);
-    b.base_path_rad = 0.1 * static_cast<double>(t.id);
-    t.behaviour = b;
-  }
-  for (ModelRecord& m : d.models) {
-    for (int e = 1; e <= 4; ++e) {
-      const double k = static_cast<double>(m.id);
-      m.curve.push_back({e, 0.8 / (e * (1.0 + 0.1 * k)), (2.0 + k) * 1e-3 / e, 0.5 * e});
-    }
-  }
-  return d;
-}
-
 struct Case {
   const char* file;
   FigureKind kind;
@@ -59,7 +39,7 @@ TEST_P(FigureGolden, PgfplotsMatchesGoldenFile) {
   FigureOptions o;
   o.paper = c.paper;
   o.models = c.models;
-  const std::string actual = RenderPgfplots(BuildFigure(FixtureWithCurves(), c.kind, o));
+  const std::string actual = RenderPgfplots(BuildFigure(testing::FixtureWithCurves(), c.kind, o));
   EXPECT_EQ(actual, Golden(c.file, actual)) << "regenerate with BC_UPDATE_GOLDEN=1 if intended";
   EXPECT_EQ(actual.rfind("% ", 0), 0u) << "starts with the caption comment";
   EXPECT_NE(actual.find("\\begin{tikzpicture}"), std::string::npos);
@@ -85,8 +65,8 @@ INSTANTIATE_TEST_SUITE_P(
 // The bars are the interval over training runs and trials; for delta@4's two
 // models, 4/4 in all, that is Wilson's (nothing to redraw).
 TEST(Figure, SuccessBarsAreTheIntervalOverRunsAndTrialsOnALog2Axis) {
-  const std::string t =
-      RenderPgfplots(BuildFigure(FixtureWithCurves(), FigureKind::kSuccess, FigureOptions{}));
+  const std::string t = RenderPgfplots(
+      BuildFigure(testing::FixtureWithCurves(), FigureKind::kSuccess, FigureOptions{}));
   EXPECT_NE(t.find("xmode=log, log basis x=2"), std::string::npos);
   EXPECT_NE(t.find("error bars/.cd, y dir=both, y explicit"), std::string::npos);
   EXPECT_NE(t.find("10 scored trials"), std::string::npos) << t;
@@ -114,7 +94,7 @@ TEST(Figure, RefusesWhatItCannotDraw) {
   FigureOptions o;
   o.models = {99};
   try {
-    BuildFigure(FixtureWithCurves(), FigureKind::kCurves, o);
+    BuildFigure(testing::FixtureWithCurves(), FigureKind::kCurves, o);
     ADD_FAILURE() << "no error";
   } catch (const FigureError& e) {
     EXPECT_NE(std::string(e.what()).find("model 99"), std::string::npos) << e.what();
@@ -122,7 +102,7 @@ TEST(Figure, RefusesWhatItCannotDraw) {
 }
 
 TEST(Figure, StoredTitleCannotEndTheCaptionComment) {
-  ReportData d = FixtureWithCurves();
+  ReportData d = testing::FixtureWithCurves();
   d.title = "evil\n\\end{tikzpicture}";
   const std::string t = RenderPgfplots(BuildFigure(d, FigureKind::kMse));
   EXPECT_EQ(t.find("evil\n"), std::string::npos);
@@ -211,7 +191,8 @@ bool WellFormedXml(const std::string& s, std::string* why) {
 
 TEST(FigurePlot, SvgIsWellFormedXmlWithTheAxisLabels) {
   const std::string path = TempPath("success.svg");
-  PlotFigure(BuildFigure(FixtureWithCurves(), FigureKind::kSuccess), FigureFormat::kSvg, path);
+  PlotFigure(BuildFigure(testing::FixtureWithCurves(), FigureKind::kSuccess), FigureFormat::kSvg,
+             path);
   const std::string svg = Slurp(path);
   std::filesystem::remove(path);
   std::string why;
@@ -226,7 +207,7 @@ TEST(FigurePlot, SvgIsWellFormedXmlWithTheAxisLabels) {
 TEST(FigurePlot, PngHasTheSignatureAndASensibleSize) {
   for (FigureKind kind : {FigureKind::kMse, FigureKind::kBehaviour, FigureKind::kCurves}) {
     const std::string path = TempPath("figure.png");
-    PlotFigure(BuildFigure(FixtureWithCurves(), kind), FigureFormat::kPng, path);
+    PlotFigure(BuildFigure(testing::FixtureWithCurves(), kind), FigureFormat::kPng, path);
     const std::string png = Slurp(path);
     std::filesystem::remove(path);
     ASSERT_GT(png.size(), 24u);
@@ -247,7 +228,7 @@ TEST(FigurePlot, PngHasTheSignatureAndASensibleSize) {
 }
 
 TEST(FigurePlot, PgfplotsIsNotAPlotDevice) {
-  EXPECT_THROW(PlotFigure(BuildFigure(FixtureWithCurves(), FigureKind::kMse),
+  EXPECT_THROW(PlotFigure(BuildFigure(testing::FixtureWithCurves(), FigureKind::kMse),
                           FigureFormat::kPgfplots, TempPath("x")),
                FigureError);
 }

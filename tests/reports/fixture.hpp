@@ -66,4 +66,24 @@ inline ReportData ReportFixture() {
   return d;
 }
 
+/// The fixture with a training curve of `epochs` epochs on every model and
+/// behaviour metrics on every trial (for the figures).
+inline ReportData FixtureWithCurves(int epochs = 4) {
+  ReportData d = ReportFixture();
+  for (TrialInfo& t : d.trials) {
+    BehaviourMetrics b;
+    b.base_overshoots = static_cast<int>(t.id % 3);
+    b.max_base_step_rad = 0.01 * static_cast<double>(t.id);
+    b.base_path_rad = 0.1 * static_cast<double>(t.id);
+    t.behaviour = b;
+  }
+  for (ModelRecord& m : d.models) {
+    for (int e = 1; e <= epochs; ++e) {
+      const double k = static_cast<double>(m.id);
+      m.curve.push_back({e, 0.8 / (e * (1.0 + 0.1 * k)), (2.0 + k) * 1e-3 / e, 0.5 * e});
+    }
+  }
+  return d;
+}
+
 }  // namespace bc::reports::testing

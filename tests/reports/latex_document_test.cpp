@@ -28,32 +28,13 @@ void Put(const std::filesystem::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
-/// The fixture with a training curve on every model and behaviour on every trial.
-ReportData Data() {
-  ReportData d = testing::ReportFixture();
-  for (TrialInfo& t : d.trials) {
-    BehaviourMetrics b;
-    b.base_overshoots = static_cast<int>(t.id % 3);
-    b.max_base_step_rad = 0.01 * static_cast<double>(t.id);
-    b.base_path_rad = 0.1 * static_cast<double>(t.id);
-    t.behaviour = b;
-  }
-  for (ModelRecord& m : d.models) {
-    for (int e = 1; e <= 12; ++e) {
-      const double k = static_cast<double>(m.id);
-      m.curve.push_back({e, 0.8 / (e * (1.0 + 0.1 * k)), (2.0 + k) * 1e-3 / e, 0.5 * e});
-    }
-  }
-  return d;
-}
-
 TEST(LatexDocument, TablesAndFiguresCompileInAnIeeeSizedPaperAndFitTheirColumns) {
   if (!HavePdflatex()) GTEST_SKIP() << "pdflatex is not installed (texlive-latex-base)";
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("bc-latex-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  const ReportData data = Data();
+  const ReportData data = testing::FixtureWithCurves(12);
   std::string body;
   for (const char* section : {"all", "paper", "seeds", "reasons", "rule"}) {
     const std::string file = std::string("table-") + section + ".tex";
