@@ -709,6 +709,50 @@ std::string RenderTrials(const ReportData& data, Format f) {
   return RenderGrid(g, f);
 }
 
+std::string RenderAblation(const std::vector<AblationArm>& arms, Format f) {
+  std::set<int> counts;
+  for (const AblationArm& a : arms) {
+    for (const Table1Row& r : a.rows) counts.insert(r.demo_count);
+  }
+  Grid g{{"Experiment", "Bench", "Operator", "Seeds", "Rep"}, {}};
+  for (int n : counts) g.header.push_back(std::to_string(n) + " demos");
+  g.header.push_back("Test MSE range");
+  for (const AblationArm& a : arms) {
+    for (int rep = 0; rep < 2; ++rep) {
+      std::vector<std::string> row{
+          std::to_string(a.experiment_id) + (a.status == "complete" ? "" : " (" + a.status + ")"),
+          a.bench, a.op, std::to_string(a.seeds), rep == 0 ? "delta" : "position"};
+      std::optional<double> lo, hi;
+      bool any = false;
+      for (int n : counts) {
+        const Table1Row* found = nullptr;
+        for (const Table1Row& r : a.rows) found = r.demo_count == n ? &r : found;
+        const Table1Cell* c = found ? (rep == 0 ? &found->delta : &found->position) : nullptr;
+        row.push_back(c ? KnRuns(*c) : "-");
+        if (c && c->models > 0) any = true;
+        if (c && c->test_mse) {
+          lo = std::min(lo.value_or(*c->test_mse), *c->test_mse);
+          hi = std::max(hi.value_or(*c->test_mse), *c->test_mse);
+        }
+      }
+      if (!any) continue;
+      row.push_back(lo ? Mse(lo) + ".." + Mse(hi) : "-");
+      g.rows.push_back(std::move(row));
+    }
+  }
+  const std::string what =
+      "The bench and the operator, one at a time: each sweep's success k/n at the demonstrated "
+      "placements per demo count, with a 95% interval over its training runs and trials, and "
+      "the range of its cells' mean test MSE x1e-3 (rad^2) over the demo counts. Bench: one "
+      "fixed scene (bench:SEED) or a new plant, light and table per episode (randomised); "
+      "operator: who recorded the pool (the human-like operator, or the earlier scripted "
+      "expert). Every sweep is in the store, with its own tables under report --experiment ID.";
+  if (f == Format::kLatex) return LatexGrid(g, LatexText(what), "tab:ablation");
+  std::string out = RenderGrid(g, f);
+  if (f == Format::kTable) out += what + "\n";
+  return out;
+}
+
 std::string RenderReport(const ReportData& data, Format f, Section s) {
   const auto table1 = BuildTable1(data);
   const std::string context = TrialContext(data);

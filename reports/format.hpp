@@ -97,6 +97,11 @@ std::string RenderTrials(const ReportData& data, Format f);
 
 /// The whole report (or one section) in one format. CSV with kAll gives
 /// Table I only (a CSV file holds one table); ask for the others by section.
+/// The ablation: per sweep and representation, success at the demonstrated
+/// placements per demo count with its interval over runs and trials, and the
+/// test MSE; arms in experiment order.
+std::string RenderAblation(const std::vector<AblationArm>& arms, Format f);
+
 std::string RenderReport(const ReportData& data, Format f, Section s = Section::kAll);
 
 }  // namespace bc::reports

@@ -232,6 +232,17 @@ std::optional<double> PaperP(const SuccessCount& measured, int paper_successes, 
 /// it is rarely below 0.3.
 std::optional<double> SmallestRejectedDifference(const SuccessCount& measured, int paper_trials);
 
+/// One arm of the bench x operator ablation: one sweep's Table I, with the
+/// bench it ran on and the simulated operator who recorded its pool.
+struct AblationArm {
+  std::int64_t experiment_id = 0;
+  std::string bench;     ///< "bench:1", "randomised"
+  std::string op;        ///< "human-like", "scripted"
+  std::string status;    ///< the experiment's ("complete", "running", ...)
+  int seeds = 0;         ///< model seeds per cell
+  std::vector<Table1Row> rows;
+};
+
 /// A model's number of training demos.
 int DemoCount(const ModelRecord& m);
 

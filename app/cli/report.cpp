@@ -11,6 +11,7 @@
 #include "app/common/error.hpp"
 #include "app/common/output_file.hpp"
 #include "app/services/report_data.hpp"
+#include "app/sweep/ablation.hpp"
 #include "app/sweep/card.hpp"
 #include "reports/card.hpp"
 #include "reports/figure.hpp"
@@ -144,11 +145,30 @@ void RunReport(const ReportArgs& a) {
   if (!format) {
     throw CliError("--format '" + format_name + "': use table, markdown, csv or latex");
   }
+  if (a.section == "ablation") {
+    if (a.experiment > 0 || a.all) {
+      throw CliError("--table ablation compares every sweep in the store: leave out " +
+                     std::string(a.all ? "--all" : "--experiment"));
+    }
+    const OutputPolicy policy{a.force, a.db};
+    if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
+    db::Store store = db::Store::OpenReadOnly(a.db);
+    const std::vector<reports::AblationArm> arms = LoadAblation(store);
+    if (arms.empty()) throw CliError(a.db + " holds no sweep: run bcstation experiment --sim");
+    const std::string text = reports::RenderAblation(arms, *format);
+    if (a.output.empty()) {
+      std::fputs(text.c_str(), stdout);
+      return;
+    }
+    WriteOutputFile(a.output, text, policy);
+    std::printf("wrote %s (every sweep)\n", a.output.c_str());
+    return;
+  }
   const auto section = reports::ParseSection(a.section.empty() ? "all" : a.section);
   if (!section) {
     throw CliError("--table '" + a.section +
                    "': use all, table1, wilson, generalisation, behaviour, paper, seeds, reasons, "
-                   "rule or trials");
+                   "rule, ablation or trials");
   }
   const OutputPolicy policy{a.force, a.db};
   if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
@@ -185,7 +205,7 @@ void AddReportCommand(CLI::App& app) {
   report->add_option("--table", r->section,
                      "all (default), table1, wilson, generalisation, behaviour, paper, seeds, "
                      "reasons (why trials failed, what the rule measured), rule (success under "
-                     "other tolerances), trials");
+                     "other tolerances), ablation (every sweep: bench x operator), trials");
   report->add_option("--figure", r->figure, "mse, success, behaviour or curves (not with --table)");
   report->add_option("--size", r->size,
                      "With --figure: column (3.5 in, panels stacked; default) or page (7.16 in, "
