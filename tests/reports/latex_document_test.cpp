@@ -1,5 +1,5 @@
 // The exported LaTeX as an author uses it: every table of `report --format
-// latex` and every pgfplots figure (one column and full width) input into a
+// latex` (the ablation's too) and every pgfplots figure (one column and full width) input into a
 // two-column, 10 pt paper with the IEEE text block (7.16 in, columns of
 // 3.5 in), compiled with TeX Live's pdflatex (booktabs, pgfplots). The
 // document must compile, and nothing may stick out of its column or page
@@ -41,6 +41,12 @@ TEST(LatexDocument, TablesAndFiguresCompileInAnIeeeSizedPaperAndFitTheirColumns)
     Put(dir / file, RenderReport(data, Format::kLatex, *ParseSection(section)));
     body += "\\input{" + file + "}\n";
   }
+  const std::vector<Table1Row> rows = BuildTable1(data);
+  Put(dir / "table-ablation.tex",
+      RenderAblation({{1, "bench:1", "human-like", "complete", 2, rows},
+                      {2, "randomised", "scripted", "running", 2, rows}},
+                     Format::kLatex));
+  body += "\\input{table-ablation.tex}\n";
   for (const char* kind : {"mse", "success", "behaviour", "curves"}) {
     for (const FigureSize size : {FigureSize::kColumn, FigureSize::kPage}) {
       FigureOptions o;
