@@ -65,15 +65,14 @@ endif()
 
 include(cmake/Dependencies.cmake)
 
-# Code version stored with every model and trial (provenance).
-execute_process(
-  COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  OUTPUT_VARIABLE BCSTATION_GIT_VERSION
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT BCSTATION_GIT_VERSION)
-  set(BCSTATION_GIT_VERSION "unknown")
-endif()
+# Code version stored with every model and trial (provenance): the commit of
+# each build, written to a generated header by cmake/GitVersion.cmake.
+set(BCSTATION_GIT_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/bc_git_version.hpp)
+add_custom_target(bc_git_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${BCSTATION_GIT_VERSION_HEADER}
+          -P ${CMAKE_SOURCE_DIR}/cmake/GitVersion.cmake
+  BYPRODUCTS ${BCSTATION_GIT_VERSION_HEADER}
+  COMMENT "" VERBATIM)
 
 # Layers, lowest first. Arrows point one way: app -> reports/db/drivers/formats -> engine.
 add_subdirectory(engine)

@@ -1,5 +1,6 @@
 #include "app/cli/cli.hpp"
 
+#include <bc_git_version.hpp>  // generated at every build (cmake/GitVersion.cmake)
 #include <exception>
 #include <iostream>
 #include <string>

@@ -1,5 +1,7 @@
 #include "app/services/provenance.hpp"
 
+#include <bc_git_version.hpp>  // generated at every build (cmake/GitVersion.cmake)
+
 namespace bc::app {
 
 std::uint64_t DeriveSeed(std::uint64_t base, std::uint64_t index) {
