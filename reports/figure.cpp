@@ -564,7 +564,7 @@ void LabelTick(PLINT axis, PLFLT value, char* label, PLINT length, PLPointer dat
   }
 }
 
-constexpr double kTextMm = 2.0;  ///< PLplot's character height for 8 pt type, real mm
+constexpr double kTextMm = 2.3;  ///< PLplot's character height for 8 pt type, real mm
 /// Device mm per real mm: PLplot's drivers keep their own notion of a mm
 /// (pngcairo about 90 dpi), so sizes are scaled to the page set in inches.
 double g_mm = 1.0;
@@ -738,8 +738,8 @@ void DrawLegend(const Panel& p, double x0, double x1, double y0, double y1) {
   PLFLT legend_w = 0, legend_h = 0;
   plcol0(kBlack);
   pllegend(&legend_w, &legend_h, PL_LEGEND_BACKGROUND | PL_LEGEND_ROW_MAJOR,
-           PL_POSITION_INSIDE | PL_POSITION_TOP, 0.0, 0.0, 0.08, kWhite, kBlack, 1, rows,
-           count > 1 ? 2 : 1, count, opts.data(), 0.6, 1.0, 1.4, 0.0, text_colours.data(),
+           PL_POSITION_INSIDE | PL_POSITION_TOP, 0.0, 0.0, 0.06, kWhite, kBlack, 1, rows,
+           count > 1 ? 2 : 1, count, opts.data(), 0.5, 1.0, 1.4, 0.0, text_colours.data(),
            text_ptrs.data(), nullptr, nullptr, nullptr, nullptr, colours.data(), styles.data(),
            widths.data(), colours.data(), scales.data(), numbers.data(), mark_ptrs.data());
 }
@@ -803,7 +803,7 @@ void PlotFigure(const Figure& figure, FigureFormat format, const std::string& pa
     DrawPanel(figure.panels[static_cast<std::size_t>(i)], x0, x1, y0, y1);
   }
   // One legend: the last panel's (every multi-panel figure shares its series).
-  DrawLegend(keyed, left / width_in, 1.0 - right / width_in, 0.02 / height_in,
+  DrawLegend(keyed, 0.05 / width_in, 1.0 - 0.05 / width_in, 0.02 / height_in,
              (legend_in - 0.02) / height_in);
   plend1();
 }
