@@ -48,6 +48,9 @@ TEST_F(ReportFigureCli, RefusesMixedOrIncompleteOptionsInOneLine) {
       {"--figure mse --models 3", "--models only with --figure curves"},
       {"--paper", "--paper only with --figure"},
       {"--figure curves --models 0", "--models"},
+      {"--figure mse --size huge", "use column (3.5 in) or page (7.16 in)"},
+      {"--table paper --size page", "--size only with --figure"},
+      {"--card --size page", "leave out"},
   };
   for (const auto& c : cases) {
     const RunResult r = Report(c.args);
