@@ -469,7 +469,9 @@ std::string RenderPgfplots(const Figure& figure) {
       }
       out += "},\n";
     }
-    if (p.log_y) out += "  ymode=log, log ticks with fixed point,\n";
+    // Linear axes keep plain numbers (0.05, never 5*10^-2).
+    out += p.log_y ? "  ymode=log, log ticks with fixed point,\n"
+                   : "  scaled y ticks=false, y tick label style={/pgf/number format/fixed},\n";
     if (p.y_min) out += "  ymin=" + Fixed(*p.y_min, 2) + ",\n";
     if (p.y_max) out += "  ymax=" + Fixed(*p.y_max, 2) + ",\n";
     out += "  xlabel={" + PgfLabel(p.x_label) + "},\n  ylabel={" + PgfLabel(p.y_label) + "},\n";
