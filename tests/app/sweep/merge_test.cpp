@@ -10,6 +10,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -44,6 +45,18 @@ class Merge : public ::testing::Test {
                                  std::to_string(stamp) + "|" + kSweep);
     base_ = new fs::path(fs::temp_directory_path() / ("bc-merge-base-" + std::to_string(key)));
     fs::create_directories(*base_);
+    // Every test process marks its base as in use; the bases of builds whose
+    // suites have not run for an hour are removed (each is 10-20 MB, one per
+    // build of the binary, and they would fill the temp folder).
+    std::ofstream(*base_ / "used") << "";
+    const auto stale = fs::file_time_type::clock::now() - std::chrono::hours(1);
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("bc-merge-base-", 0) != 0 || e.path() == *base_) continue;
+      const fs::path mark = fs::exists(e.path() / "used") ? e.path() / "used" : e.path();
+      if (fs::last_write_time(mark, ec) < stale && !ec) fs::remove_all(e.path(), ec);
+    }
     const int lock = ::open((*base_ / "lock").c_str(), O_CREAT | O_RDWR, 0644);
     ASSERT_GE(lock, 0);
     ::flock(lock, LOCK_EX);
