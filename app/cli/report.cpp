@@ -51,6 +51,18 @@ std::string ScopeNote(const std::optional<std::int64_t>& experiment) {
   return experiment ? " (experiment " + std::to_string(*experiment) + ")" : " (the whole store)";
 }
 
+/// A rendered text to standard output, or to -o FILE with the line that names
+/// it and what it covers (`scope`, " (experiment 3)").
+void Deliver(const ReportArgs& a, const OutputPolicy& policy, const std::string& text,
+             const std::string& scope) {
+  if (a.output.empty()) {
+    std::fputs(text.c_str(), stdout);
+    return;
+  }
+  WriteOutputFile(a.output, text, policy);
+  std::printf("wrote %s%s\n", a.output.c_str(), scope.c_str());
+}
+
 void RunCard(const ReportArgs& a) {
   if (a.all) throw CliError("--card is one experiment's: leave out --all");
   if (!a.figure.empty() || !a.section.empty() || !a.format.empty() || a.paper ||
@@ -64,13 +76,7 @@ void RunCard(const ReportArgs& a) {
   db::Store store = db::Store::OpenReadOnly(a.db);
   const std::optional<std::int64_t> experiment = Scope(store, a);
   if (!experiment) throw CliError(a.db + " holds no experiment; a card is one experiment's");
-  const std::string text = reports::RenderCard(LoadCardData(store, *experiment));
-  if (a.output.empty()) {
-    std::fputs(text.c_str(), stdout);
-    return;
-  }
-  WriteOutputFile(a.output, text, policy);
-  std::printf("wrote %s%s\n", a.output.c_str(), ScopeNote(experiment).c_str());
+  Deliver(a, policy, reports::RenderCard(LoadCardData(store, *experiment)), ScopeNote(experiment));
 }
 
 void RunFigure(const ReportArgs& a) {
@@ -155,13 +161,7 @@ void RunReport(const ReportArgs& a) {
     db::Store store = db::Store::OpenReadOnly(a.db);
     const std::vector<reports::AblationArm> arms = LoadAblation(store);
     if (arms.empty()) throw CliError(a.db + " holds no sweep: run bcstation experiment --sim");
-    const std::string text = reports::RenderAblation(arms, *format);
-    if (a.output.empty()) {
-      std::fputs(text.c_str(), stdout);
-      return;
-    }
-    WriteOutputFile(a.output, text, policy);
-    std::printf("wrote %s (every sweep)\n", a.output.c_str());
+    Deliver(a, policy, reports::RenderAblation(arms, *format), " (every sweep)");
     return;
   }
   const auto section = reports::ParseSection(a.section.empty() ? "all" : a.section);
@@ -174,14 +174,8 @@ void RunReport(const ReportArgs& a) {
   if (!a.output.empty()) CheckOutputTarget(a.output, policy);  // before any work
   db::Store store = db::Store::OpenReadOnly(a.db);
   const std::optional<std::int64_t> experiment = Scope(store, a);
-  const std::string text =
-      reports::RenderReport(LoadReportData(store, experiment), *format, *section);
-  if (a.output.empty()) {
-    std::fputs(text.c_str(), stdout);
-    return;
-  }
-  WriteOutputFile(a.output, text, policy);
-  std::printf("wrote %s%s\n", a.output.c_str(), ScopeNote(experiment).c_str());
+  Deliver(a, policy, reports::RenderReport(LoadReportData(store, experiment), *format, *section),
+          ScopeNote(experiment));
 }
 
 }  // namespace

@@ -11,7 +11,6 @@ namespace {
 
 constexpr int kBase = 0;
 constexpr int kWrist = 3;
-constexpr double kCentredPx = 1.5;   ///< what the expert accepts as centred
 constexpr double kDeadbandPx = 0.8;  ///< stick released inside this error
 constexpr double kMinSpeed = 0.04;   ///< smallest deliberate nudge, rad/s
 constexpr double kSeenPx = 12.0;     ///< off-screen, the error saturates this far past the edge

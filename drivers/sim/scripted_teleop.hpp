@@ -36,6 +36,7 @@ struct ScriptedStyle {
 class ScriptedTeleop final : public Teleop {
  public:
   using Phase = OperatorPhases::Phase;
+  static constexpr double kCentredPx = 1.5;  ///< what it accepts as centred
 
   /// `world` must outlive the expert; it is only read.
   ScriptedTeleop(const SimWorld& world, std::uint64_t seed);

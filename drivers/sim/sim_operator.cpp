@@ -38,13 +38,13 @@ std::optional<SimOperator> SimOperatorOfDemo(const DemoInfo& demo) {
 
 namespace {
 
-/// "lo..hi" of f over the styles, to `digits` decimals ("2" when lo == hi).
-template <typename S, typename F>
-std::string Range(const std::vector<S>& styles, F&& f, int digits) {
-  double lo = f(styles.front()), hi = lo;
+/// "lo..hi" of one habit over the styles, to `digits` decimals ("2" when lo == hi).
+template <typename S, typename T>
+std::string Range(const std::vector<S>& styles, T S::*habit, int digits) {
+  double lo = static_cast<double>(styles.front().*habit), hi = lo;
   for (const S& s : styles) {
-    lo = std::min(lo, static_cast<double>(f(s)));
-    hi = std::max(hi, static_cast<double>(f(s)));
+    lo = std::min(lo, static_cast<double>(s.*habit));
+    hi = std::max(hi, static_cast<double>(s.*habit));
   }
   char buf[64];
   if (lo == hi) {
@@ -52,6 +52,12 @@ std::string Range(const std::vector<S>& styles, F&& f, int digits) {
   } else {
     std::snprintf(buf, sizeof buf, "%.*f..%.*f", digits, lo, digits, hi);
   }
+  return buf;
+}
+
+std::string Fixed1(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
   return buf;
 }
 
@@ -70,30 +76,15 @@ std::string SummariseOperators(SimOperator op, const std::vector<std::uint64_t>&
   if (op == SimOperator::kScripted) {
     const auto v = Styles<ScriptedStyle>(seeds);
     return "scripted expert (drivers/sim/scripted_teleop.hpp), " + n + ": reaction " +
-           Range(
-               v, [](const ScriptedStyle& s) { return s.reaction_ticks; }, 0) +
-           " ticks, stick speed " +
-           Range(
-               v, [](const ScriptedStyle& s) { return s.gain; }, 2) +
-           " x the angle error (1/s), at most base " +
-           Range(
-               v, [](const ScriptedStyle& s) { return s.base_max; }, 2) +
-           " and wrist " +
-           Range(
-               v, [](const ScriptedStyle& s) { return s.wrist_max; }, 2) +
-           " rad/s, ramped at " +
-           Range(
-               v, [](const ScriptedStyle& s) { return s.accel; }, 1) +
-           " rad/s^2, accepts 1.5 px, holds " +
-           Range(
-               v, [](const ScriptedStyle& s) { return s.hold_ticks; }, 0) +
-           " ticks, closes at " +
-           Range(
-               v, [](const ScriptedStyle& s) { return s.close_speed; }, 2) +
-           " rad/s, Stop " +
-           Range(
-               v, [](const ScriptedStyle& s) { return s.stop_ticks; }, 0) +
-           " ticks after";
+           Range(v, &ScriptedStyle::reaction_ticks, 0) + " ticks, stick speed " +
+           Range(v, &ScriptedStyle::gain, 2) + " x the angle error (1/s), at most base " +
+           Range(v, &ScriptedStyle::base_max, 2) + " and wrist " +
+           Range(v, &ScriptedStyle::wrist_max, 2) + " rad/s, ramped at " +
+           Range(v, &ScriptedStyle::accel, 1) + " rad/s^2, accepts " +
+           Fixed1(ScriptedTeleop::kCentredPx) + " px, holds " +
+           Range(v, &ScriptedStyle::hold_ticks, 0) + " ticks, closes at " +
+           Range(v, &ScriptedStyle::close_speed, 2) + " rad/s, Stop " +
+           Range(v, &ScriptedStyle::stop_ticks, 0) + " ticks after";
   }
   const auto v = Styles<ExpertStyle>(seeds);
   int wrong = 0, nudge = 0;
@@ -108,38 +99,15 @@ std::string SummariseOperators(SimOperator op, const std::vector<std::uint64_t>&
                 "gripper %.2f rad/s",
                 ExpertTeleop::Deadzone(), full[0], full[3], full[kGripper]);
   return "human-like operator (drivers/sim/expert_teleop.hpp), " + n + ": reaction " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.reaction_ticks; }, 0) +
-         " ticks, push " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.push; }, 2) +
-         " of full stick for " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.push_s; }, 2) +
-         " s, lets go " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.lead; }, 2) +
-         " of the coast early, taps of " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.tap_ticks; }, 0) +
-         " ticks covering " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.tap_share; }, 2) +
-         " of the error, motor noise " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.motor_noise; }, 2) +
-         ", accepts " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.accept_px; }, 1) +
-         " px, holds " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.hold_ticks; }, 0) +
-         " ticks, trigger " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.trigger; }, 2) +
-         ", Stop " +
-         Range(
-             v, [](const ExpertStyle& s) { return s.stop_ticks; }, 0) +
+         Range(v, &ExpertStyle::reaction_ticks, 0) + " ticks, push " +
+         Range(v, &ExpertStyle::push, 2) + " of full stick for " +
+         Range(v, &ExpertStyle::push_s, 2) + " s, lets go " + Range(v, &ExpertStyle::lead, 2) +
+         " of the coast early, taps of " + Range(v, &ExpertStyle::tap_ticks, 0) +
+         " ticks covering " + Range(v, &ExpertStyle::tap_share, 2) + " of the error, motor noise " +
+         Range(v, &ExpertStyle::motor_noise, 2) + ", accepts " +
+         Range(v, &ExpertStyle::accept_px, 1) + " px, holds " +
+         Range(v, &ExpertStyle::hold_ticks, 0) + " ticks, trigger " +
+         Range(v, &ExpertStyle::trigger, 2) + ", Stop " + Range(v, &ExpertStyle::stop_ticks, 0) +
          " ticks after; " + std::to_string(wrong) + " started the wrong way, " +
          std::to_string(nudge) + " leant in with shoulder or elbow; " + pad;
 }
