@@ -317,6 +317,38 @@ UPDATE trials SET rule_centre_px = 5.0, rule_min_visible = 0.9, rule_settle_tick
   WHERE scorer = 'auto' AND outcome IN ('success', 'failure');
 )sql",
      false, &RejudgeStoredTrials},
+    // The rehearsal issue's record: a replay of a stored demo (`demos
+    // replay`), linked to it, with what was sent and read back and what the
+    // camera saw at every tick, and the comparison with the demo as JSON.
+    {9, R"sql(
+CREATE TABLE replays (
+  id INTEGER PRIMARY KEY,
+  demo_id INTEGER NOT NULL REFERENCES demos(id) ON DELETE CASCADE,
+  driver TEXT NOT NULL,
+  clock TEXT NOT NULL CHECK (clock IN ('wall', 'virtual')),
+  started_ms INTEGER NOT NULL,
+  ended_ms INTEGER,
+  status TEXT NOT NULL CHECK (status IN ('running', 'complete', 'cut_short')),
+  frame_count INTEGER NOT NULL DEFAULT 0,
+  fault TEXT NOT NULL DEFAULT '',
+  late_ticks INTEGER,
+  worst_period_ms REAL,
+  seed INTEGER NOT NULL,
+  config TEXT NOT NULL,
+  report TEXT NOT NULL DEFAULT '',
+  writer_pid INTEGER NOT NULL
+);
+CREATE INDEX replays_by_demo ON replays(demo_id);
+CREATE TABLE replay_frames (
+  replay_id INTEGER NOT NULL REFERENCES replays(id) ON DELETE CASCADE,
+  idx INTEGER NOT NULL,
+  t_ms INTEGER NOT NULL,
+  j0 REAL, j1 REAL, j2 REAL, j3 REAL, j4 REAL, j5 REAL,
+  c0 REAL, c1 REAL, c2 REAL, c3 REAL, c4 REAL, c5 REAL,
+  rgb BLOB NOT NULL CHECK (length(rgb) = 12288),
+  PRIMARY KEY (replay_id, idx)
+);
+)sql"},
 };
 
 static_assert(

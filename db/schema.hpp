@@ -6,7 +6,7 @@ namespace bc::db {
 
 /// The newest schema this code knows. A file with a higher user_version was
 /// written by a newer bcstation and is refused untouched.
-inline constexpr int kSchemaVersion = 8;
+inline constexpr int kSchemaVersion = 9;
 
 /// Marks the file as a bcstation store (PRAGMA application_id, "bcst").
 inline constexpr int kApplicationId = 0x62637374;

@@ -20,6 +20,7 @@
 #include "db/store_error.hpp"
 #include "db/trial_writer.hpp"
 #include "engine/records.hpp"
+#include "engine/replay.hpp"
 
 namespace bc::db {
 
@@ -172,6 +173,17 @@ class Store {
   void InitShard(const Store& main, const ShardInfo& info, const std::vector<std::int64_t>& pool);
   /// The shard_info row; empty for a store that is not a shard.
   std::optional<ShardInfo> GetShardInfo() const;
+  /// Replays (db/replays.cpp). BeginReplay stores `info` (id, started_ms and
+  /// writer_pid filled) and returns the id; AppendReplayTick commits one
+  /// tick; FinishReplay writes status, end, counts, timing, fault and report.
+  std::int64_t BeginReplay(const ReplayInfo& info);
+  void AppendReplayTick(std::int64_t replay_id, const ReplayTick& tick);
+  void FinishReplay(const ReplayInfo& info);
+  ReplayInfo GetReplay(std::int64_t id) const;  ///< "no replay 12"
+  /// By id; of one demo when given.
+  std::vector<ReplayInfo> ListReplays(std::optional<std::int64_t> demo_id = {}) const;
+  std::vector<ReplayTick> LoadReplayTicks(std::int64_t replay_id) const;
+
   /// Folds the done cells of the shards at `paths` (opened read-only) into
   /// this store: per cell its model (with its split), trials, steps and
   /// closures are read as records and written here through the store's own

@@ -26,6 +26,7 @@ int RunCli(int argc, char** argv) {
   AddDbCommands(app);
   AddDemosCommands(app);
   AddCollectCommand(app);
+  AddReplayCommand(app);
   AddTrainCommands(app);
   AddTrialCommands(app);
   AddReportCommand(app);

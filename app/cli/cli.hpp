@@ -8,6 +8,7 @@ namespace bc::app {
 void AddDbCommands(CLI::App& app);      // db check, db migrate           (db.cpp)
 void AddDemosCommands(CLI::App& app);   // demos list, exclude, include   (demos.cpp)
 void AddCollectCommand(CLI::App& app);  // collect, demos show            (collect.cpp)
+void AddReplayCommand(CLI::App& app);   // demos replay                  (replay.cpp)
 void AddBenchCommand(CLI::App& app);    // bench                          (bench.cpp)
 void AddHwCommands(CLI::App& app);      // hw check, calibrate            (hw.cpp)
 void AddTrainCommands(CLI::App& app);   // train, models list, model ...  (train.cpp)

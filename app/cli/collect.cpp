@@ -11,10 +11,12 @@
 #include "app/cli/flags.hpp"
 #include "app/common/error.hpp"
 #include "app/common/inputs.hpp"
+#include "app/common/interrupt.hpp"
 #include "app/common/limits.hpp"
 #include "app/common/output_file.hpp"
 #include "app/common/progress.hpp"
 #include "app/services/recording.hpp"
+#include "app/services/rehearsal.hpp"
 #include "drivers/sim/frame_images.hpp"
 #include "reports/escape.hpp"
 
@@ -23,7 +25,7 @@ namespace {
 
 struct CollectArgs {
   std::string db = kDefaultDb;
-  bool sim = false;
+  ArmChoice arm;
   int count = 1;
   std::string placement = "alternate";
   std::uint64_t seed = 0;
@@ -33,35 +35,58 @@ struct CollectArgs {
   bool quiet = false;
 };
 
-void RunCollect(const CollectArgs& a) {
-  if (!a.sim) {
-    throw CliError(
-        "collect records the simulated expert and needs --sim; record on the real arm from the "
-        "console (bcstation console --arm ssc32 ...)");
-  }
+void RunCollect(CollectArgs& a) {
+  RequireArm(a.arm, "collect",
+             "collect records the simulated operator; record on the real arm from the console "
+             "(bcstation console --arm ssc32 ...)");
   // Parsed before the store is touched.
   const PlacementPlan plan = ParsePlacementPlan(a.placement);
   const sim::Bench bench = ParseBench(a.bench);
+  const sim::SimOperator op = *sim::ParseSimOperator(a.sim_operator);
   if (a.count < 1) throw CliError("--count must be at least 1");
+  std::unique_ptr<rehearsal::RehearsalRig> rig;
+  if (a.arm.rehearsing()) {
+    a.arm.rehearsal.camera_latency_ms = a.camera_latency_ms;
+    rig = OpenRehearsal(a.arm.rehearsal);
+    std::printf("%s\n", rig->Describe().c_str());
+  }
   db::Store store = db::Store::OpenForWriting(a.db);
   int complete = 0;
-  ProgressLine line(!a.quiet);
-  const auto demos = CollectSimDemos(
-      store, a.count, plan, a.seed,
-      [&](const CollectProgress& p) {
-        if (p.last.status == DemoStatus::kComplete) ++complete;
-        char buf[200];
-        std::snprintf(buf, sizeof buf, "collect: %d/%d demos  (demo %lld %s, %d frames, %s)",
-                      p.done, p.total, static_cast<long long>(p.last.id), p.last.placement.c_str(),
-                      p.last.frame_count, std::string(ToString(p.last.status)).c_str());
-        line.Update(buf, p.done == p.total, static_cast<double>(p.done) / std::max(1, p.total));
-      },
-      nullptr, bench, a.camera_latency_ms, *sim::ParseSimOperator(a.sim_operator));
+  ProgressLine line(!a.quiet && !rig);
+  const auto report = [&](const CollectProgress& p) {
+    if (p.last.status == DemoStatus::kComplete) ++complete;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "collect: %d/%d demos  (demo %lld %s, %d frames, %s)", p.done,
+                  p.total, static_cast<long long>(p.last.id), p.last.placement.c_str(),
+                  p.last.frame_count, std::string(ToString(p.last.status)).c_str());
+    if (rig) {
+      // The wall clock's record of the demo: how many ticks came late.
+      std::printf("%s  late ticks %d, worst period %.1f ms\n", buf, p.last.late_ticks,
+                  p.last.worst_period_ms.value_or(0.0));
+      if (!p.last.fault.empty()) std::printf("  fault: %s\n", p.last.fault.c_str());
+      std::fflush(stdout);
+    } else {
+      line.Update(buf, p.done == p.total, static_cast<double>(p.done) / std::max(1, p.total));
+    }
+  };
+  std::vector<DemoInfo> demos;
+  std::string failed;
+  if (rig) {
+    const std::atomic<bool>& interrupted = InstallInterruptFlag();
+    demos = CollectRehearsalDemos(
+        store, *rig, a.count, plan, a.seed, report, &interrupted, bench, op,
+        [](const std::string& l) { std::printf("  %s\n", l.c_str()); }, &failed);
+    for (const std::string& e : rig->board().Events()) std::printf("  wire: %s\n", e.c_str());
+  } else {
+    demos = CollectSimDemos(store, a.count, plan, a.seed, report, nullptr, bench,
+                            a.camera_latency_ms, op);
+  }
   line.Done();
   std::printf("recorded %zu demos (%d complete) into %s: ids %lld..%lld\n", demos.size(), complete,
               a.db.c_str(), demos.empty() ? 0LL : static_cast<long long>(demos.front().id),
               demos.empty() ? 0LL : static_cast<long long>(demos.back().id));
-  if (complete != static_cast<int>(demos.size())) ExitCode() = 1;
+  if (!failed.empty()) std::fprintf(stderr, "bcstation: collect: %s\n", failed.c_str());
+  if (complete != a.count) ExitCode() = 1;
 }
 
 struct ShowArgs {
@@ -148,7 +173,8 @@ void AddCollectCommand(CLI::App& app) {
   auto c = std::make_shared<CollectArgs>();
   CLI::App* collect = app.add_subcommand("collect", "Record demonstrations of the scripted expert");
   AddDbOption(*collect, c->db);
-  collect->add_flag("--sim", c->sim, "Use the simulated arm and expert (required)");
+  collect->add_flag("--sim", c->arm.sim, "In the simulator on a virtual clock (= --arm sim)");
+  AddArmOptions(*collect, c->arm);
   collect->add_option("--count", c->count, "Number of demos")
       ->check(IntIn(1, kMaxDemos, kMaxDemosWhy));
   collect

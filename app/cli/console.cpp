@@ -12,6 +12,7 @@
 #include "app/common/error.hpp"
 #include "app/console/console_app.hpp"
 #include "app/console/curses_ui.hpp"
+#include "app/services/rehearsal.hpp"
 #include "drivers/joystick/joystick_teleop.hpp"
 #include "drivers/opencv_camera/opencv_camera.hpp"
 #include "drivers/ssc32/ssc32_arm.hpp"
@@ -31,16 +32,62 @@ struct ConsoleArgs {
   std::string joystick_config;
   std::uint64_t seed = 0;
   bool seed_given = false;
+  std::vector<std::string> wire_faults;
 };
 
+/// A camera that forwards to the rehearsal rig's, which the console's
+/// Hardware keeps alive (Hardware::owner).
+class RigCamera final : public Camera {
+ public:
+  explicit RigCamera(rehearsal::RehearsalRig& rig) : rig_(rig) {}
+  Status Grab(Frame& out) override { return rig_.camera().Grab(out); }
+  std::string Describe() const override { return rig_.camera().Describe(); }
+
+ private:
+  rehearsal::RehearsalRig& rig_;
+};
+
+/// The rig's driver behind the console, as the real arm's is, with the
+/// rig's simulated world placing the plant.
+std::unique_ptr<console::Hardware> RehearsalHardware(const ConsoleArgs& a) {
+  RehearsalFlags flags;
+  flags.baud = a.baud;
+  flags.calibration = a.calibration;
+  flags.wire_faults = a.wire_faults;
+  std::shared_ptr<rehearsal::RehearsalRig> rig = OpenRehearsal(flags);
+  auto hw = std::make_unique<console::Hardware>();
+  ssc32::Ssc32Arm* driver = rig->driver();
+  hw->needs_bring_up = [driver] { return driver->NeedsBringUp(); };
+  hw->bring_up = [driver](const std::function<bool()>& cancelled) {
+    return driver->BringUp(cancelled);
+  };
+  hw->park_text = ssc32::ParkText(driver->calibration());
+  hw->config = "calibration " + driver->calibration().Hash();
+  hw->arm = rig->ReleaseDriver();
+  hw->camera = std::make_unique<RigCamera>(*rig);
+  hw->driver = kRehearsalDriver;
+  rehearsal::RehearsalRig* r = rig.get();
+  hw->place_scene = [r](double offset, std::uint64_t seed, const sim::Bench& bench) {
+    r->PlaceScene(offset, seed, bench);
+    return r->ConfigJson();
+  };
+  hw->owner = std::move(rig);
+  return hw;
+}
+
 void RunConsole(const ConsoleArgs& a) {
-  if (a.arm != "sim" && a.arm != "ssc32") throw CliError("--arm '" + a.arm + "': use sim or ssc32");
+  if (a.arm != "sim" && a.arm != "ssc32" && a.arm != "rehearsal") {
+    throw CliError("--arm '" + a.arm + "': use sim, ssc32 or rehearsal");
+  }
+  if (a.arm != "rehearsal" && !a.wire_faults.empty())
+    throw CliError("--wire-fault needs --arm rehearsal");
   console::ConsoleOptions options;
   options.db_path = a.db;
   // Sim scenes differ from session to session unless a seed is given; each
   // demo and trial stores the seed it used either way.
   options.seed = a.seed_given ? a.seed : static_cast<std::uint64_t>(UnixMsNow());
   try {
+    if (a.arm == "rehearsal") options.hardware = RehearsalHardware(a);
     if (a.arm == "ssc32") {
       if (a.port.empty()) throw CliError("--arm ssc32 needs --port DEV");
       ssc32::Ssc32Options so;
@@ -91,7 +138,13 @@ void AddConsoleCommand(CLI::App& app) {
   auto a = std::make_shared<ConsoleArgs>();
   CLI::App* c = app.add_subcommand("console", "The operator console (ncurses)");
   AddDbOption(*c, a->db);
-  c->add_option("--arm", a->arm, "sim or ssc32")->default_val("sim");
+  c->add_option("--arm", a->arm,
+                "sim, ssc32 (the real arm on --port) or rehearsal (the real SSC-32U driver over "
+                "a pty to the simulated board)")
+      ->default_val("sim");
+  c->add_option("--wire-fault", a->wire_faults,
+                "rehearsal: lost-reply@S, garbled@S, unplug@S[+D] or brownout@S[+D] (repeatable)")
+      ->check(WireFaultSpec());
   c->add_option("--port", a->port, "SSC-32U serial port (with --arm ssc32)");
   c->add_option("--baud", a->baud, "SSC-32U baud rate")
       ->check(CLI::IsMember({9600, 38400, 115200}));

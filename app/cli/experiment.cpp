@@ -15,6 +15,7 @@
 #include "app/common/interrupt.hpp"
 #include "app/common/limits.hpp"
 #include "app/common/progress.hpp"
+#include "app/services/rehearsal.hpp"
 #include "app/services/report_data.hpp"
 #include "app/sweep/plan.hpp"
 #include "app/sweep/progress.hpp"
@@ -30,7 +31,7 @@ int DefaultJobs() { return std::thread::hardware_concurrency() >= 2 ? 2 : 1; }
 
 struct ExperimentArgs {
   std::string db = kDefaultDb;
-  bool sim = false;
+  ArmChoice arm;
   bool quick = false;
   std::vector<int> counts;
   std::vector<std::string> reps;
@@ -79,15 +80,18 @@ ExperimentConfig ConfigFrom(const ExperimentArgs& a) {
   return c;
 }
 
-void RunExperimentCommand(const ExperimentArgs& a) {
-  if (!a.sim) {
-    throw CliError(
-        "experiment runs the simulated sweep and needs --sim (hardware trials are run "
-        "from the console)");
-  }
+void RunExperimentCommand(ExperimentArgs& a) {
+  RequireArm(a.arm, "experiment", "hardware trials are run from the console");
   const std::optional<std::int64_t>& resume = a.resume;
-  const ExperimentConfig config = resume ? ExperimentConfig{} : ConfigFrom(a);
+  ExperimentConfig config = resume ? ExperimentConfig{} : ConfigFrom(a);
+  config.driver = a.arm.arm;
   db::Store store = db::Store::OpenForWriting(a.db);
+  std::unique_ptr<rehearsal::RehearsalRig> rig;
+  if (a.arm.rehearsing()) {
+    rig = OpenRehearsal(a.arm.rehearsal);
+    config.rig = rig.get();
+    std::printf("%s; one arm: one cell at a time (--jobs 1)\n", rig->Describe().c_str());
+  }
   if (resume) {
     // "no experiment N", or a resume on another bench, before anything else.
     const ExperimentRecord stored = store.GetExperiment(*resume);
@@ -114,9 +118,10 @@ void RunExperimentCommand(const ExperimentArgs& a) {
   if (!out.complete) {
     std::printf(
         "experiment %lld interrupted after %s (%d models, %d trials this run); resume "
-        "with: bcstation experiment --sim --resume %lld --db %s\n",
+        "with: bcstation experiment %s --resume %lld --db %s\n",
         static_cast<long long>(out.id), Duration(out.seconds).c_str(), out.models_trained,
-        out.trials_run, static_cast<long long>(out.id), ShellWord(a.db).c_str());
+        out.trials_run, rig ? "--arm rehearsal" : "--sim", static_cast<long long>(out.id),
+        ShellWord(a.db).c_str());
     ExitCode() = 130;
     return;
   }
@@ -185,7 +190,7 @@ std::vector<CLI::Option*> AddSweepSettings(CLI::App& cmd, ExperimentArgs& a) {
 
 /// `experiment plan`: the experiment, its pool and cells stored, nothing trained.
 void RunPlanCommand(const ExperimentArgs& a) {
-  if (!a.sim) throw CliError("experiment plan makes a simulated sweep and needs --sim");
+  if (!a.arm.sim) throw CliError("experiment plan makes a simulated sweep and needs --sim");
   ExperimentConfig config = ConfigFrom(a);
   db::Store store = db::Store::OpenForWriting(a.db);
   const std::atomic<bool>& stop = InstallInterruptFlag();
@@ -217,7 +222,8 @@ void AddExperimentCommand(CLI::App& app) {
       "The delta-vs-position sweep over demo counts, with trials (resumable); plan, work and "
       "slurm run it on a cluster");
   AddDbOption(*cmd, a->db);
-  cmd->add_flag("--sim", a->sim, "Simulated arm and expert (required)");
+  cmd->add_flag("--sim", a->arm.sim, "The simulator on a virtual clock (= --arm sim)");
+  AddArmOptions(*cmd, a->arm);
   const std::vector<CLI::Option*> settings = AddSweepSettings(*cmd, *a);
   // Not among `settings`: a resume may name its bench, and is refused when it differs.
   AddOptional(*cmd, "--bench", a->bench,
@@ -245,7 +251,7 @@ void AddExperimentCommand(CLI::App& app) {
       "Create the sweep (pool recorded or reused, cells stored) without working on it; prints "
       "its id and cell count");
   AddDbOption(*plan, p->db);
-  plan->add_flag("--sim", p->sim, "Simulated arm and expert (required)");
+  plan->add_flag("--sim", p->arm.sim, "Simulated arm and expert (required)");
   AddSweepSettings(*plan, *p);
   AddOptional(*plan, "--bench", p->bench,
               "randomised or bench:SEED, of the pool and every trial (default bench:1)");

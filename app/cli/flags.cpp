@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "app/common/error.hpp"
 #include "drivers/sim/sim_operator.hpp"
 
 namespace bc::app {
@@ -70,6 +71,48 @@ CLI::Validator RealBetween(double lo, double hi) {
         return "'" + text + "' is not a number in the open interval " + range;
       },
       range, "RealBetween");
+}
+
+CLI::Validator WireFaultSpec() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::string why;
+        return rehearsal::ParseWireFault(text, why) ? "" : why;
+      },
+      "KIND@SECONDS", "WireFault");
+}
+
+void AddArmOptions(CLI::App& cmd, ArmChoice& choice, bool with_calibration) {
+  cmd.add_option("--arm", choice.arm,
+                 "sim (the simulator, virtual clock) or rehearsal (the real SSC-32U driver over a "
+                 "pty to the simulated board, wall clock)")
+      ->check(CLI::IsMember({"sim", "rehearsal"}));
+  AddRehearsalOptions(cmd, choice.rehearsal, with_calibration);
+}
+
+void AddRehearsalOptions(CLI::App& cmd, RehearsalFlags& flags, bool with_calibration) {
+  cmd.add_option("--baud", flags.baud, "rehearsal: the board's baud rate")
+      ->check(CLI::IsMember({9600, 38400, 115200}))
+      ->default_val(9600);
+  cmd.add_option("--wire-fault", flags.wire_faults,
+                 "rehearsal: lost-reply@S, garbled@S, unplug@S[+D] or brownout@S[+D], S seconds "
+                 "after the arm first moves (repeatable)")
+      ->check(WireFaultSpec());
+  if (with_calibration) {
+    cmd.add_option("--calibration", flags.calibration,
+                   "rehearsal: the driver's calibration file (default: the simulated servos' own)");
+  }
+}
+
+void RequireArm(ArmChoice& choice, const std::string& command, const std::string& hint) {
+  if (choice.sim && !choice.arm.empty() && choice.arm != "sim") {
+    throw CliError(command + ": --sim and --arm " + choice.arm + " disagree; give one");
+  }
+  if (choice.sim) choice.arm = "sim";
+  if (choice.arm.empty()) throw CliError(command + " needs --sim or --arm rehearsal; " + hint);
+  if (!choice.rehearsing() && (!choice.rehearsal.wire_faults.empty())) {
+    throw CliError(command + ": --wire-fault needs --arm rehearsal");
+  }
 }
 
 int& ExitCode() {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/common/limits.hpp"
+#include "app/services/rehearsal.hpp"
 
 namespace bc::app {
 
@@ -32,6 +33,26 @@ CLI::Validator RealBetween(double lo, double hi);
 /// A camera: a V4L2 index in [0, 255] (digits only, as the driver reads it),
 /// or a device or video file path; "-1" is neither.
 CLI::Validator CameraDevice();
+
+/// Where a simulated command runs: `--sim` (the simulator on a virtual
+/// clock, as fast as it goes) or `--arm sim|rehearsal` (rehearsal: the real
+/// SSC-32U driver over a pty to the simulated board, on the wall clock), with
+/// the rehearsal's `--baud`, `--wire-fault` (repeatable) and, unless the
+/// command has its own, `--calibration`.
+struct ArmChoice {
+  bool sim = false;
+  std::string arm;
+  RehearsalFlags rehearsal;
+  bool rehearsing() const { return arm == kRehearsalDriver; }
+};
+/// A wire fault spec (drivers/rehearsal/wire_fault.hpp).
+CLI::Validator WireFaultSpec();
+void AddArmOptions(CLI::App& cmd, ArmChoice& choice, bool with_calibration = true);
+/// The rehearsal's `--baud`, `--wire-fault` and (when asked) `--calibration` alone.
+void AddRehearsalOptions(CLI::App& cmd, RehearsalFlags& flags, bool with_calibration = true);
+/// Refuses (CliError) a command given neither `--sim` nor `--arm`, or both
+/// with different arms; `hint` ends the first message.
+void RequireArm(ArmChoice& choice, const std::string& command, const std::string& hint);
 
 /// Exit code of the command that ran (set by callbacks; 0 unless one fails).
 int& ExitCode();

@@ -13,6 +13,7 @@
 #include "app/cli/cli.hpp"
 #include "app/cli/flags.hpp"
 #include "app/common/error.hpp"
+#include "app/services/rehearsal.hpp"
 #include "drivers/joystick/joystick_teleop.hpp"
 #include "drivers/opencv_camera/opencv_camera.hpp"
 #include "drivers/ssc32/calibration.hpp"
@@ -23,6 +24,8 @@ namespace bc::app {
 namespace {
 
 struct HwOptions {
+  std::string arm = "ssc32";  ///< or rehearsal: the same checks on the simulated board's pty
+  std::vector<std::string> wire_faults;
   std::string port;
   int baud = 9600;
   std::string camera;
@@ -128,21 +131,44 @@ std::string CheckArm(const HwOptions& o) {
   }
 }
 
+std::string CheckFrame(Camera& cam) {
+  Frame f;
+  if (Status s = cam.Grab(f); !s) return s.what();
+  double mean[3] = {0, 0, 0};
+  for (int i = 0; i < kFrameBytes; ++i) mean[i % 3] += f.rgb[i];
+  std::cout << "camera: " << cam.Describe() << ", one 64x64 frame grabbed, mean RGB "
+            << static_cast<int>(mean[0] * 3 / kFrameBytes) << " "
+            << static_cast<int>(mean[1] * 3 / kFrameBytes) << " "
+            << static_cast<int>(mean[2] * 3 / kFrameBytes) << "\n";
+  return "";
+}
+
 std::string CheckCamera(const HwOptions& o) {
   try {
     camera::OpenCvCamera cam(camera::CameraOptions{.device = o.camera});
-    Frame f;
-    if (Status s = cam.Grab(f); !s) return s.what();
-    double mean[3] = {0, 0, 0};
-    for (int i = 0; i < kFrameBytes; ++i) mean[i % 3] += f.rgb[i];
-    std::cout << "camera: " << cam.Describe() << ", one 64x64 frame grabbed, mean RGB "
-              << static_cast<int>(mean[0] * 3 / kFrameBytes) << " "
-              << static_cast<int>(mean[1] * 3 / kFrameBytes) << " "
-              << static_cast<int>(mean[2] * 3 / kFrameBytes) << "\n";
-    return "";
+    return CheckFrame(cam);
   } catch (const std::exception& e) {
     return e.what();
   }
+}
+
+/// `--arm rehearsal`: the simulated board on a pty, its port left for the
+/// command to open as it opens a real one.
+std::unique_ptr<rehearsal::RehearsalRig> RehearsalFor(HwOptions& o, const char* command) {
+  if (o.arm != "rehearsal") {
+    if (!o.wire_faults.empty())
+      throw CliError(std::string(command) + ": --wire-fault needs --arm rehearsal");
+    return nullptr;
+  }
+  if (!o.port.empty())
+    throw CliError(std::string(command) + ": --arm rehearsal makes its own port; drop --port");
+  RehearsalFlags flags;
+  flags.baud = o.baud;
+  flags.wire_faults = o.wire_faults;
+  auto rig = OpenRehearsal(flags, /*connect=*/false);
+  o.port = rig->board().port();
+  std::cout << "rehearsal: a simulated SSC-32U at " << o.baud << " baud on " << o.port << "\n";
+  return rig;
 }
 
 std::string CheckJoystick(const HwOptions& o) {
@@ -166,9 +192,11 @@ std::string CheckJoystick(const HwOptions& o) {
   }
 }
 
-void RunHwCheck(const HwOptions& o) {
+void RunHwCheck(HwOptions& o) {
+  const auto rig = RehearsalFor(o, "hw check");
   if (o.port.empty() && o.camera.empty() && o.joystick.empty()) {
-    throw CliError("hw check: give at least one of --port, --camera, --joystick");
+    throw CliError(
+        "hw check: give at least one of --port, --camera, --joystick (or --arm rehearsal)");
   }
   std::vector<std::string> missing;
   auto check = [&](const std::string& given, const char* what, auto fn) {
@@ -180,6 +208,11 @@ void RunHwCheck(const HwOptions& o) {
     }
   };
   check(o.port, "arm", CheckArm);
+  if (rig && o.camera.empty()) {
+    // The rehearsal's wrist camera renders the simulated bench.
+    if (const std::string why = CheckFrame(rig->camera()); !why.empty())
+      missing.push_back("camera (" + why + ")");
+  }
   check(o.camera, "camera", CheckCamera);
   check(o.joystick, "joystick", CheckJoystick);
   if (!missing.empty()) {
@@ -192,7 +225,9 @@ void RunHwCheck(const HwOptions& o) {
   std::cout << "hw check: all given devices found\n";
 }
 
-void RunCalibrate(const HwOptions& o) {
+void RunCalibrate(HwOptions& o) {
+  const auto rig = RehearsalFor(o, "calibrate");
+  if (o.port.empty()) throw CliError("calibrate: give --port DEV (or --arm rehearsal)");
   ssc32::Calibration cal = LoadCalibrationOrDefault(o.calibration, false);
   try {
     ssc32::Ssc32Arm arm(ArmOptions(o, cal));
@@ -205,6 +240,13 @@ void RunCalibrate(const HwOptions& o) {
 }
 
 void AddPortOptions(CLI::App& cmd, HwOptions& o) {
+  cmd.add_option("--arm", o.arm,
+                 "ssc32 (the real board on --port) or rehearsal (a simulated SSC-32U on a pty)")
+      ->check(CLI::IsMember({"ssc32", "rehearsal"}))
+      ->default_val("ssc32");
+  cmd.add_option("--wire-fault", o.wire_faults,
+                 "rehearsal: lost-reply@S, garbled@S, unplug@S[+D] or brownout@S[+D] (repeatable)")
+      ->check(WireFaultSpec());
   cmd.add_option("--baud", o.baud,
                  "SSC-32U baud: 9600 as shipped; set by its push button or register R4")
       ->default_val(9600)
@@ -230,7 +272,7 @@ void AddHwCommands(CLI::App& app) {
 
   CLI::App* cal =
       app.add_subcommand("calibrate", "Move one servo at a time and save the arm's calibration");
-  cal->add_option("--port", cal_opts.port, "SSC-32U serial port")->required();
+  cal->add_option("--port", cal_opts.port, "SSC-32U serial port");
   AddPortOptions(*cal, cal_opts);
   cal->get_option("--calibration")->default_val("al5d-calibration.json");
   cal->callback([] { RunCalibrate(cal_opts); });

@@ -244,7 +244,7 @@ void AddTrainCommands(CLI::App& app) {
       ->check(IntIn(0, kMaxEpochs));
   train->add_option("--min-steps", t->min_steps, "Adam steps at least")
       ->check(IntIn(0, kMaxMinSteps));
-  train->add_option("--driver", t->driver, "Only demos of this driver (sim, ssc32)");
+  train->add_option("--driver", t->driver, "Only demos of this driver (sim, rehearsal, ssc32)");
   train->add_flag("--iid", t->iid, "I.i.d. window batches (no frame sharing), for comparison");
   train->add_flag("--quiet", t->quiet, "No progress bar");
   train->callback([t] { RunTrain(*t); });

@@ -99,8 +99,7 @@ std::vector<Line> ConsoleApp::TooSmallView(int width) const {
     }
     add(banner + " (R releases at 80x24 or larger)", Style::kBad);
   } else {
-    add(std::string("no stop latched (") +
-            (s.job == RigJob::kIdle ? "idle" : JobName(s.job)) +
+    add(std::string("no stop latched (") + (s.job == RigJob::kIdle ? "idle" : JobName(s.job)) +
             (s.train.running ? ", training" : "") + "): SPC stops the arm",
         Style::kBold);
   }
@@ -114,7 +113,17 @@ std::vector<Line> ConsoleApp::TooSmallView(int width) const {
 }
 
 const char* ConsoleApp::JobName(RigJob job) {
-  return job == RigJob::kRecording ? "recording" : job == RigJob::kTrial ? "trial running" : "idle";
+  switch (job) {
+    case RigJob::kRecording:
+      return "recording";
+    case RigJob::kTrial:
+      return "trial running";
+    case RigJob::kReplay:
+      return "replaying a demo";
+    case RigJob::kIdle:
+      break;
+  }
+  return "idle";
 }
 
 bool ConsoleApp::HandleKey(int key) {
@@ -162,9 +171,9 @@ bool ConsoleApp::HandleKey(int key) {
           const DemoInfo d = q.kind == Question::Kind::kExcludeDemo
                                  ? store_.ExcludeDemo(q.demo_id, q.reason)
                                  : store_.IncludeDemo(q.demo_id);
-          Execute(cmd::Notice{"demo " + std::to_string(d.id) +
-                              (d.excluded ? " excluded: " + d.excluded->reason
-                                          : std::string(" included again"))});
+          Execute(cmd::Notice{
+              "demo " + std::to_string(d.id) +
+              (d.excluded ? " excluded: " + d.excluded->reason : std::string(" included again"))});
           LoadStore();
           if (snapshot_.last_demo && snapshot_.last_demo->id == d.id) {
             snapshot_.last_demo->excluded = d.excluded;
@@ -172,6 +181,9 @@ bool ConsoleApp::HandleKey(int key) {
         } catch (const std::exception& e) {
           Execute(cmd::Notice{e.what()});
         }
+        break;
+      case Question::Kind::kReplayDemo:
+        if (const bc::Status s = rig_.StartReplay(q.demo_id); !s) Execute(cmd::Notice{s.what()});
         break;
       case Question::Kind::kNone:
         break;

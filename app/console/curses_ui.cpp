@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "app/console/frame_view.hpp"
+#include "app/console/screens/screen_text.hpp"
 
 namespace bc::app::console {
 namespace {
@@ -36,7 +37,7 @@ enum class ColourMode { kMono, kXterm256, kDirect };
 constexpr int kPairGood = 1, kPairBad = 2, kPairWarn = 3, kPairHeading = 4, kPairStop = 5;
 constexpr int kFirstImagePair = 16;
 
-constexpr int kKeyRows = 2;       // the key line wraps onto two rows
+constexpr int kKeyRows = 2;  // the key line wraps onto two rows
 
 constexpr Key TranslateFailed = static_cast<Key>(0);
 
@@ -273,9 +274,7 @@ class Terminal {
     }
     const StationSnapshot& s = app.snapshot();
     std::string right = s.sim ? "sim" : "hardware";
-    right += s.job == RigJob::kIdle        ? " | idle"
-             : s.job == RigJob::kRecording ? " | RECORDING"
-                                           : " | TRIAL";
+    right += " | " + (s.job == RigJob::kIdle ? std::string("idle") : JobText(s));
     if (s.train.running) right += " | training";
     const int x = COLS - static_cast<int>(right.size()) - 1;
     if (x > getcurx(stdscr)) {
@@ -411,7 +410,8 @@ class Terminal {
       const std::wstring w = Widen(l.Text());
       const int len = std::min(static_cast<int>(w.size()), std::max(0, COLS - 1));
       const int x = std::max(0, (COLS - len) / 2);
-      const attr_t a = l.spans.empty() ? A_NORMAL : StyleAttr(l.spans.front().style, mode_ != ColourMode::kMono);
+      const attr_t a =
+          l.spans.empty() ? A_NORMAL : StyleAttr(l.spans.front().style, mode_ != ColourMode::kMono);
       attron(a);
       mvaddnwstr(y, x, w.c_str(), len);
       attroff(a);
@@ -464,7 +464,7 @@ int RunCursesConsole(ConsoleApp& app) {
       return true;
     };
     while (true) {
-      if (g_stop_signal != 0) break;  // closed (SIGTERM, SIGHUP)?
+      if (g_stop_signal != 0) break;          // closed (SIGTERM, SIGHUP)?
       if (g_interrupts != interrupts_seen) {  // Ctrl-C: the quit key, asked like q
         interrupts_seen = g_interrupts;
         if (!answer(kKeyCtrlC)) break;
@@ -501,8 +501,8 @@ int RunCursesConsole(ConsoleApp& app) {
     }
   }  // endwin before the workers are joined: the terminal is back even if a join is slow
   if (!app.quit_note().empty()) {
-    std::fprintf(stderr, "bcstation: quit%s: %s\n",
-                 app.quit_forced() ? " (forced by Ctrl-C)" : "", app.quit_note().c_str());
+    std::fprintf(stderr, "bcstation: quit%s: %s\n", app.quit_forced() ? " (forced by Ctrl-C)" : "",
+                 app.quit_note().c_str());
   }
   app.Shutdown();
   sigaction(SIGINT, &old_int, nullptr);

@@ -21,8 +21,7 @@ const std::vector<KeyBinding>& Global() {
       {kKeyBackTab, Action::kPrevScreen, nullptr, nullptr},
       {'?', Action::kHelp, "?", "help", "this help (also F1); any key closes it"},
       {kKeyF1, Action::kHelp, nullptr, nullptr},
-      {'q', Action::kQuit, "q", "quit",
-       "quit (also Ctrl-C); asks first while something runs"},
+      {'q', Action::kQuit, "q", "quit", "quit (also Ctrl-C); asks first while something runs"},
       {kKeyCtrlC, Action::kQuit, nullptr, nullptr},
   };
   return k;
@@ -52,9 +51,13 @@ std::vector<KeyBinding> Own(ScreenId screen) {
           {'p', Action::kPickOffset, "p", "offset", "placement: next intermediate offset"},
           // In help only: the key rows are full; the screen's header
           // shows the bench and "b bench".
-          {'b', Action::kNextBench, "b/X", "bench", "b next sim bench; X (asks) excludes the last demo",
+          {'b', Action::kNextBench, "b/X/P", "bench",
+           "b next sim bench; X excludes, P replays the last demo (each asks)",
            KeyBinding::kHelpOnly},
-          {'X', Action::kExcludeDemo, nullptr, nullptr},  // on b's help line; "X exclude" in the header
+          {'X', Action::kExcludeDemo, nullptr,
+           nullptr},  // on b's help line; "X exclude" in the header
+          {'P', Action::kReplayDemo, nullptr,
+           nullptr},  // on b's help line; "P replay" in the header
           {kKeyLeft, Action::kBaseLeft, "\u2190\u2192", "base", "Left/Right: base (turn)"},
           {kKeyRight, Action::kBaseRight, nullptr, nullptr},
           {kKeyUp, Action::kWristUp, "\u2191\u2193", "wrist", "Up/Down: wrist (tilt)"},
@@ -91,11 +94,10 @@ std::vector<KeyBinding> Own(ScreenId screen) {
       return k;
     }
     case ScreenId::kReports:
-      return {
-          {kKeyLeft, Action::kValueDown, "Lt/Rt", "format",
-           "Left/Right: export format (CSV, LaTeX, Markdown)"},
-          {kKeyRight, Action::kValueUp, nullptr, nullptr},
-          {kKeyEnter, Action::kExport, "Enter", "export", "write Table I to the path shown"}};
+      return {{kKeyLeft, Action::kValueDown, "Lt/Rt", "format",
+               "Left/Right: export format (CSV, LaTeX, Markdown)"},
+              {kKeyRight, Action::kValueUp, nullptr, nullptr},
+              {kKeyEnter, Action::kExport, "Enter", "export", "write Table I to the path shown"}};
   }
   return {};
 }

@@ -62,6 +62,7 @@ enum class Action {
   kPickOffset,     ///< cycles the intermediate offsets
   kNextBench,      ///< cycles the benches sim demos are recorded on
   kExcludeDemo,    ///< asks to exclude (or include again) the last demo
+  kReplayDemo,     ///< asks to replay the last demo on the arm
   kExpertDemo,
   kHome,
   kHalt,

@@ -7,16 +7,19 @@
 #include <functional>
 #include <optional>
 
+#include "app/common/inputs.hpp"
 #include "app/console/rig_worker.hpp"
 #include "app/console/sim_scene.hpp"
 #include "app/services/benches.hpp"
 #include "app/services/provenance.hpp"
 #include "app/services/recording.hpp"
+#include "app/services/replay.hpp"
 #include "app/services/trials.hpp"
 #include "app/sweep/console_work.hpp"
 #include "drivers/sim/expert_teleop.hpp"
 #include "drivers/sim/sim_world.hpp"
 #include "engine/clock.hpp"
+#include "engine/homing.hpp"
 #include "engine/judge.hpp"
 #include "engine/safety.hpp"
 #include "engine/trial_rules.hpp"
@@ -55,6 +58,11 @@ void RigWorker::Record(const Job& job) {
     DemoInfo info = BaseDemo(job.offset, hardware_->driver);
     info.clock = "wall";
     info.config = hardware_->config;
+    if (hardware_->place_scene) {
+      info.seed = NextSeed();
+      info.bench = RecordBench(store_, job.bench.value());
+      info.config = hardware_->place_scene(job.offset, info.seed, job.bench.value());
+    }
     info.notes = keyboard_.Describe();
     WallClock clock;
     r = RecordDemoToStore(store_, *hw_arm_, *hardware_->camera, keyboard_, clock, info, options,
@@ -233,6 +241,12 @@ std::optional<TrialOutcome> RigWorker::Trial(const Job& job, bool& faulted) {
     info.driver = hardware_->driver;
     info.clock = "wall";             // steps are committed by a writer thread, off the loop
     info.notes = hardware_->config;  // which calibration (hash) drove the arm
+    if (hardware_->place_scene) {
+      info.seed = job.seed.value_or(NextSeed());
+      const sim::Bench bench = BenchOfModel(store_, model);
+      info.bench = RecordBench(store_, bench);
+      hardware_->place_scene(job.offset, info.seed, bench);
+    }
     WallClock clock;
     r = RunTrialAndStore(store_, model, *hw_arm_, *hardware_->camera, clock, judge, info, options,
                          &abort_);
@@ -287,55 +301,71 @@ void RigWorker::HomeArm() {
     if (!up) return fail(up.what());
   }
   WallClock clock;
-  Joints now{};
-  bool arrived = false;
-  for (int tick = 0; tick < 60 && !abort_ && !arrived; ++tick) {
-    clock.WaitNextTick();
-    keyboard_.PollGamepad();
-    // Never a guess: a pose that cannot be read is not stepped from.
-    if (const bc::Status r = arm.Read(now); !r) return fail(r.what());
-    arrived = now == sim::kStartPose;
-    if (arrived) break;
-    const Joints next = SafetyClamp(sim::kStartPose, now, arm.Limits());
-    const bc::Status w = arm.Write(next);
-    if (w.code() == StatusCode::kEstop) return;  // stopped: the latch already holds the arm
-    if (!w) {
-      const bc::Status held = arm.EmergencyStop();
-      std::lock_guard lock(mutex_);
-      status_.fault = WithFailedStop(w, held).what();
-      return;
-    }
-    Publish(nullptr, &next);
-  }
-  if (abort_ || latched_) return;
+  const HomeResult h = DriveTo(
+      arm, clock, sim::kStartPose, 60,
+      [this] {
+        keyboard_.PollGamepad();
+        return abort_.load();
+      },
+      [this](const Joints& next) { Publish(nullptr, &next); });
+  if (h.cancelled || abort_ || latched_) return;  // stopped: the latch already holds the arm
+  if (!h.status) return fail(h.status.what());
   // What it reached, read back (QP: the commanded pulse, not a measured angle).
-  if (!arrived) {
-    clock.WaitNextTick();
-    if (const bc::Status r = arm.Read(now); !r) return fail(r.what());
-    Publish(nullptr, &now);
-  }
-  double worst = 0.0;
-  int joint = 0;
-  for (int j = 0; j < kJointCount; ++j) {
-    if (std::abs(now[j] - sim::kStartPose[j]) > worst) {
-      worst = std::abs(now[j] - sim::kStartPose[j]);
-      joint = j;
-    }
-  }
-  constexpr double kArrived = 0.02;  // rad: a couple of QP quanta
+  if (!h.arrived) Publish(nullptr, &h.reached);
   std::lock_guard lock(mutex_);
   char buf[160];
-  if (worst <= kArrived) {
+  if (h.worst_rad <= kArrivedRad) {
     std::snprintf(
         buf, sizeof buf,
         "home: at the start pose (commanded pulses read back, within %.2f rad; not measured)",
-        kArrived);
+        kArrivedRad);
   } else {
     std::snprintf(buf, sizeof buf,
                   "home: NOT at the start pose: %s %.2f rad off (commanded pulses read back)",
-                  std::string(kJointNames[joint]).c_str(), worst);
+                  std::string(kJointNames[h.worst_joint]).c_str(), h.worst_rad);
   }
   status_.notice = buf;
+}
+
+void RigWorker::Replay(const Job& job) {
+  const std::int64_t demo_id = job.model_id;
+  const DemoInfo demo = store_.GetDemo(demo_id);
+  const auto on_tick = [this](const ReplayTick& t) {
+    Publish(&t.frame, &t.read);
+    std::lock_guard lock(mutex_);
+    status_.ticks = t.index + 1;
+  };
+  ReplayReport r;
+  if (hardware_) {
+    if (!Engage(*hw_arm_)) return;
+    std::string config = hardware_->config;
+    if (hardware_->place_scene) {
+      // A rehearsal: the plant where the demo had it.
+      config = hardware_->place_scene(demo.offset, demo.seed,
+                                      ParseBench(demo.bench.empty() ? "randomised" : demo.bench));
+    }
+    r = ReplayOnArm(store_, demo_id, *hw_arm_, *hardware_->camera, hardware_->driver, config, {},
+                    &abort_, on_tick);
+  } else {
+    // The demo's own scene, on the wall clock for the operator to watch.
+    auto scene =
+        std::make_unique<SimScene>(demo.offset, demo.seed, std::make_unique<WallClock>(),
+                                   ParseBench(demo.bench.empty() ? "randomised" : demo.bench));
+    if (!Engage(scene->arm)) return;
+    sim::SimWorld& world = scene->world;
+    r = ReplayOnArm(
+        store_, demo_id, scene->arm, world.camera(), "sim", world.ConfigJson(),
+        [&world] { return std::optional<GroundTruth>(world.Truth()); }, &abort_, on_tick);
+    EndSimJob(std::move(scene));
+  }
+  std::lock_guard lock(mutex_);
+  ++status_.store_version;
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "replay %lld of demo %lld %s: RMS %.3f rad, image diff %.1f",
+                static_cast<long long>(r.info.id), static_cast<long long>(demo_id),
+                r.info.status.c_str(), r.compare.rms_rad, r.compare.image_mean);
+  status_.notice = buf;
+  if (r.info.status != "complete" && !latched_) status_.fault = "replay: " + r.info.fault;
 }
 
 }  // namespace bc::app::console

@@ -177,6 +177,13 @@ bc::Status RigWorker::Home() {
   return Submit({Job::kHome, offset, 0, true, 1, std::nullopt, std::nullopt});
 }
 
+bc::Status RigWorker::StartReplay(std::int64_t demo_id) {
+  if (NeedsBringUp()) {
+    return Refused(StatusCode::kInactive, "servos off: h brings the arm up first, then P");
+  }
+  return Submit({Job::kReplay, 0.0, demo_id, true, 1, std::nullopt, std::nullopt});
+}
+
 bc::Status RigWorker::ConfirmBringUp() {
   {
     std::lock_guard lock(mutex_);
@@ -348,6 +355,18 @@ void RigWorker::PreviewTick() {
   Joints joints{};
   if (hardware_) {
     keyboard_.PollGamepad();
+    if (hardware_->place_scene) {  // a rehearsal: the preview's plant where the next demo's goes
+      bool moved = false;
+      double offset = 0.0;
+      sim::Bench bench;
+      {
+        std::lock_guard lock(mutex_);
+        std::swap(moved, placement_changed_);
+        offset = placement_;
+        bench = bench_;
+      }
+      if (moved) hardware_->place_scene(offset, seed_, bench);
+    }
     bc::Status read = hw_arm_->Read(joints);
     // A dropped arm is recovered while idle, once a second: the next connect
     // brings it back without restarting the station (the latch, if any, stays).
@@ -406,6 +425,7 @@ void RigWorker::RunJob(const Job& job) {
     status_.centred_closures = -1;
     status_.job = job.kind == Job::kTrial ? RigJob::kTrial : RigJob::kRecording;
     if (job.kind == Job::kHome) status_.job = RigJob::kIdle;
+    if (job.kind == Job::kReplay) status_.job = RigJob::kReplay;
   }
   try {
     switch (job.kind) {
@@ -420,6 +440,9 @@ void RigWorker::RunJob(const Job& job) {
         break;
       case Job::kHome:
         HomeArm();
+        break;
+      case Job::kReplay:
+        Replay(job);
         break;
     }
   } catch (const std::exception& e) {

@@ -35,6 +35,9 @@ namespace bc::app::console {
 /// worker wraps the arm in an ArmComponent, which reconnects a dropped port
 /// through the driver's OnRecover.
 struct Hardware {
+  /// Kept alive as long as the arm and camera (destroyed after them): what
+  /// stands behind a rehearsal's port and camera.
+  std::shared_ptr<void> owner;
   std::unique_ptr<Arm> arm;
   std::unique_ptr<Camera> camera;
   std::string driver = "ssc32";  ///< stored with demos and trials
@@ -46,6 +49,12 @@ struct Hardware {
   /// `cancelled` is the latched stop.
   std::function<bc::Status(const std::function<bool()>& cancelled)> bring_up;
   std::string park_text;  ///< the park pose, for the operator ("base 1500 us, ...")
+  /// A rehearsal: the plant placed in its simulated world for a placement
+  /// (the idle preview, each demo and trial), the servos left as they are;
+  /// returns the scene's config JSON, stored with the demo. Null: the operator
+  /// places a real plant.
+  std::function<std::string(double offset, std::uint64_t seed, const sim::Bench& bench)>
+      place_scene;
 };
 
 struct RigOptions {
@@ -61,7 +70,7 @@ struct RigOptions {
 struct RigStatus {
   RigJob job = RigJob::kIdle;
   int ticks = 0;
-  int closures = 0;           ///< of the trial or demo in progress
+  int closures = 0;  ///< of the trial or demo in progress
   /// Of the demo in progress: closures made with the plant centred (sim
   /// ground truth); -1 where nothing can tell (the real arm).
   int centred_closures = -1;
@@ -125,6 +134,13 @@ class RigWorker {
   /// operator has placed the plant. The series ends early on an abort or a stop.
   bc::Status StartTrial(std::int64_t model_id, double offset, bool paced, int count = 1,
                         std::optional<std::uint64_t> seed = std::nullopt);
+  /// Replays stored demo `demo_id` (app/services/replay.hpp): the arm driven
+  /// to its start pose, then its joints at 10 Hz through the SafetyClamp,
+  /// stored as a replay of the demo; the stop ends it. In the sim, in the
+  /// demo's own scene; in a rehearsal, with the plant placed as the demo's.
+  /// Refused (kEstop) under a latched stop, (kBusy) while busy, (kInactive)
+  /// on hardware whose servos are not up yet (Home first).
+  bc::Status StartReplay(std::int64_t demo_id);
   /// Aborts the trial in progress and ends its series.
   void AbortTrial();
   /// The operator placed the plant: the series' next trial starts (hardware).
@@ -166,9 +182,9 @@ class RigWorker {
   /// emergency stop is cleared when the stop is released.
   void SetFaultLocked(const bc::Status& s);
   struct Job {
-    enum Kind { kRecord, kExpert, kTrial, kHome } kind = kRecord;
+    enum Kind { kRecord, kExpert, kTrial, kHome, kReplay } kind = kRecord;
     double offset = -1.0;
-    std::int64_t model_id = 0;
+    std::int64_t model_id = 0;  ///< a trial's model; a replay's demo
     bool paced = true;
     int count = 1;                      ///< trials in the series
     std::optional<std::uint64_t> seed;  ///< a sim rerun's scene
@@ -198,6 +214,7 @@ class RigWorker {
   /// series ends instead (abort, stop, quit).
   bool AwaitPlacement();
   void HomeArm();
+  void Replay(const Job& job);
   void Publish(const Frame* frame, const Joints* joints);
   void SetArm(ArmComponent* arm);
   std::uint64_t NextSeed();

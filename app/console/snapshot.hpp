@@ -20,7 +20,7 @@
 
 namespace bc::app::console {
 
-enum class RigJob { kIdle, kRecording, kTrial };
+enum class RigJob { kIdle, kRecording, kTrial, kReplay };
 
 /// What every key that would move the arm says under a latched stop.
 inline constexpr const char* kEstopRefusal = "E-STOP latched: R releases";
@@ -73,7 +73,6 @@ struct Notice {
   std::string text;
 };  ///< a line on the status line (a refused key says why)
 
-
 /// The console's one open y/n question. There is at most one at a time, held
 /// by the console (never by a screen), and drawn whole on the modal line in
 /// place of the key rows, which no screen's layout can push off. Only y (or
@@ -90,6 +89,7 @@ struct Question {
     kKeepUnclosed,    ///< Enter on a demo that never closed while centred: y keeps it
     kExcludeDemo,     ///< "exclude demo 12 ...? y/n": y excludes `demo_id` for `reason`
     kIncludeDemo,     ///< "include demo 12 again? y/n"
+    kReplayDemo,      ///< "replay demo 12 on the arm ...? y/n": y replays `demo_id`
   };
   Question() = default;
   Question(Kind k, std::string question, std::string if_declined,
@@ -99,10 +99,10 @@ struct Question {
         declined(std::move(if_declined)),
         replace_with(std::move(replace)) {}
   Kind kind = Kind::kNone;
-  std::string text;      ///< the question as shown ("replace exports/x.csv? y/n")
-  std::string declined;  ///< the notice after any answer but y
+  std::string text;                    ///< the question as shown ("replace exports/x.csv? y/n")
+  std::string declined;                ///< the notice after any answer but y
   std::optional<Export> replace_with;  ///< kReplaceExport: the export y runs
-  std::int64_t demo_id = 0;            ///< kExcludeDemo, kIncludeDemo
+  std::int64_t demo_id = 0;            ///< kExcludeDemo, kIncludeDemo, kReplayDemo
   std::string reason;                  ///< kExcludeDemo: stored with the exclusion
   bool open() const { return kind != Kind::kNone; }
 };
@@ -119,7 +119,6 @@ using Command =
                  cmd::Teleop, cmd::Halt, cmd::Home, cmd::StartTraining, cmd::CancelTraining,
                  cmd::StartTrial, cmd::ContinueSeries, cmd::AbortTrial, cmd::Score, cmd::Export,
                  cmd::EmergencyStop, cmd::ReleaseStop, cmd::Notice, cmd::Ask>;
-
 
 struct PlacementCounts {
   std::string placement;  ///< PlacementLabel
@@ -160,9 +159,9 @@ struct StationSnapshot {
   bool stop_failed = false;  ///< the arm's EmergencyStop reported a fault
   Joints held{};             ///< radians, the pose held (when held_ok)
   std::string estop_fault;   ///< why the stop failed or the pose is unknown
-  Question question;        ///< the one open y/n question, if any (the console's)
-  std::string notice;       ///< last message for the operator
-  std::string too_small;    ///< TooSmallMessage of the terminal: "" when the console fits
+  Question question;         ///< the one open y/n question, if any (the console's)
+  std::string notice;        ///< last message for the operator
+  std::string too_small;     ///< TooSmallMessage of the terminal: "" when the console fits
 
   // store
   std::vector<PlacementCounts> demos;
@@ -182,7 +181,7 @@ struct StationSnapshot {
   bool awaiting_score = false;        ///< hardware trial ended: operator must score
   std::optional<DemoInfo> last_demo;  ///< as finished
   int last_demo_closures = 0, last_demo_centred = -1;  ///< as closures, centred_closures
-  double since_last_demo_s = -1.0;    ///< reset timer; < 0 before the first demo
+  double since_last_demo_s = -1.0;                     ///< reset timer; < 0 before the first demo
   std::optional<TrialInfo> last_trial;
   // the trial series (N trials per Enter) in progress or last run
   int series_total = 0;                  ///< trials asked for; 0 before the first series

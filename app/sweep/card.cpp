@@ -39,7 +39,8 @@ std::string Number(double v) {
 
 /// The command line that reruns the experiment from its stored config.
 std::string ReproduceCommand(const ExperimentConfig& c) {
-  return "bcstation experiment --sim --counts " +
+  return std::string("bcstation experiment ") +
+         (c.driver == "rehearsal" ? "--arm rehearsal" : "--sim") + " --counts " +
          Joined(c.counts, [](int n) { return std::to_string(n); }) + " --reps " +
          Joined(c.reps, [](ActionRep r) { return std::string(ToString(r)); }) + " --seeds " +
          Joined(c.seeds, [](std::uint64_t s) { return std::to_string(s); }) + " --trials " +
@@ -48,6 +49,17 @@ std::string ReproduceCommand(const ExperimentConfig& c) {
          std::to_string(c.pool_seed) + " --epochs " + std::to_string(c.epochs) + " --patience " +
          std::to_string(c.patience) + " --min-steps " + std::to_string(c.min_steps) + " --bench " +
          c.bench.Id() + " --operator " + sim::SimOperatorName(c.sim_operator);
+}
+
+/// A rehearsal demo's driver calibration, from its config JSON: "rehearsal, calibration HASH".
+std::string RehearsalCalibration(const std::string& config) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(config);
+    return "rehearsal (simulated SSC-32U), calibration " +
+           j.at("rehearsal").at("calibration").get<std::string>();
+  } catch (const nlohmann::json::exception&) {
+    return "rehearsal (simulated SSC-32U), calibration not stored";
+  }
 }
 
 std::string Hex64(std::uint64_t v) {
@@ -87,6 +99,7 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
 
   std::set<std::int64_t> pool;
   std::string main_bench;
+  std::string driver = "sim";  ///< a sweep's; the console's work is the simulator's unless told
   if (c.console) {
     // Console work has no fixed pool: its demos are the ones its models were split from.
     for (const ModelRecord& m : models) {
@@ -107,6 +120,7 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
     const ExperimentConfig config = ExperimentConfig::FromJson(e.config_json);
     pool.insert(config.demo_ids.begin(), config.demo_ids.end());
     main_bench = config.bench.Id();
+    driver = config.driver;
     c.reproduce = ReproduceCommand(config);
     c.min_steps = config.min_steps;
   }
@@ -123,7 +137,7 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
   for (const DemoInfo& d : store.ListDemos()) {
     const std::string bench = d.bench.empty() ? "randomised" : d.bench;
     const bool in_pool = pool.count(d.id) > 0;
-    if (!in_pool && (d.driver != "sim" || bench != main_bench || d.imported)) continue;
+    if (!in_pool && (d.driver != driver || bench != main_bench || d.imported)) continue;
     if (d.excluded) {
       c.exclusions.push_back("demo " + std::to_string(d.id) + " (" + d.placement + ", " +
                              StatusName(d.status) + (in_pool ? ", in the pool" : "") +
@@ -131,7 +145,12 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
     }
     if (in_pool) {
       benches.insert(bench);
-      if (d.driver != "sim") calibrations.insert(d.config);
+      if (d.driver == "rehearsal") {
+        // The simulated board's servos behind the real driver: the driver's calibration.
+        calibrations.insert(RehearsalCalibration(d.config));
+      } else if (d.driver != "sim") {
+        calibrations.insert(d.config);
+      }
       if (d.imported) {
         // The notes begin with what the importer wrote: the file and its demo.
         c.pool_sources.push_back("demo " + std::to_string(d.id) + ": " +
@@ -157,8 +176,9 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
       calibrations.empty()
           ? "none: simulated arm (the simulator's geometry and "
             "servo model are stored with every demo)"
-          : "hashes " + Joined(std::vector<std::string>(calibrations.begin(), calibrations.end()),
-                               [](const std::string& s) { return s; });
+          : (driver == "rehearsal" ? "" : "hashes ") +
+                Joined(std::vector<std::string>(calibrations.begin(), calibrations.end()),
+                       [](const std::string& s) { return s; });
 
   std::set<std::string> versions;
   int widest = -1;

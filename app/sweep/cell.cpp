@@ -1,16 +1,18 @@
 #include "app/sweep/cell.hpp"
 
-#include "reports/table1.hpp"
-
 #include <algorithm>
 #include <cmath>
 
+#include "app/common/error.hpp"
 #include "app/common/progress.hpp"
 #include "app/services/benches.hpp"
+#include "app/services/rehearsal.hpp"
 #include "app/services/training.hpp"
 #include "app/services/trials.hpp"
+#include "app/sweep/experiment.hpp"
 #include "app/sweep/plan.hpp"
 #include "app/sweep/rules.hpp"
+#include "reports/table1.hpp"
 
 namespace bc::app {
 namespace {
@@ -27,6 +29,7 @@ CellEnd RunCell(const db::Store& demos, db::Store& store, const ExperimentConfig
   const auto renew = [&](bool force = false) {
     return claim.Renew(force) && (!hold || hold(force));
   };
+  RequireRig(config, experiment_id);  // a shard worker never holds the rehearsal's one arm
   const db::ExperimentCell& cell = claim.cell();
   ExperimentProgress& p = view.p();
   view.StartCell(cell);
@@ -88,7 +91,17 @@ CellEnd RunCell(const db::Store& demos, db::Store& store, const ExperimentConfig
       req.seed = plan[k].seed;
       req.experiment_id = experiment_id;
       req.bench = bench;
-      result = RunSimTrialAndStore(store, *model, req, stop).info.outcome;
+      if (config.rig != nullptr) {
+        const TrialResult r = RunRehearsalTrialAndStore(store, *config.rig, *model, req, {}, stop);
+        if (r.info.id == 0) {
+          if (Stopped(stop)) return CellEnd::kStopped;
+          throw CliError("rehearsal: " + r.status.what() +
+                         "; resume the experiment when the arm is ready");
+        }
+        result = r.info.outcome;
+      } else {
+        result = RunSimTrialAndStore(store, *model, req, stop).info.outcome;
+      }
       ++outcome.trials_run;
       view.Passed(1.0, view.Elapsed() - start);
     }

@@ -56,7 +56,7 @@ std::string ExperimentConfig::ToJson() const {
   j["demo_ids"] = demo_ids;
   j["bench"] = bench.Id();
   j["operator"] = sim::SimOperatorName(sim_operator);
-  j["driver"] = "sim";
+  j["driver"] = driver;
   return j.dump();
 }
 
@@ -91,6 +91,7 @@ ExperimentConfig ExperimentConfig::FromJson(const std::string& text) {
     const auto parsed = sim::ParseSimOperator(op);
     if (!parsed) throw CliError("stored experiment config: unknown operator '" + op + "'");
     c.sim_operator = *parsed;
+    c.driver = j.value("driver", "sim");
   } catch (const nlohmann::json::exception& e) {
     throw CliError(std::string("stored experiment config is malformed: ") + e.what());
   }
@@ -101,6 +102,9 @@ ExperimentConfig ExperimentConfig::FromJson(const std::string& text) {
 void ExperimentConfig::Validate() const {
   // The same ranges as the command line's checks (app/common/limits.hpp), for settings
   // built in code or read back from a stored sweep.
+  if (driver != "sim" && driver != "rehearsal") {
+    throw CliError("experiment driver '" + driver + "': sim or rehearsal");
+  }
   if (counts.empty()) throw CliError("--counts: at least one demo count");
   for (int n : counts) RequireIntIn("--counts", n, 1, kMaxCount, kMaxCountWhy);
   if (reps.empty()) throw CliError("--reps: at least one of delta, position");
@@ -207,11 +211,22 @@ int TrainThreadsPerJob(int jobs) {
   return std::clamp(cores / std::max(1, jobs), 1, 2);  // the trainer splits a batch in two
 }
 
+void RequireRig(const ExperimentConfig& c, std::int64_t id) {
+  if (c.driver == "rehearsal" && c.rig == nullptr) {
+    throw CliError((id > 0 ? "experiment " + std::to_string(id) : std::string("a sweep")) +
+                   " on the rehearsal rig runs with --arm rehearsal (one process, no shards)");
+  }
+  if (c.driver != "rehearsal" && c.rig != nullptr) {
+    throw CliError((id > 0 ? "experiment " + std::to_string(id) : std::string("a sweep")) +
+                   " in the simulator runs with --sim, not on the rehearsal rig");
+  }
+}
+
 ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config_in,
                                 std::optional<std::int64_t> resume_id,
                                 const ExperimentProgressFn& progress, const std::atomic<bool>* stop,
                                 int jobs) {
-  jobs = std::max(1, jobs);
+  jobs = config_in.rig != nullptr ? 1 : std::max(1, jobs);  // one arm: one cell at a time
   ExperimentConfig config = config_in;
   // The caller's callback runs on one thread at a time: every line of this
   // thread, and the finished-cell lines of the others.
@@ -221,10 +236,13 @@ ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config
     if (progress) progress(p);
   };
   ProgressView view(mine, config, jobs);
+  if (!resume_id) RequireRig(config, 0);  // before a pool is recorded anywhere
   const ExperimentRecord created = resume_id
                                        ? OpenExperiment(store, *resume_id, config)
                                        : PlanExperiment(
                                              store, config, [&] { view.Report("pool"); }, stop);
+  config.rig = config_in.rig;  // a resume read the stored settings, which hold no rig
+  RequireRig(config, created.id);
   ExperimentRecord record = created;
   ExperimentOutcome outcome;
   outcome.id = record.id;

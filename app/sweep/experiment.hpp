@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "db/store.hpp"
+#include "drivers/rehearsal/rig.hpp"
 #include "drivers/sim/bench.hpp"
 #include "drivers/sim/sim_operator.hpp"
 #include "engine/nn/trainer.hpp"
@@ -42,6 +43,13 @@ struct ExperimentConfig {
   /// Who records the pool's new demos (and whose stored demos it reuses):
   /// the human-like operator, or the earlier scripted expert (the ablation).
   sim::SimOperator sim_operator = sim::SimOperator::kHumanLike;
+  /// "sim" (the simulator on a virtual clock) or "rehearsal" (the real
+  /// SSC-32U driver over a pty to the simulated board, on the wall clock):
+  /// where the pool is recorded and every trial runs; a pool never mixes them.
+  std::string driver = "sim";
+  /// Runtime only, never stored: the rig a rehearsal sweep runs on (one arm:
+  /// one cell at a time). Required when driver is "rehearsal".
+  rehearsal::RehearsalRig* rig = nullptr;
 
   /// The `--quick` sweep: demo counts 2 and 4, short training, few trials.
   static ExperimentConfig Quick();
@@ -96,6 +104,9 @@ ExperimentOutcome RunExperiment(db::Store& store, const ExperimentConfig& config
                                 std::optional<std::int64_t> resume_id,
                                 const ExperimentProgressFn& progress,
                                 const std::atomic<bool>* stop = nullptr, int jobs = 1);
+
+/// Refuses (CliError) a rehearsal sweep without its rig, or a rig for a sim sweep.
+void RequireRig(const ExperimentConfig& config, std::int64_t id);
 
 /// Training threads of each of `jobs` concurrent cells: the CPUs this
 /// process may use shared out, 1 or 2 (the trainer splits a batch in two).

@@ -6,6 +6,7 @@
 #include "app/services/benches.hpp"
 #include "app/services/provenance.hpp"
 #include "app/services/recording.hpp"
+#include "app/services/rehearsal.hpp"
 #include "engine/recorder.hpp"
 
 namespace bc::app {
@@ -26,7 +27,7 @@ std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
   const int want_each = c.pool / 2;
   std::vector<std::int64_t> left, right;
   for (const DemoInfo& d : store.ListDemos()) {
-    if (d.status != DemoStatus::kComplete || d.driver != "sim") continue;
+    if (d.status != DemoStatus::kComplete || d.driver != c.driver) continue;
     // An imported demo may say driver sim, but no command here records it
     // again: a pool of recorded demos is what the card's command rebuilds.
     if (d.imported) continue;
@@ -43,9 +44,13 @@ std::vector<std::int64_t> BuildPool(db::Store& store, const ExperimentConfig& c,
     // A scripted demo that ends cut short is not usable; record until enough are complete.
     for (int attempt = 0; static_cast<int>(ids.size()) < want && attempt < 3; ++attempt) {
       const int missing = want - static_cast<int>(ids.size());
-      const auto demos = CollectSimDemos(store, missing, PlacementPlan::At(offset),
-                                         DeriveSeed(base, salt + attempt), {}, stop, bench,
-                                         /*camera_latency_ms=*/0, c.sim_operator);
+      const std::uint64_t seed = DeriveSeed(base, salt + attempt);
+      const auto demos =
+          c.rig != nullptr
+              ? CollectRehearsalDemos(store, *c.rig, missing, PlacementPlan::At(offset), seed, {},
+                                      stop, bench, c.sim_operator, {})
+              : CollectSimDemos(store, missing, PlacementPlan::At(offset), seed, {}, stop, bench,
+                                /*camera_latency_ms=*/0, c.sim_operator);
       for (const DemoInfo& d : demos) {
         if (d.status == DemoStatus::kComplete) ids.push_back(d.id);
       }

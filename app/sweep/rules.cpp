@@ -15,7 +15,7 @@ TrainRequest CellTrainRequest(const ExperimentConfig& config, const db::Experime
   req.epochs = config.epochs;
   req.patience = config.patience;
   req.min_steps = config.min_steps;
-  req.driver = "sim";
+  req.driver = config.driver;
   req.demo_ids = config.demo_ids;
   return req;
 }
@@ -29,7 +29,7 @@ std::optional<db::CellPlan> SweepRules::Plan(const ExperimentRecord& experiment,
   for (const TrialPlanItem& t : TrialPlan(config, cell.seed))
     plan.trials.push_back({t.offset, t.seed});
   plan.bench = config.bench.Id();
-  plan.driver = "sim";
+  plan.driver = config.driver;
   plan.steps = TrialOptions{}.steps;
   const TrainRequest req = CellTrainRequest(config, cell);
   plan.hyper.seed = cell.seed;

@@ -38,7 +38,7 @@ SimArm::SimArm(const Clock& clock, const Joints& start, const JointLimits& limit
                const ServoModel& servo, const Joints& rest_offset)
     : clock_(clock), limits_(limits), servo_(servo) {
   const Joints q = ClampToLimits(start, limits);
-  move_ = {q, q, clock.NowMs()};
+  move_ = {q, q, clock.NowMs(), servo_.move_ms};
   previous_ = move_;
   for (int j = 0; j < kJointCount; ++j) {
     const double half = servo_.deadband_rad / 2.0;
@@ -49,10 +49,9 @@ SimArm::SimArm(const Clock& clock, const Joints& start, const JointLimits& limit
 
 double SimArm::PulseOf(const Move& m, int j, std::int64_t ms) const {
   const double f =
-      servo_.move_ms <= 0
+      m.len_ms <= 0
           ? 1.0
-          : std::clamp(static_cast<double>(ms - m.ms) / static_cast<double>(servo_.move_ms), 0.0,
-                       1.0);
+          : std::clamp(static_cast<double>(ms - m.ms) / static_cast<double>(m.len_ms), 0.0, 1.0);
   return m.from[j] + (m.to[j] - m.from[j]) * f;
 }
 
@@ -68,9 +67,9 @@ SimArm::Horns SimArm::HornAt(std::int64_t ms) const {
     // Ideal horns: the pulse itself, at the ramp's speed.
     Horns h;
     h.q = PulseAt(move_, move_.ms + steps);
-    const bool ramping = steps < servo_.move_ms;
+    const bool ramping = steps < move_.len_ms;
     for (int j = 0; j < kJointCount; ++j) {
-      h.v[j] = ramping ? (move_.to[j] - move_.from[j]) * 1000.0 / servo_.move_ms : 0.0;
+      h.v[j] = ramping ? (move_.to[j] - move_.from[j]) * 1000.0 / move_.len_ms : 0.0;
     }
     return h;
   }
@@ -86,7 +85,7 @@ SimArm::Horns SimArm::HornAt(std::int64_t ms) const {
       const Move& m = seen >= move_.ms ? move_ : previous_;
       const double u = PulseOf(m, j, seen);
       const double drive = Deadband(u - q, half);
-      const bool input_settled = seen >= move_.ms + servo_.move_ms;
+      const bool input_settled = seen >= move_.ms + move_.len_ms;
       if (input_settled && drive == 0.0 && std::abs(v) < kRestSpeed) {
         v = 0.0;
         break;  // at rest: nothing changes from here on
@@ -105,13 +104,13 @@ SimArm::Horns SimArm::HornAt(std::int64_t ms) const {
   return h;
 }
 
-void SimArm::Retarget(const Joints& to) {
+void SimArm::Retarget(const Joints& to, int move_ms) {
   const std::int64_t now = clock_.NowMs();
   horns_ = HornAt(now);
   const Joints here = PulseAt(move_, now);
   // For one PWM frame the horns still see the move being replaced.
   previous_ = move_;
-  move_ = {here, to, now};
+  move_ = {here, to, now, std::max(0, move_ms)};
 }
 
 Status SimArm::Read(Joints& out) {
@@ -119,17 +118,19 @@ Status SimArm::Read(Joints& out) {
   return Status::Ok();
 }
 
-Status SimArm::Write(const Joints& target) {
+Status SimArm::Write(const Joints& target) { return Write(target, servo_.move_ms); }
+
+Status SimArm::Write(const Joints& target, int move_ms) {
   Joints to = move_.to;
   for (int j = 0; j < kJointCount; ++j) {
     if (std::isfinite(target[j])) to[j] = std::clamp(target[j], limits_.lo[j], limits_.hi[j]);
   }
-  Retarget(to);
+  Retarget(to, move_ms);
   return Status::Ok();
 }
 
 Status SimArm::EmergencyStop() {
-  Retarget(PulseAt(move_, clock_.NowMs()));
+  Retarget(PulseAt(move_, clock_.NowMs()), servo_.move_ms);
   return Status::Ok();
 }
 

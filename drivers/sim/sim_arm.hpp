@@ -49,7 +49,12 @@ class SimArm final : public Arm {
   /// The board's pulses now, as angles (what the real board reports).
   Status Read(Joints& out) override;
   /// Clamps `target` to [lo, hi]; a non-finite component keeps that joint's target.
+  /// The board ramps the pulses over the servo model's move_ms.
   Status Write(const Joints& target) override;
+  /// The same over `move_ms` (0: the pulses jump, as the board's untimed and
+  /// first moves do; the horns still follow at their own rate). For a board
+  /// behind a wire (drivers/rehearsal), whose moves carry their own T.
+  Status Write(const Joints& target, int move_ms);
   /// Holds the pulses where they are now; the horns settle on them.
   Status EmergencyStop() override;
   const JointLimits& Limits() const override { return limits_; }
@@ -71,6 +76,7 @@ class SimArm final : public Arm {
   struct Move {
     Joints from{}, to{};
     std::int64_t ms = 0;
+    int len_ms = 0;  ///< the ramp's length
   };
   struct Horns {
     Joints q{}, v{};
@@ -78,7 +84,7 @@ class SimArm final : public Arm {
   double PulseOf(const Move& m, int joint, std::int64_t ms) const;
   Joints PulseAt(const Move& m, std::int64_t ms) const;
   Horns HornAt(std::int64_t ms) const;
-  void Retarget(const Joints& to);
+  void Retarget(const Joints& to, int move_ms);
 
   const Clock& clock_;
   JointLimits limits_;

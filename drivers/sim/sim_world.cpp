@@ -21,6 +21,13 @@ Joints RestOffsets(std::uint64_t seed, const ServoModel& servo) {
   return out;
 }
 
+Joints HornOffsets(const SimOptions& opt, std::uint64_t seed) {
+  if (!opt.horns_start) return RestOffsets(seed, opt.servo);
+  Joints out{};
+  for (int j = 0; j < kJointCount; ++j) out[j] = (*opt.horns_start)[j] - opt.start_pose[j];
+  return out;  // SimArm keeps each within half the deadband
+}
+
 const SimOptions& Checked(const SimOptions& opt) {
   if (opt.camera_latency_ms < 0 || opt.camera_latency_ms > static_cast<int>(kTickMs)) {
     throw std::invalid_argument("sim camera latency must be 0..100 ms, got " +
@@ -41,7 +48,7 @@ SimWorld::SimWorld(double offset, std::uint64_t seed, const Clock& clock, const 
     : opt_(Checked(opt)),
       scene_(MakeScene(opt.bench, offset, seed, opt.layout)),
       intrinsics_(Intrinsics::FromFov(opt.fov_rad)),
-      arm_(clock, opt.start_pose, kAl5dLimits, opt.servo, RestOffsets(seed, opt.servo)),
+      arm_(clock, opt.start_pose, kAl5dLimits, opt.servo, HornOffsets(opt, seed)),
       renderer_(scene_, intrinsics_, opt.render, seed ^ 0xc0ffee5eedULL),
       camera_(arm_, opt_.geometry, renderer_, clock, opt.camera_latency_ms) {}
 

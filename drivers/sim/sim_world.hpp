@@ -4,6 +4,7 @@
 // trial rule scores. Owns everything; the clock is the caller's.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "drivers/sim/kinematics.hpp"
@@ -31,6 +32,11 @@ struct SimOptions {
   double fov_rad = kDefaultFovRad;  ///< horizontal field of view
   RenderOptions render;
   Joints start_pose = kStartPose;
+  /// Where the horns are at the start. Empty: within half a deadband of
+  /// start_pose, drawn from the seed (where a homed servo stops). Given: an
+  /// arm that stays where the last episode left it (drivers/rehearsal), each
+  /// horn within half a deadband of its start_pose pulse.
+  std::optional<Joints> horns_start;
   ServoModel servo;  ///< the board's moves and the horns' lag, overshoot and deadband
   /// A frame shows the arm this long before it is grabbed: 0, or up to one
   /// tick (100) for a webcam's exposure and USB transfer (docs/simulator.md).

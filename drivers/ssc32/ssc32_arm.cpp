@@ -59,6 +59,8 @@ void Ssc32Arm::Connect() {
                      std::to_string(reply_.size()) + " bytes)");
   }
   firmware_ = reply_;
+  // A new connection adopts what the board drives now, whatever the last one sent.
+  commanded_ = ramp_from_ = Pulses{};
   Pulses pulses{};
   if (Status q = QueryPulsesLocked(pulses); !q) {
     port_.reset();
@@ -111,6 +113,21 @@ Status Ssc32Arm::QueryPulsesLocked(Pulses& out) {
     out[j] = pulse;
   }
   if (port_->InputPending()) return Garbled("garbled reply to QP (more bytes than channels)");
+  // A channel this connection drove that now sends no pulse: the board has
+  // reset (a brown-out of its logic supply, or a watchdog). Its next move
+  // would be a first move at full speed whatever T says, so the channel
+  // counts as not driven again: Write is refused until BringUp.
+  std::string lost;
+  for (int j = 0; j < kJointCount; ++j) {
+    if (out[j] != 0 || commanded_[j] == 0) continue;
+    commanded_[j] = ramp_from_[j] = 0;
+    lost += std::string(lost.empty() ? "" : ", ") + std::string(kJointNames[j]);
+  }
+  if (!lost.empty()) {
+    return Status::Fault("ssc32 " + options_.port + ": the board stopped the pulse of " + lost +
+                         " that it was driving (it reset: a brown-out?); the servos are limp: "
+                         "bring the arm up from its park pose again (Home)");
+  }
   return Status::Ok();
 }
 

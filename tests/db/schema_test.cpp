@@ -48,7 +48,7 @@ TEST_F(StoreTest, MigratesEmptyFileAndReopens) {
 }
 
 TEST_F(StoreTest, MigratesSchemaOneToTwoKeepingRecords) {
-  static_assert(kSchemaVersion == 8, "a new migration needs its own test here");
+  static_assert(kSchemaVersion == 9, "a new migration needs its own test here");
   const std::string path = PathIn("v1.db");
   {
     Connection raw(path, true);
@@ -234,6 +234,28 @@ TEST_F(StoreTest, MigratesSchemaSevenToEightSplittingEarlyClosures) {
 // Schema 3 rebuilds the trials table (a wider outcome CHECK): every trial,
 // step and closure survives, failure/aborted becomes aborted, and the
 // children still cascade with their trial.
+// Schema 9 adds the replays of demos; nothing older changes.
+TEST_F(StoreTest, MigratesSchemaEightToNineAddingReplays) {
+  const std::string path = PathIn("v8.db");
+  {
+    Connection raw(path, true);
+    MakeOlderStore(raw, 8);
+    raw.Exec(
+        "INSERT INTO demos (id, placement, offset, operator_name, driver, started_ms, ended_ms,"
+        " status, late_ticks, seed, config, fault, notes, writer_pid, origin) VALUES"
+        " (1, 'left', -1, 'expert-sim', 'sim', 1, 2, 'complete', 0, 0, '', '', '', 0, 'recorded')");
+  }
+  Store store(path);
+  EXPECT_EQ(UserVersion(path), kSchemaVersion);
+  EXPECT_TRUE(store.ListReplays().empty());
+  ReplayInfo info;
+  info.demo_id = 1;
+  info.driver = "sim";
+  info.clock = "virtual";
+  EXPECT_GT(store.BeginReplay(info), 0);
+  EXPECT_TRUE(store.Check().problems.empty());
+}
+
 TEST_F(StoreTest, MigratesSchemaTwoToThreeMakingAbortedItsOwnOutcome) {
   const std::string path = PathIn("v2.db");
   {

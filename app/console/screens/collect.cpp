@@ -67,6 +67,11 @@ std::string CollectScreen::Refusal(Action action, const StationSnapshot& s) cons
       if (recording) return "recording: keep it first";
       if (!s.last_demo) return "no demo yet this session";
       return "";
+    case Action::kReplayDemo:
+      if (recording) return "recording: keep it first";
+      if (!s.last_demo) return "no demo yet this session";
+      if (s.last_demo->frame_count == 0) return "the last demo has no frames to replay";
+      return Busy(s);
     default:
       if (IsJointKey(action) && !recording) return "not recording: r starts a demo";
       return "";
@@ -116,9 +121,9 @@ KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
       // A demo that never closed on the centred plant teaches the wrong
       // thing: asked first (kept only on y).
       if (const std::string why = NotClosedCentred(s.closures, s.centred_closures); !why.empty()) {
-        out.push_back(cmd::Ask{{Question::Kind::kKeepUnclosed,
-                                "demo " + why + ": keep it anyway? y/n",
-                                "still recording: centre the plant, c closes once, Enter keeps"}});
+        out.push_back(
+            cmd::Ask{{Question::Kind::kKeepUnclosed, "demo " + why + ": keep it anyway? y/n",
+                      "still recording: centre the plant, c closes once, Enter keeps"}});
         return KeyResult::Changed();
       }
       out.push_back(cmd::StopRecording{true, false});
@@ -141,6 +146,16 @@ KeyResult CollectScreen::HandleKey(Action action, const StationSnapshot& s,
                       name + " kept as it was"};
       q.demo_id = d.id;
       q.reason = "at the console: " + (why.empty() ? std::string("the operator's judgement") : why);
+      out.push_back(cmd::Ask{q});
+      return KeyResult::Changed();
+    }
+    case Action::kReplayDemo: {
+      const std::string name = "demo " + std::to_string(s.last_demo->id);
+      cmd::Question q{Question::Kind::kReplayDemo,
+                      "replay " + name + (s.sim ? " in the simulator" : " on the arm") +
+                          ": to its start pose, then its joints at 10 Hz? y/n",
+                      name + " not replayed"};
+      q.demo_id = s.last_demo->id;
       out.push_back(cmd::Ask{q});
       return KeyResult::Changed();
     }
@@ -183,12 +198,12 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
   if (s.sim) heading.Add("   bench ").Add(bench().Id(), Style::kSelected);  // what sim demos store
   v.lines.push_back(heading);
   // Two lines, each within the text column beside two panels at 80x24.
+  v.lines.push_back(
+      Line("        ", Style::kDim)
+          .Add(placement_ < kSides ? "after keep: next side" : "after keep: stays", Style::kDim));
   v.lines.push_back(Line("        ", Style::kDim)
-                        .Add(placement_ < kSides ? "after keep: next side" : "after keep: stays",
-                             Style::kDim));
-  v.lines.push_back(Line("        ", Style::kDim)
-                        .Add(s.sim ? "n side  p offset  b bench  X exclude"
-                                   : "n side  p offset  X exclude",
+                        .Add(s.sim ? "n side  p offset  b bench  X excl  P replay"
+                                   : "n side  p offset  X exclude  P replay",
                              Style::kDim));
   Line state("state   ", Style::kDim);
   if (s.estopped) {
@@ -196,11 +211,14 @@ View CollectScreen::Draw(const StationSnapshot& s) const {
   } else if (s.job == RigJob::kRecording) {
     state.Add("RECORDING", Style::kBad)
         .Add("  tick " + std::to_string(s.ticks) + "  " + Seconds(s.ticks * kTickSeconds));
+  } else if (s.job == RigJob::kReplay) {
+    state.Add("REPLAYING", Style::kWarn)
+        .Add("  tick " + std::to_string(s.ticks) + "  " + Seconds(s.ticks * kTickSeconds));
   } else if (s.job == RigJob::kIdle) {
     state.Add("ready", Style::kGood);
     if (s.since_last_demo_s >= 0) state.Add("   reset timer " + Seconds(s.since_last_demo_s));
   } else {
-    state.Add("busy: trial running", Style::kWarn);
+    state.Add("busy: trial running", Style::kWarn);  // kTrial
   }
   v.lines.push_back(state);
   v.lines.push_back(Line("teleop  ", Style::kDim).Add(s.teleop));

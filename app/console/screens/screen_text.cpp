@@ -81,6 +81,8 @@ std::string JobText(const StationSnapshot& s) {
       return "RECORDING";
     case RigJob::kTrial:
       return "TRIAL";
+    case RigJob::kReplay:
+      return "REPLAY";
   }
   return "";
 }
@@ -184,6 +186,8 @@ std::string Busy(const StationSnapshot& s) {
       return "recording: Enter keeps, d discards (screen 2)";
     case RigJob::kTrial:
       return "trial running: a aborts (screen 4)";
+    case RigJob::kReplay:
+      return "replaying a demo: Space stops it";
   }
   return "";
 }

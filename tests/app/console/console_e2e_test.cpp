@@ -37,7 +37,8 @@ TEST(ConsoleEndToEnd, CollectTrainTrialReport) {
   const std::string db = (dir / "station.db").string();
   Tmux tmux("console");
   Shell(tmux.Cmd() + " new-session -d -s bc -x 100 -y 32 -c " + dir.string() +
-        " 'LC_ALL=C TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db + "'");
+        " 'LC_ALL=C TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " +
+        db + "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
 
   // Two demos with the keyboard: base and wrist keys, one closure, Enter keeps it.
@@ -213,7 +214,8 @@ TEST(ConsoleEndToEnd, EmergencyStopLatchesHoldsAndReleasesOnlyWhenConfirmed) {
   const std::string db = (dir / "station.db").string();
   Tmux tmux("estop");
   Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
-        " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db + "'");
+        " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db +
+        "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
   tmux.Keys("2");
   ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
@@ -282,7 +284,8 @@ TEST(ConsoleEndToEnd, AbortedAndStoppedTrialsAreNotCountedAndASeriesRunsN) {
   const std::string db = (dir / "station.db").string();
   Tmux tmux("series");
   Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
-        " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db + "'");
+        " 'TERM=xterm-256color " + bc::testing::BinaryPath() + " console --seed 5 --db " + db +
+        "'");
   ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
   tmux.Keys("2");
   ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
@@ -379,7 +382,10 @@ TEST(ConsoleEndToEnd, XExcludesTheLastDemoAndARestartGoesOnAtTheSideWithFewer) {
     tmux.Keys("e");
     ASSERT_TRUE(tmux.WaitFor("demo 1 left complete")) << tmux.last();
     tmux.Keys("e");
-    ASSERT_TRUE(tmux.WaitFor("demo 2 right complete")) << tmux.last();
+    ASSERT_TRUE(tmux.WaitForScreen([](const std::string& screen) {
+      return screen.find("last    demo 2 ") != std::string::npos &&
+             screen.find(" complete, ") != std::string::npos;
+    })) << tmux.last();
     tmux.Keys("X");
     ASSERT_TRUE(tmux.WaitFor("exclude demo 2 from training, pools and exports")) << tmux.last();
     tmux.Keys("y");
@@ -416,6 +422,88 @@ TEST(ConsoleEndToEnd, XExcludesTheLastDemoAndARestartGoesOnAtTheSideWithFewer) {
   ASSERT_TRUE(tmux.WaitFor("placement right")) << tmux.last();
   tmux.Keys("e");
   ASSERT_TRUE(tmux.WaitFor("demo 4 right complete")) << tmux.last();
+}
+
+// P on Collect replays the last demo (it asks first): in the simulator in
+// the demo's own scene, and in a rehearsal through the real driver, each
+// stored as a replay of the demo; the stop cuts one short.
+TEST(ConsoleEndToEnd, PReplaysTheLastDemoInTheSimulatorAndThroughTheRehearsalWire) {
+  if (Shell("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  const testing::Station station("replay", false);
+  const std::filesystem::path& dir = station.dir();
+  const std::string db = (dir / "station.db").string();
+  {
+    Tmux tmux("replay");
+    Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
+          " 'TERM=xterm-256color " + std::string(bc::testing::BinaryPath()) +
+          " console --seed 5 --db " + db + "'");
+    ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
+    tmux.Keys("2");
+    ASSERT_TRUE(tmux.WaitFor("placement left")) << tmux.last();
+    tmux.Keys("P");
+    ASSERT_TRUE(tmux.WaitFor("no demo yet this session")) << tmux.last();
+    tmux.Keys("e");
+    ASSERT_TRUE(tmux.WaitFor("demo 1 left complete")) << tmux.last();
+    tmux.Keys("P");
+    ASSERT_TRUE(tmux.WaitFor("replay demo 1 in the simulator")) << tmux.last();
+    tmux.Keys("n");  // any key but y: nothing moves
+    ASSERT_TRUE(tmux.WaitFor("demo 1 not replayed")) << tmux.last();
+    tmux.Keys("P");
+    ASSERT_TRUE(tmux.WaitFor("replay demo 1 in the simulator")) << tmux.last();
+    tmux.Keys("y");
+    ASSERT_TRUE(tmux.WaitFor("REPLAYING")) << tmux.last();
+    ASSERT_TRUE(tmux.WaitFor("replay 1 of demo 1 complete", 30)) << tmux.last();
+    tmux.Keys("q");
+    for (int i = 0; i < 50 && tmux.Alive(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  {
+    Tmux tmux("replay-rehearsal");
+    Shell(tmux.Cmd() + " new-session -d -s bc -x 80 -y 24 -c " + dir.string() +
+          " 'TERM=xterm-256color " + std::string(bc::testing::BinaryPath()) +
+          " console --arm rehearsal --baud 115200 --seed 5 --db " + db + "'");
+    ASSERT_TRUE(tmux.WaitFor("1 Station")) << tmux.last();
+    tmux.Keys("h");
+    ASSERT_TRUE(tmux.WaitFor("shoulder last? y/n")) << tmux.last();
+    tmux.Keys("y");
+    ASSERT_TRUE(tmux.WaitFor("home: at the start pose", 30)) << tmux.last();
+    tmux.Keys("2");
+    tmux.Keys("r");
+    ASSERT_TRUE(tmux.WaitFor("RECORDING")) << tmux.last();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    tmux.Keys("Enter");
+    ASSERT_TRUE(tmux.WaitFor("keep it anyway")) << tmux.last();  // it never closed
+    tmux.Keys("y");
+    ASSERT_TRUE(tmux.WaitForScreen([](const std::string& screen) {
+      return screen.find("last    demo 2 ") != std::string::npos &&
+             screen.find(" complete, ") != std::string::npos;
+    })) << tmux.last();
+    tmux.Keys("P");
+    ASSERT_TRUE(tmux.WaitFor("replay demo 2 on the arm")) << tmux.last();
+    tmux.Keys("y");
+    ASSERT_TRUE(tmux.WaitFor("replay 2 of demo 2 complete", 30)) << tmux.last();
+    tmux.Keys("P");
+    ASSERT_TRUE(tmux.WaitFor("replay demo 2 on the arm")) << tmux.last();
+    tmux.Keys("y");
+    ASSERT_TRUE(tmux.WaitFor("REPLAYING")) << tmux.last();
+    tmux.Keys("Space");
+    ASSERT_TRUE(tmux.WaitFor("replay 3 of demo 2 cut_short", 30)) << tmux.last();
+    tmux.Keys("q");
+    for (int i = 0; i < 50 && tmux.Alive(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  const db::Store store = db::Store::OpenReadOnly(db);
+  const std::vector<ReplayInfo> replays = store.ListReplays();
+  ASSERT_EQ(replays.size(), 3u);
+  EXPECT_EQ(replays[0].demo_id, 1);
+  EXPECT_EQ(replays[0].driver, "sim");
+  EXPECT_EQ(replays[0].status, "complete");
+  EXPECT_EQ(replays[1].driver, "rehearsal");
+  EXPECT_EQ(replays[1].status, "complete");
+  EXPECT_EQ(replays[2].status, "cut_short");
+  EXPECT_EQ(store.GetDemo(2).driver, "rehearsal");
 }
 
 }  // namespace

@@ -101,15 +101,14 @@ TEST(Help, EveryBoundKeyOfEveryScreenIsInHelp) {
                                  << Text(overlay);
       if (b.label != nullptr) continue;
       const std::string name = KeyName(b.key);
-      const bool named =
-          name.size() == 1 && !std::isalnum(static_cast<unsigned char>(name[0]))
-              ? std::string(group->label).find(name) != std::string::npos
-              : std::ranges::count(Words(line), name) > 0;
+      const bool named = name.size() == 1 && !std::isalnum(static_cast<unsigned char>(name[0]))
+                             ? std::string(group->label).find(name) != std::string::npos
+                             : std::ranges::count(Words(line), name) > 0;
       EXPECT_TRUE(named) << ScreenName(id) << ": " << name << " is not named by " << line;
     }
     EXPECT_EQ(MapKey(id, 'b') == Action::kNextBench, id == ScreenId::kCollect);
   }
-  EXPECT_NE(Text(HelpOverlay(ScreenId::kCollect, nullptr)).find("\nb/X "), std::string::npos);
+  EXPECT_NE(Text(HelpOverlay(ScreenId::kCollect, nullptr)).find("\nb/X/P "), std::string::npos);
 }
 
 TEST(Help, OverlaySaysWhyAKeyDoesNothingNow) {
