@@ -165,6 +165,10 @@ std::unique_ptr<rehearsal::RehearsalRig> RehearsalFor(HwOptions& o, const char* 
   RehearsalFlags flags;
   flags.baud = o.baud;
   flags.wire_faults = o.wire_faults;
+  // The limp arm rests where this calibration's park pose says (if it has one yet).
+  if (!o.calibration.empty() && std::filesystem::exists(o.calibration)) {
+    flags.calibration = o.calibration;
+  }
   auto rig = OpenRehearsal(flags, /*connect=*/false);
   o.port = rig->board().port();
   std::cout << "rehearsal: a simulated SSC-32U at " << o.baud << " baud on " << o.port << "\n";

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -20,8 +21,10 @@ TEST(RehearsalDay, CalibrateCollectReplayTrainTrialsAndExportThroughTheWire) {
   const fs::path dir = FreshTempFolder("rehearsal-day");
   const RunResult r = RunShell("bash " + script.string() + " " + BinaryPath() + " " + dir.string() +
                                " 2>&1 </dev/null");
+  // The whole day beside the binary, where .ci/run prints its loop timing.
+  std::ofstream(fs::path(BinaryPath()).parent_path() / "rehearsal-day.log") << r.out;
   ASSERT_EQ(r.code, 0) << r.out;
-  // What the day's loops did on the wall clock, for the CI log.
+  // What the day's loops did on the wall clock.
   std::istringstream lines(r.out);
   std::string line;
   int demos = 0, trials = 0;
