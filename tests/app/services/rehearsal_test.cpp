@@ -134,6 +134,31 @@ TEST_F(Rehearsal, ATrialRunsThroughTheWireScoredFromTheSimulatorsTruth) {
   EXPECT_TRUE(t.late_ticks.has_value());
 }
 
+TEST_F(Rehearsal, AWireFaultInATrialStopsItKeepsItsStepsAndMarksIt) {
+  db::Store store(db_);
+  {
+    auto rig = Rig();
+    ASSERT_EQ(Recorded(store, *rig, 3).size(), 3u);
+  }
+  const bc::testing::RunResult train = bc::testing::Bcstation(
+      "train --db " + db_ + " --rep delta --demos 1 --epochs 1 --min-steps 1 --quiet");
+  ASSERT_EQ(train.code, 0) << train.out;
+  const ModelRecord model = store.GetModel(store.ListModels().back().id);
+  auto rig = Rig({"garbled@1"});
+  SimTrialRequest req;
+  req.offset = 1.0;
+  req.seed = 6;
+  const TrialResult r = RunRehearsalTrialAndStore(store, *rig, model, req, {});
+  ASSERT_GT(r.info.id, 0) << r.status.what();
+  const TrialInfo t = store.GetTrial(r.info.id);
+  // The station's rule (engine/trial_rules.hpp): a fault is a failure, reason fault.
+  EXPECT_EQ(t.outcome, TrialOutcome::kFailure) << ToString(t.outcome);
+  EXPECT_EQ(t.reason, FailureReason::kFault);
+  EXPECT_NE(t.fault.find("garbled"), std::string::npos) << t.fault;
+  EXPECT_GT(store.LoadTrialSteps(t.id).size(), 5u) << "the steps before the fault are kept";
+  EXPECT_LT(store.LoadTrialSteps(t.id).size(), 100u);
+}
+
 TEST_F(Rehearsal, AReplayInTheSimulatorReproducesItsDemoAndIsStoredWithIt) {
   db::Store store(db_);
   const auto demos = CollectSimDemos(store, 1, PlacementPlan::At(-1.0), 3, {});
