@@ -47,6 +47,26 @@ class RigCamera final : public Camera {
   rehearsal::RehearsalRig& rig_;
 };
 
+/// The console's hardware around an SSC-32U driver (the real board's or the
+/// rehearsal's), which the rig worker wraps in an ArmComponent (lifecycle,
+/// e-stop latch, reconnect through Ssc32Arm::OnRecover).
+std::unique_ptr<console::Hardware> Ssc32Hardware(std::unique_ptr<ssc32::Ssc32Arm> arm,
+                                                 std::unique_ptr<Camera> camera,
+                                                 const std::string& driver_name) {
+  auto hw = std::make_unique<console::Hardware>();
+  ssc32::Ssc32Arm* driver = arm.get();  // owned by the rig worker's ArmComponent
+  hw->needs_bring_up = [driver] { return driver->NeedsBringUp(); };
+  hw->bring_up = [driver](const std::function<bool()>& cancelled) {
+    return driver->BringUp(cancelled);
+  };
+  hw->park_text = ssc32::ParkText(driver->calibration());
+  hw->config = "calibration " + driver->calibration().Hash();
+  hw->arm = std::move(arm);
+  hw->camera = std::move(camera);
+  hw->driver = driver_name;
+  return hw;
+}
+
 /// The rig's driver behind the console, as the real arm's is, with the
 /// rig's simulated world placing the plant.
 std::unique_ptr<console::Hardware> RehearsalHardware(const ConsoleArgs& a) {
@@ -55,17 +75,8 @@ std::unique_ptr<console::Hardware> RehearsalHardware(const ConsoleArgs& a) {
   flags.calibration = a.calibration;
   flags.wire_faults = a.wire_faults;
   std::shared_ptr<rehearsal::RehearsalRig> rig = OpenRehearsal(flags);
-  auto hw = std::make_unique<console::Hardware>();
-  ssc32::Ssc32Arm* driver = rig->driver();
-  hw->needs_bring_up = [driver] { return driver->NeedsBringUp(); };
-  hw->bring_up = [driver](const std::function<bool()>& cancelled) {
-    return driver->BringUp(cancelled);
-  };
-  hw->park_text = ssc32::ParkText(driver->calibration());
-  hw->config = "calibration " + driver->calibration().Hash();
-  hw->arm = rig->ReleaseDriver();
-  hw->camera = std::make_unique<RigCamera>(*rig);
-  hw->driver = kRehearsalDriver;
+  auto hw =
+      Ssc32Hardware(rig->ReleaseDriver(), std::make_unique<RigCamera>(*rig), kRehearsalDriver);
   rehearsal::RehearsalRig* r = rig.get();
   hw->place_scene = [r](double offset, std::uint64_t seed, const sim::Bench& bench) {
     r->PlaceScene(offset, seed, bench);
@@ -94,24 +105,12 @@ void RunConsole(const ConsoleArgs& a) {
       so.port = a.port;
       so.baud = a.baud;
       if (!a.calibration.empty()) so.calibration = ssc32::Calibration::Load(a.calibration);
-      auto hw = std::make_unique<console::Hardware>();
-      const std::string hash = so.calibration.Hash();
-      // The rig worker wraps it in an ArmComponent (lifecycle, e-stop latch,
-      // reconnect through Ssc32Arm::OnRecover).
-      auto arm = std::make_unique<ssc32::Ssc32Arm>(std::move(so));
-      ssc32::Ssc32Arm* driver = arm.get();  // owned by the rig worker's ArmComponent
-      hw->needs_bring_up = [driver] { return driver->NeedsBringUp(); };
-      hw->bring_up = [driver](const std::function<bool()>& cancelled) {
-        return driver->BringUp(cancelled);
-      };
-      hw->park_text = ssc32::ParkText(driver->calibration());
-      hw->arm = std::move(arm);
+      auto arm =
+          std::make_unique<ssc32::Ssc32Arm>(std::move(so));  // the port first, then the camera
       camera::CameraOptions co;
       co.device = a.camera;
-      hw->camera = std::make_unique<camera::OpenCvCamera>(co);
-      hw->driver = "ssc32";
-      hw->config = "calibration " + hash;
-      options.hardware = std::move(hw);
+      options.hardware =
+          Ssc32Hardware(std::move(arm), std::make_unique<camera::OpenCvCamera>(co), "ssc32");
     }
     if (!a.joystick.empty()) {
       options.gamepad = std::make_unique<joystick::JoystickTeleop>(
