@@ -78,6 +78,12 @@ std::unique_ptr<console::Hardware> RehearsalHardware(const ConsoleArgs& a) {
   auto hw =
       Ssc32Hardware(rig->ReleaseDriver(), std::make_unique<RigCamera>(*rig), kRehearsalDriver);
   rehearsal::RehearsalRig* r = rig.get();
+  // The operator's y to "arm by hand near park ...?" stands for having put
+  // the limp simulated arm there.
+  hw->bring_up = [r, up = std::move(hw->bring_up)](const std::function<bool()>& cancelled) {
+    r->RestLimpArmAtPark();
+    return up(cancelled);
+  };
   hw->place_scene = [r](double offset, std::uint64_t seed, const sim::Bench& bench) {
     r->PlaceScene(offset, seed, bench);
     return r->ConfigJson();

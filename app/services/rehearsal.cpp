@@ -83,6 +83,9 @@ Status ReadyArm(rehearsal::RehearsalRig& rig, const std::atomic<bool>* stop, con
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   if (arm.NeedsBringUp()) {
+    // As the operator would before confirming: the limp arm put at its park
+    // pose by hand, so that no first move jumps from wherever it fell.
+    if (rig.RestLimpArmAtPark()) Say(log, "arm: the limp arm put by hand at its park pose");
     Say(log, "arm: servos without a pulse; bringing them up one at a time from the park pose (" +
                  ssc32::ParkText(arm.calibration()) + ")");
     if (const Status up = arm.BringUp([stop] { return Stopped(stop); }); !up) return up;

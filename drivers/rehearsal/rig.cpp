@@ -56,9 +56,10 @@ RehearsalRig::RehearsalRig(RehearsalOptions options) : options_(std::move(option
   const ssc32::Calibration driver_cal = options_.calibration.value_or(servos);
   // The operator left the limp arm at the park pose the driver will bring up.
   const auto& park = driver_cal.park() ? driver_cal.park() : servos.park();
+  park_ = park ? AnglesOf(servos, *park) : sim::kStartPose;
   sim::SimOptions sim = options_.sim;
-  sim.start_pose = park ? AnglesOf(servos, *park) : sim::kStartPose;
-  sim.horns_start = sim.start_pose;
+  sim.start_pose = park_;
+  sim.horns_start = park_;
   world_ = std::make_unique<sim::SimWorld>(-1.0, 0, clock_, sim);
   board_ = std::make_unique<SimBoard>(options_.board, world_mutex_);
   {
@@ -82,11 +83,25 @@ RehearsalRig::~RehearsalRig() {
 
 void RehearsalRig::PlaceScene(double offset, std::uint64_t seed, const sim::Bench& bench) {
   std::lock_guard lock(world_mutex_);
+  // The servos stay: the new world's pulses and horns are the old one's.
+  RebuildLocked(offset, seed, bench, world_->arm().Pulses(), world_->arm().Current());
+}
+
+bool RehearsalRig::RestLimpArmAtPark() {
+  for (int j = 0; j < kJointCount; ++j) {
+    if (board_->Pulse(options_.board.servos.Channel(j)) != 0) return false;  // driven: not by hand
+  }
+  std::lock_guard lock(world_mutex_);
+  RebuildLocked(world_->offset(), world_->seed(), world_->options().bench, park_, park_);
+  return true;
+}
+
+void RehearsalRig::RebuildLocked(double offset, std::uint64_t seed, const sim::Bench& bench,
+                                 const Joints& pulses, const Joints& horns) {
   sim::SimOptions sim = options_.sim;
   sim.bench = bench;
-  // The servos stay: the new world's pulses and horns are the old one's.
-  sim.start_pose = world_->arm().Pulses();
-  sim.horns_start = world_->arm().Current();
+  sim.start_pose = pulses;
+  sim.horns_start = horns;
   auto next = std::make_unique<sim::SimWorld>(offset, seed, clock_, sim);
   board_->Attach(&next->arm());
   world_ = std::move(next);

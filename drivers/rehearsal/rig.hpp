@@ -81,6 +81,10 @@ class RehearsalRig {
   /// A new scene at `offset` with `seed` on `bench`: the plant placed anew,
   /// the servos left as they are.
   void PlaceScene(double offset, std::uint64_t seed, const sim::Bench& bench);
+  /// What the operator does before a bring-up: put the limp arm by hand at
+  /// the park pose (in the same scene). Only while no servo has a pulse (after
+  /// power-up or a brown-out); false, and nothing moved, otherwise.
+  bool RestLimpArmAtPark();
   /// The wrist camera on the world (locks it for each grab).
   Camera& camera() { return camera_; }
   /// The world's ground truth now, for the trial judge.
@@ -110,7 +114,12 @@ class RehearsalRig {
     RehearsalRig& rig_;
   };
 
+  /// A new world (the caller holds world_mutex_) with the servos' pulses and horns given.
+  void RebuildLocked(double offset, std::uint64_t seed, const sim::Bench& bench,
+                     const Joints& pulses, const Joints& horns);
+
   RehearsalOptions options_;
+  Joints park_{};  ///< where the limp arm rests before a bring-up (radians)
   SteadyClock clock_;
   mutable std::mutex world_mutex_;  // guards world_ and its arm (the board drives it)
   std::unique_ptr<sim::SimWorld> world_;

@@ -54,13 +54,15 @@ class Rehearsal : public bc::testing::CliFixture {
   }
 
   /// The first demo cut short by the fault, its frames kept; the second complete.
-  void ExpectFaultMetAndRecovered(const std::string& spec, const std::string& fault_text) {
+  std::vector<std::string> ExpectFaultMetAndRecovered(const std::string& spec,
+                                                      const std::string& fault_text) {
     db::Store store(db_);
     auto rig = Rig({spec});
     std::vector<std::string> log;
     std::string failed;
     const std::vector<DemoInfo> demos = Collect(store, *rig, log, failed);
-    ASSERT_EQ(demos.size(), 2u) << failed;
+    EXPECT_EQ(demos.size(), 2u) << failed;
+    if (demos.size() != 2u) return log;
     const DemoInfo first = store.GetDemo(demos[0].id);
     EXPECT_EQ(first.status, DemoStatus::kCutShort) << spec;
     EXPECT_NE(first.fault.find(fault_text), std::string::npos) << spec << ": " << first.fault;
@@ -71,6 +73,7 @@ class Rehearsal : public bc::testing::CliFixture {
     const DemoInfo second = store.GetDemo(demos[1].id);
     EXPECT_EQ(second.status, DemoStatus::kComplete) << spec << ": " << second.fault;
     EXPECT_FALSE(rig->board().Events().empty());
+    return log;
   }
 };
 
@@ -107,7 +110,10 @@ TEST_F(Rehearsal, AnUnpluggedAdapterCutsTheDemoShortAndTheArmReconnects) {
 }
 
 TEST_F(Rehearsal, ABrownOutCutsTheDemoShortAndTheServosAreBroughtUpAgain) {
-  ExpectFaultMetAndRecovered("brownout@1+0.3", "");
+  const std::vector<std::string> log = ExpectFaultMetAndRecovered("brownout@1+0.3", "");
+  // As an operator would: the limp arm put at park by hand before the servos come up.
+  EXPECT_TRUE(Said(log, "the limp arm put by hand at its park pose"));
+  EXPECT_TRUE(Said(log, "bringing them up"));
 }
 
 TEST_F(Rehearsal, ATrialRunsThroughTheWireScoredFromTheSimulatorsTruth) {

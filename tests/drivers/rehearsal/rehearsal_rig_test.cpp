@@ -193,10 +193,14 @@ TEST(RehearsalRigFaults, ABrownOutStopsEveryPulseAndTheArmNeedsBringingUpAgain) 
   ASSERT_TRUE(arm.ReadPulses(p));
   for (int ch = 0; ch < kJointCount; ++ch) EXPECT_EQ(p[ch], 0) << ch;
   Joints q{};
-  EXPECT_FALSE(arm.Read(q)) << "not driven: "
-                            << "BringUp first";
+  EXPECT_FALSE(arm.Read(q)) << "not driven: BringUp first";
+  // The operator puts the limp arm at its park pose before bringing it up.
+  ASSERT_TRUE(rig->RestLimpArmAtPark());
+  const Joints horns = rig->Horns();
+  for (int j = 0; j < kJointCount; ++j) EXPECT_NEAR(horns[j], sim::kStartPose[j], 1e-9) << j;
   ASSERT_TRUE(arm.BringUp());
   EXPECT_TRUE(arm.Read(q));
+  EXPECT_FALSE(rig->RestLimpArmAtPark()) << "a driven arm is not moved by hand";
 }
 
 }  // namespace
