@@ -29,19 +29,20 @@ struct ReplayArgs {
 
 void RunReplay(const ReplayArgs& a) {
   db::Store store = db::Store::OpenForWriting(a.db, db::Store::IfMissing::kRefuse);
-  ReplayableFrames(store, a.id);  // a demo that cannot be replayed, before any device opens
+  // A demo that cannot be replayed is refused before any device opens.
+  const ReplayableDemo demo = LoadReplayable(store, a.id);
   const std::atomic<bool>& interrupted = InstallInterruptFlag();
   if (a.arm != "rehearsal" && !a.rehearsal.wire_faults.empty()) {
     throw CliError("--wire-fault needs --arm rehearsal");
   }
   ReplayReport r;
   if (a.arm == "sim") {
-    r = ReplayInSim(store, a.id, a.seed, &interrupted);
+    r = ReplayInSim(store, demo, a.seed, &interrupted);
   } else if (a.arm == "rehearsal") {
     const auto rig = OpenRehearsal(a.rehearsal);
     std::printf("%s\n", rig->Describe().c_str());
     r = ReplayInRehearsal(
-        store, *rig, a.id, a.seed, [](const std::string& l) { std::printf("  %s\n", l.c_str()); },
+        store, *rig, demo, a.seed, [](const std::string& l) { std::printf("  %s\n", l.c_str()); },
         &interrupted);
     for (const std::string& e : rig->board().Events()) std::printf("  wire: %s\n", e.c_str());
   } else {
@@ -67,7 +68,7 @@ void RunReplay(const ReplayArgs& a) {
           "so that no first move happens unannounced");
     }
     std::printf("replaying on %s\n", arm->Describe().c_str());
-    r = ReplayOnArm(store, a.id, *arm, *cam, "ssc32", "calibration " + arm->calibration().Hash(),
+    r = ReplayOnArm(store, demo, *arm, *cam, "ssc32", "calibration " + arm->calibration().Hash(),
                     {}, &interrupted);
   }
   std::fputs(RenderReplayReport(r).c_str(), stdout);

@@ -7,7 +7,6 @@
 #include <functional>
 #include <optional>
 
-#include "app/common/inputs.hpp"
 #include "app/console/rig_worker.hpp"
 #include "app/console/sim_scene.hpp"
 #include "app/services/benches.hpp"
@@ -329,7 +328,8 @@ void RigWorker::HomeArm() {
 
 void RigWorker::Replay(const Job& job) {
   const std::int64_t demo_id = job.model_id;
-  const DemoInfo demo = store_.GetDemo(demo_id);
+  const ReplayableDemo d = LoadReplayable(store_, demo_id);
+  const DemoInfo& demo = d.demo;
   const auto on_tick = [this](const ReplayTick& t) {
     Publish(&t.frame, &t.read);
     std::lock_guard lock(mutex_);
@@ -341,20 +341,18 @@ void RigWorker::Replay(const Job& job) {
     std::string config = hardware_->config;
     if (hardware_->place_scene) {
       // A rehearsal: the plant where the demo had it.
-      config = hardware_->place_scene(demo.offset, demo.seed,
-                                      ParseBench(demo.bench.empty() ? "randomised" : demo.bench));
+      config = hardware_->place_scene(demo.offset, demo.seed, d.bench);
     }
-    r = ReplayOnArm(store_, demo_id, *hw_arm_, *hardware_->camera, hardware_->driver, config, {},
-                    &abort_, on_tick);
+    r = ReplayOnArm(store_, d, *hw_arm_, *hardware_->camera, hardware_->driver, config, {}, &abort_,
+                    on_tick);
   } else {
     // The demo's own scene, on the wall clock for the operator to watch.
     auto scene =
-        std::make_unique<SimScene>(demo.offset, demo.seed, std::make_unique<WallClock>(),
-                                   ParseBench(demo.bench.empty() ? "randomised" : demo.bench));
+        std::make_unique<SimScene>(demo.offset, demo.seed, std::make_unique<WallClock>(), d.bench);
     if (!Engage(scene->arm)) return;
     sim::SimWorld& world = scene->world;
     r = ReplayOnArm(
-        store_, demo_id, scene->arm, world.camera(), "sim", world.ConfigJson(),
+        store_, d, scene->arm, world.camera(), "sim", world.ConfigJson(),
         [&world] { return std::optional<GroundTruth>(world.Truth()); }, &abort_, on_tick);
     EndSimJob(std::move(scene));
   }

@@ -58,9 +58,10 @@ std::vector<Joints> JointsOf(const std::vector<FrameRecord>& frames) {
 }
 
 /// The demo's scene, as its config JSON and fields say.
-sim::SimOptions SceneOf(const DemoInfo& demo) {
+sim::SimOptions SceneOf(const ReplayableDemo& d) {
+  const DemoInfo& demo = d.demo;
   sim::SimOptions o;
-  o.bench = ParseBench(demo.bench.empty() ? "randomised" : demo.bench);
+  o.bench = d.bench;
   o.start_pose = demo.start_pose;
   try {
     const nlohmann::json j = nlohmann::json::parse(demo.config);
@@ -71,13 +72,11 @@ sim::SimOptions SceneOf(const DemoInfo& demo) {
   return o;
 }
 
-DemoInfo SimulatedDemo(const db::Store& store, std::int64_t demo_id) {
-  const DemoInfo demo = store.GetDemo(demo_id);
+void RequireSimulated(const DemoInfo& demo) {
   if (demo.driver != "sim" && demo.driver != kRehearsalDriver) {
-    throw CliError("demo " + std::to_string(demo_id) + " was recorded on " + demo.driver +
+    throw CliError("demo " + std::to_string(demo.id) + " was recorded on " + demo.driver +
                    ", not in the simulator: replay it with --arm ssc32");
   }
-  return demo;
 }
 
 /// Runs the replay on `arm` from where it is (the caller has put it at the
@@ -93,6 +92,7 @@ ReplayReport RunAndStore(db::Store& store, const DemoInfo& demo,
   info.clock = clock.IsVirtual() ? "virtual" : "wall";
   info.id = store.BeginReplay(info);
   StoreReplaySink sink(store, info.id, !clock.IsVirtual());
+  sink.ticks.reserve(frames.size());  // no allocation in the loop's ticks
   const ReplayRun run = ReplayJoints(arm, camera, clock, JointsOf(frames), sink, stop, on_tick);
   const Status written = sink.Drain();
   ReplayReport r;
@@ -177,66 +177,63 @@ std::string RenderReplayReport(const ReplayReport& r) {
   return out;
 }
 
-std::vector<FrameRecord> ReplayableFrames(const db::Store& store, std::int64_t demo_id) {
-  store.GetDemo(demo_id);  // "no demo 12"
-  std::vector<FrameRecord> frames = store.LoadFrames(demo_id);
-  if (frames.empty())
+ReplayableDemo LoadReplayable(const db::Store& store, std::int64_t demo_id) {
+  ReplayableDemo d;
+  d.demo = store.GetDemo(demo_id);  // "no demo 12"
+  d.frames = store.LoadFrames(demo_id);
+  if (d.frames.empty())
     throw CliError("demo " + std::to_string(demo_id) + " has no frames to replay");
-  for (const FrameRecord& f : frames) {
+  for (const FrameRecord& f : d.frames) {
     if (!AllFinite(f.joints)) {
       throw CliError("demo " + std::to_string(demo_id) + " frame " + std::to_string(f.index) +
                      ": joints are not finite; it cannot be replayed");
     }
   }
-  return frames;
+  d.bench = ParseBench(d.demo.bench.empty() ? "randomised" : d.demo.bench);
+  return d;
 }
 
-ReplayReport ReplayInSim(db::Store& store, std::int64_t demo_id, std::optional<std::uint64_t> seed,
-                         const std::atomic<bool>* stop) {
-  const DemoInfo demo = SimulatedDemo(store, demo_id);
-  const std::vector<FrameRecord> frames = ReplayableFrames(store, demo_id);
+ReplayReport ReplayInSim(db::Store& store, const ReplayableDemo& d,
+                         std::optional<std::uint64_t> seed, const std::atomic<bool>* stop) {
+  RequireSimulated(d.demo);
   VirtualClock clock;
-  sim::SimWorld world(demo.offset, seed.value_or(demo.seed), clock, SceneOf(demo));
+  sim::SimWorld world(d.demo.offset, seed.value_or(d.demo.seed), clock, SceneOf(d));
   ReplayInfo info;
   info.driver = "sim";
   info.seed = world.seed();
   info.config = world.ConfigJson();
   return RunAndStore(
-      store, demo, frames, world.arm(), world.camera(), clock, info,
+      store, d.demo, d.frames, world.arm(), world.camera(), clock, info,
       [&world] { return std::optional<GroundTruth>(world.Truth()); },
       [&world](const Joints& q) { return std::optional<GroundTruth>(world.TruthAt(q)); }, stop, {});
 }
 
-ReplayReport ReplayInRehearsal(db::Store& store, rehearsal::RehearsalRig& rig, std::int64_t demo_id,
-                               std::optional<std::uint64_t> seed, const RigLog& log,
-                               const std::atomic<bool>* stop) {
-  const DemoInfo demo = SimulatedDemo(store, demo_id);
-  const std::vector<FrameRecord> frames = ReplayableFrames(store, demo_id);
-  const sim::SimOptions scene = SceneOf(demo);
-  rig.PlaceScene(demo.offset, seed.value_or(demo.seed), scene.bench);
-  if (const Status ready = ReadyArm(rig, stop, log, 15.0, frames.front().joints); !ready) {
+ReplayReport ReplayInRehearsal(db::Store& store, rehearsal::RehearsalRig& rig,
+                               const ReplayableDemo& d, std::optional<std::uint64_t> seed,
+                               const RigLog& log, const std::atomic<bool>* stop) {
+  RequireSimulated(d.demo);
+  rig.PlaceScene(d.demo.offset, seed.value_or(d.demo.seed), d.bench);
+  if (const Status ready = ReadyArm(rig, stop, log, 15.0, d.frames.front().joints); !ready) {
     throw CliError("replay: the arm is not ready: " + ready.what());
   }
   ReplayInfo info;
   info.driver = kRehearsalDriver;
-  info.seed = seed.value_or(demo.seed);
+  info.seed = seed.value_or(d.demo.seed);
   info.config = rig.ConfigJson();
   WallClock clock;
   return RunAndStore(
-      store, demo, frames, *rig.driver(), rig.camera(), clock, info,
+      store, d.demo, d.frames, *rig.driver(), rig.camera(), clock, info,
       [&rig] { return std::optional<GroundTruth>(rig.Truth()); },
       [&rig](const Joints& q) { return std::optional<GroundTruth>(rig.TruthAt(q)); }, stop, {});
 }
 
-ReplayReport ReplayOnArm(db::Store& store, std::int64_t demo_id, Arm& arm, Camera& camera,
+ReplayReport ReplayOnArm(db::Store& store, const ReplayableDemo& d, Arm& arm, Camera& camera,
                          const std::string& driver, const std::string& config,
                          const std::function<std::optional<GroundTruth>()>& truth,
                          const std::atomic<bool>* stop,
                          const std::function<void(const ReplayTick&)>& on_tick) {
-  const DemoInfo demo = store.GetDemo(demo_id);
-  const std::vector<FrameRecord> frames = ReplayableFrames(store, demo_id);
   WallClock to_start;
-  const HomeResult h = DriveTo(arm, to_start, frames.front().joints, kToStartTicks,
+  const HomeResult h = DriveTo(arm, to_start, d.frames.front().joints, kToStartTicks,
                                [stop] { return stop != nullptr && stop->load(); });
   if (h.cancelled) throw CliError("replay: interrupted on the way to the demo's start pose");
   if (!h.status) throw CliError("replay: on the way to the demo's start pose: " + h.status.what());
@@ -249,7 +246,7 @@ ReplayReport ReplayOnArm(db::Store& store, std::int64_t demo_id, Arm& arm, Camer
   info.driver = driver;
   info.config = config;
   WallClock clock;
-  return RunAndStore(store, demo, frames, arm, camera, clock, info, truth, {}, stop, on_tick);
+  return RunAndStore(store, d.demo, d.frames, arm, camera, clock, info, truth, {}, stop, on_tick);
 }
 
 }  // namespace bc::app

@@ -10,6 +10,7 @@
 
 #include "app/common/progress.hpp"
 #include "app/services/provenance.hpp"
+#include "app/services/rehearsal.hpp"
 #include "app/services/report_data.hpp"
 #include "app/sweep/console_work.hpp"
 #include "app/sweep/experiment.hpp"
@@ -40,7 +41,7 @@ std::string Number(double v) {
 /// The command line that reruns the experiment from its stored config.
 std::string ReproduceCommand(const ExperimentConfig& c) {
   return std::string("bcstation experiment ") +
-         (c.driver == "rehearsal" ? "--arm rehearsal" : "--sim") + " --counts " +
+         (c.driver == kRehearsalDriver ? "--arm rehearsal" : "--sim") + " --counts " +
          Joined(c.counts, [](int n) { return std::to_string(n); }) + " --reps " +
          Joined(c.reps, [](ActionRep r) { return std::string(ToString(r)); }) + " --seeds " +
          Joined(c.seeds, [](std::uint64_t s) { return std::to_string(s); }) + " --trials " +
@@ -145,7 +146,7 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
     }
     if (in_pool) {
       benches.insert(bench);
-      if (d.driver == "rehearsal") {
+      if (d.driver == kRehearsalDriver) {
         // The simulated board's servos behind the real driver: the driver's calibration.
         calibrations.insert(RehearsalCalibration(d.config));
       } else if (d.driver != "sim") {
@@ -176,7 +177,7 @@ reports::CardData LoadCardData(const db::Store& store, std::int64_t id) {
       calibrations.empty()
           ? "none: simulated arm (the simulator's geometry and "
             "servo model are stored with every demo)"
-          : (driver == "rehearsal" ? "" : "hashes ") +
+          : (driver == kRehearsalDriver ? "" : "hashes ") +
                 Joined(std::vector<std::string>(calibrations.begin(), calibrations.end()),
                        [](const std::string& s) { return s; });
 

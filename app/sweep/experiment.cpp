@@ -16,6 +16,7 @@
 #include "app/common/inputs.hpp"
 #include "app/common/limits.hpp"
 #include "app/common/progress.hpp"
+#include "app/services/rehearsal.hpp"
 #include "app/sweep/cell.hpp"
 #include "app/sweep/plan.hpp"
 #include "app/sweep/progress.hpp"
@@ -102,7 +103,7 @@ ExperimentConfig ExperimentConfig::FromJson(const std::string& text) {
 void ExperimentConfig::Validate() const {
   // The same ranges as the command line's checks (app/common/limits.hpp), for settings
   // built in code or read back from a stored sweep.
-  if (driver != "sim" && driver != "rehearsal") {
+  if (driver != "sim" && driver != kRehearsalDriver) {
     throw CliError("experiment driver '" + driver + "': sim or rehearsal");
   }
   if (counts.empty()) throw CliError("--counts: at least one demo count");
@@ -212,11 +213,11 @@ int TrainThreadsPerJob(int jobs) {
 }
 
 void RequireRig(const ExperimentConfig& c, std::int64_t id) {
-  if (c.driver == "rehearsal" && c.rig == nullptr) {
+  if (c.driver == kRehearsalDriver && c.rig == nullptr) {
     throw CliError((id > 0 ? "experiment " + std::to_string(id) : std::string("a sweep")) +
                    " on the rehearsal rig runs with --arm rehearsal (one process, no shards)");
   }
-  if (c.driver != "rehearsal" && c.rig != nullptr) {
+  if (c.driver != kRehearsalDriver && c.rig != nullptr) {
     throw CliError((id > 0 ? "experiment " + std::to_string(id) : std::string("a sweep")) +
                    " in the simulator runs with --sim, not on the rehearsal rig");
   }

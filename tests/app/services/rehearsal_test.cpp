@@ -168,7 +168,7 @@ TEST_F(Rehearsal, AWireFaultInATrialStopsItKeepsItsStepsAndMarksIt) {
 TEST_F(Rehearsal, AReplayInTheSimulatorReproducesItsDemoAndIsStoredWithIt) {
   db::Store store(db_);
   const auto demos = CollectSimDemos(store, 1, PlacementPlan::At(-1.0), 3, {});
-  const ReplayReport r = ReplayInSim(store, demos[0].id);
+  const ReplayReport r = ReplayInSim(store, LoadReplayable(store, demos[0].id));
   EXPECT_EQ(r.info.status, "complete");
   EXPECT_EQ(r.info.demo_id, demos[0].id);
   EXPECT_EQ(r.info.frame_count, demos[0].frame_count);
@@ -182,7 +182,7 @@ TEST_F(Rehearsal, AReplayInTheSimulatorReproducesItsDemoAndIsStoredWithIt) {
   EXPECT_EQ(store.LoadReplayTicks(r.info.id).size(), static_cast<std::size_t>(r.info.frame_count));
   EXPECT_NE(store.GetReplay(r.info.id).report.find("\"rms_rad\""), std::string::npos);
   // A fresh draw of the scene (other plant jitter, light, noise) differs.
-  const ReplayReport fresh = ReplayInSim(store, demos[0].id, 999);
+  const ReplayReport fresh = ReplayInSim(store, LoadReplayable(store, demos[0].id), 999);
   EXPECT_GT(fresh.compare.image_mean, r.compare.image_mean);
   EXPECT_EQ(store.ListReplays(demos[0].id).size(), 2u);
 }
@@ -192,7 +192,8 @@ TEST_F(Rehearsal, AReplayThroughTheWireTracksItsDemoWithinTheBoardsQuantum) {
   auto rig = Rig();
   const std::vector<DemoInfo> demos = Recorded(store, *rig, 2);
   ASSERT_EQ(demos.size(), 2u);
-  const ReplayReport r = ReplayInRehearsal(store, *rig, demos[0].id, std::nullopt, {});
+  const ReplayReport r =
+      ReplayInRehearsal(store, *rig, LoadReplayable(store, demos[0].id), std::nullopt, {});
   EXPECT_EQ(r.info.status, "complete") << r.info.fault;
   EXPECT_EQ(r.info.driver, kRehearsalDriver);
   EXPECT_EQ(r.compare.frames, store.GetDemo(demos[0].id).frame_count);
@@ -206,7 +207,8 @@ TEST_F(Rehearsal, AReplayStopsTheArmWhenTheStopComesAndKeepsWhatItRecorded) {
   db::Store store(db_);
   const auto demos = CollectSimDemos(store, 1, PlacementPlan::At(1.0), 4, {});
   std::atomic<bool> stop{true};
-  const ReplayReport r = ReplayInSim(store, demos[0].id, std::nullopt, &stop);
+  const ReplayReport r =
+      ReplayInSim(store, LoadReplayable(store, demos[0].id), std::nullopt, &stop);
   EXPECT_EQ(r.info.status, "cut_short");
   EXPECT_NE(r.info.fault.find("interrupted"), std::string::npos) << r.info.fault;
   EXPECT_EQ(store.GetReplay(r.info.id).status, "cut_short");
