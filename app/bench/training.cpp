@@ -129,7 +129,8 @@ nlohmann::json BenchTraining(int seconds_budget) {
   }
   const double train_s = Seconds(t_train);
   const double windows = double(steps) * hp.batch;
-  const double flops = TrainFlops(shape, frames, windows, hp.history);
+  const double timed_frames = frames;  // the profiled steps below add to `frames`
+  const double flops = TrainFlops(shape, timed_frames, windows, hp.history);
 
   // The engine's per-layer counters over a few more steps, outside the timing.
   const int profiled_steps = std::max(5, steps / 4);
@@ -178,7 +179,7 @@ nlohmann::json BenchTraining(int seconds_budget) {
     peaks["openblas"] = blas2;
     peaks["openblas_1thread"] = blas1;
   }
-  return {
+  nlohmann::json out = {
       {"gemm_backend", backend.name},
       {"gemm_backend_why", backend.why},
       {"gemm_peaks_gflops", peaks},
@@ -191,7 +192,7 @@ nlohmann::json BenchTraining(int seconds_budget) {
       {"gemm_peak_gflops", peak2},
       {"peak_fraction", achieved / peak2},
       {"mflop_per_window", flops / windows / 1e6},
-      {"distinct_frames_per_window", frames / windows},
+      {"distinct_frames_per_window", timed_frames / windows},
       {"threads", threads},
       {"batch", hp.batch},
       {"history", hp.history},
@@ -201,6 +202,9 @@ nlohmann::json BenchTraining(int seconds_budget) {
       {"infer_layers_ms_per_step", LayerBreakdown(infer_profile, profiled_ticks)},
       {"infer_layers_profiled_steps", profiled_ticks},
   };
+  // The ratio to each peak measured here, whichever backend trained.
+  if (blas2 > 0) out["peak_fraction_openblas"] = achieved / blas2;
+  return out;
 }
 
 }  // namespace bc::app
