@@ -58,6 +58,15 @@ Status WithFailedStop(const Status& first, const Status& stop) {
   return Status::Fault(first.code(), first.what() + "; emergency stop failed: " + stop.what());
 }
 
+Status SenseTick(Camera& camera, Arm& arm, Frame& frame, Joints& joints) {
+  if (Status s = camera.Grab(frame); !s) return s;
+  if (Status s = arm.Read(joints); !s) return s;
+  if (!AllFinite(joints)) {
+    return Status::Fault(StatusCode::kNonFinite, "arm reported non-finite joint positions");
+  }
+  return Status::Ok();
+}
+
 RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, DemoInfo info,
                         DemoSink& sink, const RecordOptions& options,
                         const std::atomic<bool>* stop) {
@@ -81,12 +90,7 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
     }
     rec.index = tick;
     rec.t_ms = clock.NowMs();
-    if (fault = camera.Grab(rec.frame); !fault) break;
-    if (fault = arm.Read(rec.joints); !fault) break;
-    if (!AllFinite(rec.joints)) {
-      fault = Status::Fault(StatusCode::kNonFinite, "arm reported non-finite joint positions");
-      break;
-    }
+    if (fault = SenseTick(camera, arm, rec.frame, rec.joints); !fault) break;
     if (fault = teleop.Poll(rec.command); !fault) break;
     if (rec.command.Has(kButtonEStop)) {
       fault = Status::Fault(StatusCode::kEstop, "emergency stop");

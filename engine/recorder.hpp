@@ -84,6 +84,11 @@ RecordResult RecordDemo(Arm& arm, Camera& camera, Teleop& teleop, Clock& clock, 
 /// gains "; emergency stop failed: ...". `stop` ok returns `first`.
 Status WithFailedStop(const Status& first, const Status& stop);
 
+/// One tick's sensing, as every 10 Hz loop does it: grab the frame, read the
+/// arm back; a non-finite read-back is a kNonFinite fault. The first fault is
+/// returned, and what follows it is not done.
+Status SenseTick(Camera& camera, Arm& arm, Frame& frame, Joints& joints);
+
 /// Wall time helper for record timestamps (Unix epoch ms).
 std::int64_t UnixMsNow();
 

@@ -27,12 +27,7 @@ ReplayRun ReplayJoints(Arm& arm, Camera& camera, Clock& clock, const std::vector
     }
     tick.index = t;
     tick.t_ms = clock.NowMs();
-    if (fault = camera.Grab(tick.frame); !fault) break;
-    if (fault = arm.Read(tick.read); !fault) break;
-    if (!AllFinite(tick.read)) {
-      fault = Status::Fault(StatusCode::kNonFinite, "arm reported non-finite joint positions");
-      break;
-    }
+    if (fault = SenseTick(camera, arm, tick.frame, tick.read); !fault) break;
     const bool last = t + 1 == n;
     tick.command =
         last ? tick.read : SafetyClamp(joints[static_cast<std::size_t>(t) + 1], tick.read, limits);

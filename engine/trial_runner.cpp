@@ -34,12 +34,7 @@ TrialResult RunTrial(Arm& arm, Camera& camera, ControlPolicy& policy, Judge& jud
     TrialStep step;
     step.index = t;
     step.t_ms = clock.NowMs();
-    if (fault = camera.Grab(frame); !fault) break;
-    if (fault = arm.Read(step.joints); !fault) break;
-    if (!AllFinite(step.joints)) {
-      fault = Status::Fault(StatusCode::kNonFinite, "arm reported non-finite joint positions");
-      break;
-    }
+    if (fault = SenseTick(camera, arm, frame, step.joints); !fault) break;
     if (t == 0) {
       detector = ClosureDetector(step.joints[kGripper]);
       if (fault = policy.Reset(frame); !fault) break;
